@@ -1,0 +1,10 @@
+"""Gymnasium envs of the MPQ paper with true vs biased dynamics and batched models (import name: ``mpq_envs``)."""
+
+from gymnasium.envs.registration import register, registry
+
+from mpq_envs.pendulum import PendulumModel, PendulumSwingupEnv
+
+__all__ = ["PendulumModel", "PendulumSwingupEnv"]
+
+if "MPQ/PendulumSwingup-v0" not in registry:
+    register(id="MPQ/PendulumSwingup-v0", entry_point="mpq_envs.pendulum:PendulumSwingupEnv", max_episode_steps=200)

@@ -1,0 +1,178 @@
+"""PendulumSwingup from the MPQ paper (Bhardwaj et al., L4DC 2020): true vs biased dynamics, and a batched model."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+from gymnasium import spaces
+
+GRAVITY = 10.0
+DT = 0.05
+MAX_TORQUE = 2.0
+MAX_SPEED = 8.0
+TRUE_PARAMS = {"m": 1.0, "l": 1.0}
+# Table 1 of the paper: each biased rollout draws m and l uniformly from this range.
+BIASED_RANGES = {"m": (0.9, 1.5), "l": (0.9, 1.5)}
+
+
+def angle_normalize(theta: np.ndarray) -> np.ndarray:
+    return ((theta + np.pi) % (2 * np.pi)) - np.pi
+
+
+def pendulum_cost(theta: np.ndarray, theta_dot: np.ndarray) -> np.ndarray:
+    """The paper's cost theta^2 + 0.1 theta_dot^2 (theta = 0 is upright)."""
+    return angle_normalize(theta) ** 2 + 0.1 * theta_dot**2
+
+
+def pendulum_features(theta: np.ndarray, theta_dot: np.ndarray) -> np.ndarray:
+    """Q-function input [cos, sin, theta_dot], shape (..., 3)."""
+    return np.stack([np.cos(theta), np.sin(theta), theta_dot], axis=-1)
+
+
+def pendulum_step(
+    theta: np.ndarray, theta_dot: np.ndarray, torque: np.ndarray, m: np.ndarray | float, l: np.ndarray | float
+) -> tuple[np.ndarray, np.ndarray]:
+    """One Euler step of the Gymnasium Pendulum equations with mass ``m`` and length ``l``.
+
+    The env and the batched model both step through this function, so a model at the true parameters
+    reproduces the env bit for bit.
+    """
+    torque = np.clip(torque, -MAX_TORQUE, MAX_TORQUE)
+    new_theta_dot = theta_dot + (3 * GRAVITY / (2 * l) * np.sin(theta) + 3.0 / (m * l**2) * torque) * DT
+    new_theta_dot = np.clip(new_theta_dot, -MAX_SPEED, MAX_SPEED)
+    new_theta = theta + new_theta_dot * DT
+    return new_theta, new_theta_dot
+
+
+def _parse_dynamics(dynamics: str | dict[str, float]) -> str | dict[str, float]:
+    if isinstance(dynamics, str):
+        if dynamics not in ("true", "biased"):
+            raise ValueError(
+                f"dynamics must be 'true', 'biased' or a dict of parameters {sorted(TRUE_PARAMS)}, got {dynamics!r}"
+            )
+        return dynamics
+    if isinstance(dynamics, dict):
+        unknown = set(dynamics) - set(TRUE_PARAMS)
+        if unknown:
+            raise ValueError(f"Unknown pendulum parameters {sorted(unknown)}; the known ones are {sorted(TRUE_PARAMS)}")
+        params = {**TRUE_PARAMS, **{k: float(v) for k, v in dynamics.items()}}
+        if min(params.values()) <= 0:
+            raise ValueError(f"Pendulum mass and length must be positive, got {params}")
+        return params
+    raise TypeError(f"dynamics must be a str or a dict, got {type(dynamics).__name__}")
+
+
+def _sample_params(dynamics: str | dict[str, float], rng: np.random.Generator, size: int | None) -> dict[str, Any]:
+    """Parameters for ``size`` rollouts (None: one scalar draw). Fixed dynamics stay scalars and broadcast."""
+    if dynamics == "true":
+        return dict(TRUE_PARAMS)
+    if dynamics == "biased":
+        return {name: rng.uniform(low, high, size=size) for name, (low, high) in BIASED_RANGES.items()}
+    return dict(dynamics)
+
+
+class PendulumModel:
+    """Batched pendulum model: rolls B start states through B action sequences in one vectorized call.
+
+    :param dynamics: ``"true"``, ``"biased"`` (a fresh m, l ~ U[0.9, 1.5] draw per rollout, every call)
+        or a dict of explicit parameter values.
+    :param seed: seed of the parameter draws.
+    """
+
+    state_dim = 2
+    feature_dim = 3
+
+    def __init__(self, dynamics: str | dict[str, float] = "true", seed: int | None = None):
+        self.dynamics = _parse_dynamics(dynamics)
+        self.action_space = spaces.Box(-MAX_TORQUE, MAX_TORQUE, shape=(1,), dtype=np.float32)
+        self.rng = np.random.default_rng(seed)
+
+    def seed(self, seed: int | None = None) -> None:
+        self.rng = np.random.default_rng(seed)
+
+    def rollout(self, states: np.ndarray, actions: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Roll ``states`` (B, 2) through ``actions`` (B, H, 1).
+
+        :return: ``costs`` (B, H) with ``costs[:, t] = c(s_t, a_t)``, and the Q-features (B, 3) of ``s_{H-1}``,
+            the state in which the last action is taken.
+        """
+        n_rollouts, horizon = actions.shape[:2]
+        params = _sample_params(self.dynamics, self.rng, n_rollouts)
+        theta, theta_dot = states[:, 0].astype(np.float64), states[:, 1].astype(np.float64)
+        costs = np.empty((n_rollouts, horizon))  # (B, H)
+        for t in range(horizon):
+            costs[:, t] = pendulum_cost(theta, theta_dot)
+            if t < horizon - 1:
+                theta, theta_dot = pendulum_step(theta, theta_dot, actions[:, t, 0], params["m"], params["l"])
+        return costs, pendulum_features(theta, theta_dot)
+
+
+class PendulumSwingupEnv(gym.Env):
+    """Swing a pendulum up and hold it, from a random start state every episode (10 s, 200 steps of 0.05 s).
+
+    Reward is minus the paper's cost theta^2 + 0.1 theta_dot^2. Observations are a Dict with
+    ``"observation"`` = [cos, sin, theta_dot] (the Q-function input) and ``"state"`` = [theta, theta_dot]
+    (what a planner resets its model to).
+
+    :param dynamics: ``"true"`` (m = l = 1, the default: the real system), ``"biased"`` (m, l ~ U[0.9, 1.5]
+        drawn at every reset) or a dict of explicit values such as ``{"m": 1.2}``.
+    """
+
+    metadata = {"render_modes": ["rgb_array"], "render_fps": int(1 / DT)}
+
+    def __init__(self, dynamics: str | dict[str, float] = "true", render_mode: str | None = None):
+        if render_mode not in (None, "rgb_array"):
+            raise ValueError(f"render_mode must be None or 'rgb_array', got {render_mode!r}")
+        self.render_mode = render_mode
+        self.dynamics = _parse_dynamics(dynamics)
+        self.action_space = spaces.Box(-MAX_TORQUE, MAX_TORQUE, shape=(1,), dtype=np.float32)
+        high = np.array([1.0, 1.0, MAX_SPEED], dtype=np.float32)
+        self.observation_space = spaces.Dict(
+            {
+                "observation": spaces.Box(-high, high, dtype=np.float32),
+                "state": spaces.Box(-np.inf, np.inf, shape=(2,), dtype=np.float64),
+            }
+        )
+        self.params = dict(TRUE_PARAMS)
+        self._state = np.zeros(2)
+
+    def render(self) -> np.ndarray | None:
+        """A 200 x 200 RGB picture of the rod (upright is up)."""
+        if self.render_mode != "rgb_array":
+            return None
+        size = 200
+        image = np.full((size, size, 3), 255, dtype=np.uint8)
+        radius = np.linspace(0.0, 0.4 * size, 200)
+        cols = (size / 2 + radius * np.sin(self._state[0])).astype(int)
+        rows = (size / 2 - radius * np.cos(self._state[0])).astype(int)
+        for offset in range(-2, 3):
+            image[np.clip(rows + offset, 0, size - 1), np.clip(cols, 0, size - 1)] = (200, 60, 40)
+            image[np.clip(rows, 0, size - 1), np.clip(cols + offset, 0, size - 1)] = (200, 60, 40)
+        return image
+
+    def make_model(self, seed: int | None = None) -> PendulumModel:
+        """The batched model of this env's dynamics (``"biased"``: a fresh draw per rollout)."""
+        return PendulumModel(self.dynamics, seed=seed)
+
+    def _obs(self) -> dict[str, np.ndarray]:
+        theta, theta_dot = self._state
+        return {"observation": pendulum_features(theta, theta_dot).astype(np.float32), "state": self._state.copy()}
+
+    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
+        super().reset(seed=seed)
+        self.params = {k: float(v) for k, v in _sample_params(self.dynamics, self.np_random, None).items()}
+        if options is not None and "state" in options:
+            self._state = np.asarray(options["state"], dtype=np.float64).copy()
+        else:
+            self._state = self.np_random.uniform(low=[-np.pi, -1.0], high=[np.pi, 1.0])
+        return self._obs(), {}
+
+    def step(self, action):
+        theta, theta_dot = self._state[:1], self._state[1:]  # (1,) views: the same vectorized code as the model
+        cost = float(pendulum_cost(theta, theta_dot)[0])
+        torque = np.asarray(action, dtype=np.float64).reshape(1)
+        new_theta, new_theta_dot = pendulum_step(theta, theta_dot, torque, self.params["m"], self.params["l"])
+        self._state = np.concatenate([new_theta, new_theta_dot])
+        return self._obs(), -cost, False, False, {"cost": cost}

@@ -1,0 +1,148 @@
+"""The PendulumSwingup measurements of docs/RESULTS.md: MPQ vs MPPI (same and long horizon) vs SAC, several seeds.
+
+For every seed: MPQ (H = 8, biased model) is trained for ``--timesteps`` steps and evaluated every ``--eval-freq``
+steps on the same seeded start states (seeds 1000, 1001, ...) of the real pendulum; MPPI with H = 8 on the biased
+model and MPPI with H = 32 on the true dynamics are evaluated on the same start states; SAC (SB3, default settings,
+observing the Q-features [cos, sin, theta_dot] only) is trained for ``--sac-timesteps`` steps with the same evaluation.
+Writes ``results.json`` and ``pendulum_results.png`` to ``--out``.
+
+    python examples/pendulum_results.py --seeds 0 1 2 --out runs/pendulum_results
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import platform
+import time
+from pathlib import Path
+
+import gymnasium as gym
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+from gymnasium.wrappers import FilterObservation, FlattenObservation  # noqa: E402
+from stable_baselines3 import SAC  # noqa: E402
+from stable_baselines3.common.callbacks import BaseCallback  # noqa: E402
+
+import mpq_envs  # noqa: E402, F401
+from sb3_mpq import MPPI, MPQ  # noqa: E402
+from sb3_mpq.evaluation import evaluate_on_seeds  # noqa: E402
+
+ENV_ID = "MPQ/PendulumSwingup-v0"
+
+
+def features_only(env: gym.Env) -> gym.Env:
+    """What SAC observes: the Q-features, not the simulator state."""
+    return FlattenObservation(FilterObservation(env, ["observation"]))
+
+
+class SeededEvalCallback(BaseCallback):
+    """Evaluates every ``eval_freq`` steps on fixed start states; records (timesteps, mean cost, wall-clock)."""
+
+    def __init__(self, make_eval_env, eval_seeds, eval_freq: int):
+        super().__init__()
+        self.eval_env, self.eval_seeds, self.eval_freq = make_eval_env(), list(eval_seeds), eval_freq
+        self.curve: list[tuple[int, float, float]] = []
+        self.start = time.perf_counter()
+
+    def evaluate(self) -> None:
+        costs = evaluate_on_seeds(self.model, self.eval_env, self.eval_seeds)
+        self.curve.append((self.num_timesteps, float(np.mean(costs)), time.perf_counter() - self.start))
+
+    def _on_training_start(self) -> None:
+        self.start = time.perf_counter()
+        self.evaluate()
+
+    def _on_step(self) -> bool:
+        if self.num_timesteps % self.eval_freq == 0:
+            self.evaluate()
+        return True
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2])
+    parser.add_argument("--timesteps", type=int, default=4000)
+    parser.add_argument("--eval-freq", type=int, default=400)
+    parser.add_argument("--eval-episodes", type=int, default=10)
+    parser.add_argument("--sac-timesteps", type=int, default=20000)
+    parser.add_argument("--sac-eval-freq", type=int, default=1000)
+    parser.add_argument("--out", type=Path, default=Path("runs/pendulum_results"))
+    args = parser.parse_args()
+    args.out.mkdir(parents=True, exist_ok=True)
+    eval_seeds = range(1000, 1000 + args.eval_episodes)
+
+    runs: dict[str, dict] = {"mpq": {}, "sac": {}, "mppi_h8_biased": {}, "mppi_h32_true": {}}
+    for seed in args.seeds:
+        mpq_eval = SeededEvalCallback(lambda: gym.make(ENV_ID), eval_seeds, args.eval_freq)
+        start = time.perf_counter()
+        MPQ("MlpPolicy", ENV_ID, horizon=8, seed=seed).learn(args.timesteps, callback=mpq_eval, progress_bar=True)
+        runs["mpq"][seed] = {"curve": mpq_eval.curve, "wall_s": time.perf_counter() - start}
+
+        for name, kwargs in [
+            ("mppi_h8_biased", dict(horizon=8)),
+            ("mppi_h32_true", dict(horizon=32, model_env_kwargs={"dynamics": "true"})),
+        ]:
+            agent = MPPI("MlpPolicy", ENV_ID, seed=seed, **kwargs)
+            runs[name][seed] = float(np.mean(evaluate_on_seeds(agent, gym.make(ENV_ID), eval_seeds)))
+
+        sac_eval = SeededEvalCallback(lambda: features_only(gym.make(ENV_ID)), eval_seeds, args.sac_eval_freq)
+        start = time.perf_counter()
+        SAC("MlpPolicy", features_only(gym.make(ENV_ID)), seed=seed).learn(
+            args.sac_timesteps, callback=sac_eval, progress_bar=True
+        )
+        runs["sac"][seed] = {"curve": sac_eval.curve, "wall_s": time.perf_counter() - start}
+
+    mpq_final = np.array([runs["mpq"][s]["curve"][-1][1] for s in args.seeds])
+    mppi8 = np.array([runs["mppi_h8_biased"][s] for s in args.seeds])
+    mppi32 = np.array([runs["mppi_h32_true"][s] for s in args.seeds])
+    sac_steps = []
+    for seed in args.seeds:
+        reached = [steps for steps, cost, _ in runs["sac"][seed]["curve"] if cost <= np.mean(mpq_final)]
+        sac_steps.append(reached[0] if reached else None)
+    summary = {
+        "machine": f"{platform.machine()}, {platform.python_version()}",
+        "eval_episodes": args.eval_episodes,
+        "mpq_final_mean": float(mpq_final.mean()),
+        "mpq_final_std": float(mpq_final.std()),
+        "mppi_h8_biased_mean": float(mppi8.mean()),
+        "mppi_h8_biased_std": float(mppi8.std()),
+        "mppi_h32_true_mean": float(mppi32.mean()),
+        "mppi_h32_true_std": float(mppi32.std()),
+        "mpq_over_mppi_h32_true": float(mpq_final.mean() / mppi32.mean()),
+        "sac_steps_to_reach_mpq": sac_steps,
+        "mpq_train_wall_s": [runs["mpq"][s]["wall_s"] for s in args.seeds],
+        "sac_train_wall_s": [runs["sac"][s]["wall_s"] for s in args.seeds],
+    }
+    (args.out / "results.json").write_text(json.dumps({"summary": summary, "runs": runs}, indent=2))
+
+    print(f"\nMean episode cost over {args.eval_episodes} seeded start states, mean (std) over seeds {args.seeds}")
+    print(f"  MPQ H=8, biased model, after {args.timesteps} steps: {mpq_final.mean():7.1f} ({mpq_final.std():.1f})")
+    print(f"  MPPI H=8, biased model:                 {mppi8.mean():7.1f} ({mppi8.std():.1f})")
+    print(f"  MPPI H=32, true dynamics:               {mppi32.mean():7.1f} ({mppi32.std():.1f})")
+    print(f"  MPQ / MPPI H=32 true:                   {mpq_final.mean() / mppi32.mean():7.2f}")
+    print(f"  SAC steps to reach MPQ's cost:          {sac_steps}")
+
+    fig, (ax_mpq, ax_sac) = plt.subplots(1, 2, figsize=(12, 4.5), sharey=True)
+    for ax, key, label in [(ax_mpq, "mpq", "MPQ H=8 (biased model)"), (ax_sac, "sac", "SAC")]:
+        curves = np.array([[cost for _, cost, _ in runs[key][s]["curve"]] for s in args.seeds])
+        steps = np.array([steps for steps, _, _ in runs[key][args.seeds[0]]["curve"]])
+        ax.plot(steps, curves.mean(0), color="tab:green" if key == "mpq" else "tab:purple", label=f"{label}, mean")
+        ax.fill_between(steps, curves.min(0), curves.max(0), alpha=0.2, color="tab:green" if key == "mpq" else "tab:purple")
+        ax.axhline(mppi8.mean(), color="tab:red", ls="--", label="MPPI H=8 (biased model)")
+        ax.axhline(mppi32.mean(), color="tab:gray", ls="--", label="MPPI H=32 (true dynamics)")
+        ax.set_xlabel("env steps on the real system")
+        ax.set_title(label)
+        ax.legend(fontsize=8)
+    ax_mpq.set_ylabel(f"mean episode cost, {args.eval_episodes} fixed starts (lower is better)")
+    fig.suptitle(f"PendulumSwingup, seeds {args.seeds} (band: min to max over seeds)")
+    fig.tight_layout()
+    fig.savefig(args.out / "pendulum_results.png", dpi=120)
+    print(f"Wrote {args.out / 'results.json'} and {args.out / 'pendulum_results.png'}")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,3 @@
+from sb3_mpq.mppi.mppi import MPPI
+
+__all__ = ["MPPI"]

@@ -1,0 +1,89 @@
+from __future__ import annotations
+
+from typing import Any
+
+import torch as th
+from stable_baselines3.common.type_aliases import GymEnv
+
+from sb3_mpq.mpq.mpq import MPQ
+from sb3_mpq.mpq.policies import MPQPolicy
+from sb3_mpq.planner import TerminalCost
+
+
+class MPPI(MPQ):
+    """
+    Plain MPPI (Williams et al., "Information theoretic MPC for model-based reinforcement learning", ICRA 2017), the
+    planner-only baseline of the MPQ paper: the same planner as :class:`~sb3_mpq.MPQ` with no terminal value,
+    i.e. it minimizes ``sum_{t=0}^{H-1} gamma^t c(s_t, a_t)`` plus the control cost. Nothing is learned: ``learn()``
+    runs episodes on the env and logs them (``rollout/ep_rew_mean``), nothing more.
+
+    The paper's baselines: ``MPPI(..., horizon=8)`` on the biased model (the default), and a long horizon with
+    true dynamics, ``MPPI(..., horizon=32, model_env_kwargs={"dynamics": "true"})``.
+
+    :param policy: ``"MlpPolicy"`` (its Q-network is unused; kept so save/load and rl-zoo3 work unchanged)
+    :param env: the real system: an env, a VecEnv or a registered id
+    :param model_env: id of the env whose batched model the planner rolls out (None: the real env's id)
+    :param model_env_kwargs: keyword arguments of the model env (None: ``{"dynamics": "biased"}``)
+    :param horizon: H, actions per planned sequence
+    :param n_samples: N, sampled sequences per state and iteration
+    :param noise_cov: diagonal of the sampling covariance Sigma, action units
+    :param temperature: lambda
+    :param step_size: alpha
+    :param gamma: discount factor of the planned costs
+    :param n_iters: MPPI iterations per env step (warm-started)
+    :param stats_window_size: episodes averaged in the rollout logs
+    :param tensorboard_log: tensorboard log folder (None: no logging)
+    :param verbose: 0 no output, 1 info, 2 debug
+    :param seed: seed of the planner's noise and the model's parameter draws
+    :param device: torch device of the unused Q-network
+    :param _init_setup_model: build the planner at creation
+    """
+
+    def __init__(
+        self,
+        policy: str | type[MPQPolicy],
+        env: GymEnv | str,
+        model_env: str | None = None,
+        model_env_kwargs: dict[str, Any] | None = None,
+        horizon: int | None = None,
+        n_samples: int | None = None,
+        noise_cov: float | list[float] | None = None,
+        temperature: float | None = None,
+        step_size: float | None = None,
+        gamma: float | None = None,
+        n_iters: int = 1,
+        stats_window_size: int = 100,
+        tensorboard_log: str | None = None,
+        verbose: int = 0,
+        seed: int | None = None,
+        device: th.device | str = "auto",
+        _init_setup_model: bool = True,
+    ):
+        super().__init__(
+            policy,
+            env,
+            model_env=model_env,
+            model_env_kwargs=model_env_kwargs,
+            horizon=horizon,
+            n_samples=n_samples,
+            noise_cov=noise_cov,
+            temperature=temperature,
+            step_size=step_size,
+            gamma=gamma,
+            n_iters=n_iters,
+            buffer_size=1,  # transitions are never replayed
+            learning_starts=0,
+            gradient_steps=0,
+            stats_window_size=stats_window_size,
+            tensorboard_log=tensorboard_log,
+            verbose=verbose,
+            seed=seed,
+            device=device,
+            _init_setup_model=_init_setup_model,
+        )
+
+    def _terminal_cost(self, use_target: bool = False) -> TerminalCost | None:
+        return None
+
+    def train(self, gradient_steps: int, batch_size: int = 64) -> None:
+        """Nothing to learn."""

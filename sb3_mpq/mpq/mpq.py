@@ -1,0 +1,376 @@
+from __future__ import annotations
+
+import dataclasses
+from typing import Any, ClassVar, TypeVar
+
+import gymnasium as gym
+import numpy as np
+import torch as th
+from gymnasium import spaces
+from gymnasium.envs.registration import EnvSpec
+from stable_baselines3.common.buffers import ReplayBuffer
+from stable_baselines3.common.noise import ActionNoise
+from stable_baselines3.common.off_policy_algorithm import OffPolicyAlgorithm
+from stable_baselines3.common.policies import BasePolicy
+from stable_baselines3.common.type_aliases import GymEnv, MaybeCallback, Schedule
+from stable_baselines3.common.utils import polyak_update
+from stable_baselines3.common.vec_env import VecEnv
+from torch.nn import functional as F
+
+from sb3_mpq.defaults import default_noise_cov, planner_defaults
+from sb3_mpq.mpq.policies import MlpPolicy, MPQPolicy, QNetwork
+from sb3_mpq.planner import MPPIPlanner, TerminalCost
+
+SelfMPQ = TypeVar("SelfMPQ", bound="MPQ")
+
+
+def find_env_spec(env: GymEnv | str | None) -> EnvSpec | None:
+    """The registered spec behind ``env`` (an id, a Gymnasium env or a VecEnv), or None."""
+    if env is None:
+        return None
+    if isinstance(env, str):
+        return gym.spec(env)
+    if isinstance(env, VecEnv):
+        return env.get_attr("spec", indices=[0])[0]
+    return env.spec
+
+
+class MPQ(OffPolicyAlgorithm):
+    """
+    Model Predictive Q-Learning (MPQ): infinite-horizon MPPI on a biased model, with a soft Q-function learned
+    from real transitions as its terminal cost.
+
+    Paper: Bhardwaj, Handa, Fox, Boots, "Information Theoretic Model Predictive Q-Learning", L4DC 2020,
+    https://arxiv.org/abs/2001.02153
+
+    Actions come from :class:`~sb3_mpq.planner.MPPIPlanner` rolling out a separate model env (the biased
+    simulator); the Q targets are free energies ``y = c + gamma * (1 - done) * F(s')`` from ``n_target_iters``
+    cold-started MPPI iterations at ``s'``. The env must return Dict observations with ``"observation"`` (the
+    Q-function input) and ``"state"`` (what the model is reset to). Costs are minus the env's rewards.
+    Planner settings left as None come from the paper's Table 3 for the env id (see :mod:`sb3_mpq.defaults`).
+
+    :param policy: the policy holding the Q-network (``"MlpPolicy"``)
+    :param env: the real system: an env, a VecEnv or a registered id
+    :param model_env: id of the env whose batched model the planner rolls out (None: the real env's id)
+    :param model_env_kwargs: keyword arguments of the model env (None: ``{"dynamics": "biased"}``)
+    :param horizon: H, actions per planned sequence; 1 is soft Q-learning with sampled actions
+    :param n_samples: N, sampled sequences per state and iteration
+    :param noise_cov: diagonal of the sampling covariance Sigma (a scalar or one value per action), action units
+    :param temperature: lambda, the temperature of the exponential weights and the free energy
+    :param step_size: alpha, the step of the mean update
+    :param gamma: discount factor, used by the planner and the Q targets
+    :param n_iters: MPPI iterations per env step (warm-started)
+    :param n_target_iters: MPPI iterations per Q target (cold-started from ``s'``)
+    :param learning_rate: Adam learning rate of the Q-network, constant or a schedule of the remaining progress
+    :param buffer_size: replay buffer size
+    :param learning_starts: env steps to collect before the first gradient step (actions are planned from the start)
+    :param batch_size: minibatch size K of each gradient step
+    :param tau: Polyak coefficient of the target network (only with ``use_target_network``)
+    :param train_freq: update the model every ``train_freq`` steps, or a tuple such as ``(1, "episode")``
+    :param gradient_steps: gradient steps (minibatches M) per update, -1: as many as env steps collected
+    :param use_target_network: compute targets with a Polyak-averaged Q-network; MPQ does not (the paper), SoftQ does
+    :param action_noise: optional extra exploration noise on the planned (scaled) actions
+    :param replay_buffer_class: replay buffer class (None: ``DictReplayBuffer``)
+    :param replay_buffer_kwargs: keyword arguments of the replay buffer
+    :param policy_kwargs: keyword arguments of the policy (``net_arch``, ``activation_fn``, ...)
+    :param stats_window_size: episodes averaged in the rollout logs
+    :param tensorboard_log: tensorboard log folder (None: no logging)
+    :param verbose: 0 no output, 1 info, 2 debug
+    :param seed: seed of the Q-network, the planner's noise and the model's parameter draws
+    :param device: torch device of the Q-network
+    :param _init_setup_model: build the networks and the planner at creation
+    """
+
+    # Both names map to the same policy: the Q-network reads observation["observation"] only.
+    policy_aliases: ClassVar[dict[str, type[BasePolicy]]] = {"MlpPolicy": MlpPolicy, "MultiInputPolicy": MlpPolicy}
+    policy: MPQPolicy
+
+    def __init__(
+        self,
+        policy: str | type[MPQPolicy],
+        env: GymEnv | str,
+        model_env: str | None = None,
+        model_env_kwargs: dict[str, Any] | None = None,
+        horizon: int | None = None,
+        n_samples: int | None = None,
+        noise_cov: float | list[float] | None = None,
+        temperature: float | None = None,
+        step_size: float | None = None,
+        gamma: float | None = None,
+        n_iters: int = 1,
+        n_target_iters: int | None = None,
+        learning_rate: float | Schedule = 1e-3,
+        buffer_size: int = 1_000_000,
+        learning_starts: int = 100,
+        batch_size: int = 64,
+        tau: float = 0.005,
+        train_freq: int | tuple[int, str] = 1,
+        gradient_steps: int = 1,
+        use_target_network: bool = False,
+        action_noise: ActionNoise | None = None,
+        replay_buffer_class: type[ReplayBuffer] | None = None,
+        replay_buffer_kwargs: dict[str, Any] | None = None,
+        policy_kwargs: dict[str, Any] | None = None,
+        stats_window_size: int = 100,
+        tensorboard_log: str | None = None,
+        verbose: int = 0,
+        seed: int | None = None,
+        device: th.device | str = "auto",
+        _init_setup_model: bool = True,
+    ):
+        real_spec = find_env_spec(env)
+        if model_env is None and real_spec is None and _init_setup_model:
+            raise ValueError(
+                "MPQ plans on a model env built from an env id, and this env has no registered spec. "
+                "Pass model_env='<registered env id>' (and model_env_kwargs) explicitly."
+            )
+        defaults = planner_defaults(model_env or (real_spec.id if real_spec else None))
+        super().__init__(
+            # A class, not the alias: SB3 rejects the name "MlpPolicy" with Dict observations.
+            self._get_policy_from_name(policy) if isinstance(policy, str) else policy,
+            env,
+            learning_rate,
+            buffer_size=buffer_size,
+            learning_starts=learning_starts,
+            batch_size=batch_size,
+            tau=tau,
+            gamma=defaults["gamma"] if gamma is None else gamma,
+            train_freq=train_freq,
+            gradient_steps=gradient_steps,
+            action_noise=action_noise,
+            replay_buffer_class=replay_buffer_class,
+            replay_buffer_kwargs=replay_buffer_kwargs,
+            policy_kwargs=policy_kwargs,
+            stats_window_size=stats_window_size,
+            tensorboard_log=tensorboard_log,
+            verbose=verbose,
+            device=device,
+            seed=seed,
+            support_multi_env=True,
+            sde_support=False,
+        )
+        self.model_env = model_env or (real_spec.id if real_spec else None)
+        self.model_env_kwargs = {"dynamics": "biased"} if model_env_kwargs is None else dict(model_env_kwargs)
+        # Rebuilding the model env on load needs no registry when the spec came from the real env; the real env's
+        # own wrappers (Monitor, ...) are not part of the model.
+        self.model_env_spec = (
+            dataclasses.replace(real_spec, additional_wrappers=()) if model_env is None and real_spec is not None else None
+        )
+        self.horizon = defaults["horizon"] if horizon is None else horizon
+        self.n_samples = defaults["n_samples"] if n_samples is None else n_samples
+        self.noise_cov = defaults["noise_cov"] if noise_cov is None else noise_cov
+        self.temperature = defaults["temperature"] if temperature is None else temperature
+        self.step_size = defaults["step_size"] if step_size is None else step_size
+        self.n_iters = n_iters
+        self.n_target_iters = defaults["n_target_iters"] if n_target_iters is None else n_target_iters
+        self.policy_kwargs["use_target_network"] = use_target_network
+        self.planner: MPPIPlanner | None = None
+        self._model_env: gym.Env | None = None
+        # (n_envs, H, A) warm-started means: one set for the training rollouts, one for predict() without state
+        self._rollout_mean: np.ndarray | None = None
+        self._predict_mean: np.ndarray | None = None
+
+        if _init_setup_model:
+            self._setup_model()
+
+    def _setup_model(self) -> None:
+        self._check_spaces()
+        super()._setup_model()
+        self._build_planner()
+
+    def _check_spaces(self) -> None:
+        name = type(self).__name__
+        if not isinstance(self.action_space, spaces.Box):
+            raise TypeError(
+                f"{name} plans continuous actions: the action space must be a gymnasium.spaces.Box, got {self.action_space}. "
+                "For discrete actions use a discrete algorithm such as DQN."
+            )
+        space = self.observation_space
+        if not isinstance(space, spaces.Dict) or "state" not in space.spaces or "observation" not in space.spaces:
+            raise ValueError(
+                f"{name} needs Dict observations with an 'observation' entry (the Q-function input) and a 'state' "
+                f"entry (the simulator state the planner resets its model to), got {space}. "
+                "Use an env of mpq_envs or add a 'state' entry to your env's observations."
+            )
+        for key in ("observation", "state"):
+            if not isinstance(space[key], spaces.Box) or len(space[key].shape) != 1:
+                raise ValueError(f"observation['{key}'] must be a 1-D Box, got {space[key]}")
+        if not np.issubdtype(space["state"].dtype, np.floating):
+            raise ValueError(f"observation['state'] must have a float dtype, got {space['state'].dtype}")
+
+    def _build_planner(self) -> None:
+        """Build the model env and the planner from picklable settings (at creation and on load)."""
+        try:
+            spec = self.model_env_spec if self.model_env_spec is not None else gym.spec(self.model_env)
+        except gym.error.Error as error:
+            raise ValueError(
+                f"Unknown model env id {self.model_env!r} ({error}). Register it first, e.g. `import mpq_envs` "
+                "for the MPQ/... envs, or pass model_env='<registered env id>'."
+            ) from error
+        self._model_env = gym.make(spec, disable_env_checker=True, **self.model_env_kwargs)
+        make_model = getattr(self._model_env.unwrapped, "make_model", None)
+        if make_model is None:
+            raise TypeError(
+                f"The model env {self.model_env!r} has no batched model: its unwrapped env must define "
+                "make_model(seed) returning a model with rollout(states, actions) -> (costs, features)."
+            )
+        model = make_model()
+        if not isinstance(model.action_space, spaces.Box) or (
+            model.action_space.shape != self.action_space.shape
+            or not np.allclose(model.action_space.low, self.action_space.low)
+            or not np.allclose(model.action_space.high, self.action_space.high)
+        ):
+            raise ValueError(
+                f"The model env {self.model_env!r} acts in {model.action_space}, the real env in {self.action_space}. "
+                "Planned actions are executed on the real env, so both must have the same action space."
+            )
+        for key, dim in (("state", model.state_dim), ("observation", model.feature_dim)):
+            if self.observation_space[key].shape != (dim,):
+                raise ValueError(
+                    f"The model env {self.model_env!r} expects {key} of size {dim}, the real env's "
+                    f"observation['{key}'] has shape {self.observation_space[key].shape}. Use a model of the same task."
+                )
+        noise_cov = default_noise_cov(self.action_space) if self.noise_cov is None else self.noise_cov
+        self.planner = MPPIPlanner(
+            model, self.horizon, self.n_samples, noise_cov, self.temperature, self.step_size, self.gamma
+        )
+        self._rollout_mean = self._predict_mean = None
+        self._seed_planner(self.seed)
+
+    def _seed_planner(self, seed: int | None) -> None:
+        planner_seed, model_seed = np.random.SeedSequence(seed).spawn(2)
+        assert self.planner is not None
+        self.planner.seed(planner_seed)
+        self.planner.model.seed(model_seed)
+
+    def set_random_seed(self, seed: int | None = None) -> None:
+        super().set_random_seed(seed)
+        if self.planner is not None:
+            self._seed_planner(seed)
+
+    def _excluded_save_params(self) -> list[str]:
+        return [*super()._excluded_save_params(), "planner", "_model_env", "_rollout_mean", "_predict_mean"]
+
+    def _terminal_cost(self, use_target: bool = False) -> TerminalCost | None:
+        """Q(s_{H-1}, a_{H-1}) for the planner, from the Q-network (or its target copy)."""
+        q_net: QNetwork = (
+            self.policy.q_net_target if use_target and self.policy.q_net_target is not None else self.policy.q_net
+        )
+
+        def terminal_cost(features: np.ndarray, actions: np.ndarray) -> np.ndarray:
+            with th.no_grad():
+                features_th = th.as_tensor(features, dtype=th.float32, device=self.device)
+                actions_th = th.as_tensor(self.policy.scale_action(actions), dtype=th.float32, device=self.device)
+                return q_net(features_th, actions_th).squeeze(-1).cpu().numpy().astype(np.float64)
+
+        return terminal_cost
+
+    def _states(self, observation: dict[str, np.ndarray] | Any) -> np.ndarray:
+        """``observation["state"]`` as (n_envs, state_dim) float64."""
+        if not isinstance(observation, dict) or "state" not in observation:
+            raise ValueError(
+                f"{type(self).__name__}.predict needs the Dict observation with a 'state' entry that the env returns, "
+                f"got {type(observation).__name__}"
+            )
+        assert self.planner is not None, "The planner is not built: create the model with _init_setup_model=True"
+        return np.asarray(observation["state"], dtype=np.float64).reshape(-1, self.planner.model.state_dim)
+
+    def _plan(
+        self, states: np.ndarray, mean: np.ndarray | None, episode_start: np.ndarray | None
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """First actions (n_envs, A) from ``n_iters`` iterations warm-started at ``mean``, and the shifted mean."""
+        assert self.planner is not None
+        if mean is None or mean.shape[0] != len(states):
+            mean = self.planner.initial_mean(len(states))
+        if episode_start is not None:
+            mean = np.where(np.asarray(episode_start, dtype=bool).reshape(-1, 1, 1), 0.0, mean)
+        result = self.planner.plan(states, mean, self._terminal_cost(), self.n_iters)
+        return result.mean[:, 0].astype(self.action_space.dtype), self.planner.shift(result.mean)
+
+    def predict(
+        self,
+        observation: np.ndarray | dict[str, np.ndarray],
+        state: tuple[np.ndarray, ...] | None = None,
+        episode_start: np.ndarray | None = None,
+        deterministic: bool = False,
+    ) -> tuple[np.ndarray, tuple[np.ndarray, ...] | None]:
+        """Plan from ``observation["state"]`` and return the first action of each env's updated mean.
+
+        The warm-started means (n_envs, H, A) are the returned ``state``, as for recurrent policies:
+        ``evaluate_policy`` and rl-zoo3 pass it back. Called without ``state``, the model keeps them itself
+        between calls. ``episode_start[i]`` True restarts env i from the cold mean. MPPI is stochastic through its
+        samples: ``deterministic`` changes nothing.
+        """
+        states = self._states(observation)
+        single = np.asarray(observation["state"]).ndim == 1
+        mean = self._predict_mean if state is None else state[0]
+        actions, next_mean = self._plan(states, mean, episode_start)
+        if state is None:
+            self._predict_mean = next_mean
+        return (actions[0] if single else actions), (next_mean,)
+
+    def _sample_action(
+        self, learning_starts: int, action_noise: ActionNoise | None = None, n_envs: int = 1
+    ) -> tuple[np.ndarray, np.ndarray]:
+        # The planner explores from the first step (Algorithm 1): no random warm-up actions. Rollouts keep their own
+        # warm start, so predict() calls in callbacks (EvalCallback) do not disturb it.
+        action, self._rollout_mean = self._plan(self._states(self._last_obs), self._rollout_mean, None)
+        buffer_action = self.policy.scale_action(action)
+        if action_noise is not None:
+            buffer_action = np.clip(buffer_action + action_noise(), -1, 1)
+            action = self.policy.unscale_action(buffer_action)
+        return action, buffer_action
+
+    def _store_transition(self, replay_buffer, buffer_action, new_obs, reward, dones, infos) -> None:
+        super()._store_transition(replay_buffer, buffer_action, new_obs, reward, dones, infos)
+        if self._rollout_mean is not None:
+            self._rollout_mean[np.asarray(dones, dtype=bool)] = 0.0  # a new episode starts from the cold mean
+
+    def _setup_learn(self, *args, **kwargs):
+        self._rollout_mean = None
+        return super()._setup_learn(*args, **kwargs)
+
+    def train(self, gradient_steps: int, batch_size: int = 64) -> None:
+        assert self.planner is not None and self.replay_buffer is not None
+        self.policy.set_training_mode(True)
+        self._update_learning_rate(self.policy.optimizer)
+        target_cost = self._terminal_cost(use_target=True)
+        q_losses, free_energies = [], []
+        for _ in range(gradient_steps):
+            data = self.replay_buffer.sample(batch_size, env=self._vec_normalize_env)
+            next_states = data.next_observations["state"].cpu().numpy()  # (K, state_dim)
+            # All K next states in one batched planner call: K * N rollouts per iteration.
+            free_energy = self.planner.free_energy(next_states, target_cost, self.n_target_iters)  # (K,)
+            free_energy_th = th.as_tensor(free_energy, dtype=th.float32, device=self.device).unsqueeze(1)
+            target = -data.rewards + (1 - data.dones) * self.gamma * free_energy_th  # (K, 1), cost units
+            q_values = self.policy.q_net(data.observations["observation"].float(), data.actions.float())
+            loss = F.mse_loss(q_values, target)
+            self.policy.optimizer.zero_grad()
+            loss.backward()
+            self.policy.optimizer.step()
+            if self.policy.q_net_target is not None:
+                polyak_update(self.policy.q_net.parameters(), self.policy.q_net_target.parameters(), self.tau)
+            q_losses.append(loss.item())
+            free_energies.append(float(free_energy.mean()))
+        self._n_updates += gradient_steps
+        self.logger.record("train/n_updates", self._n_updates, exclude="tensorboard")
+        self.logger.record("train/q_loss", np.mean(q_losses))
+        self.logger.record("train/free_energy", np.mean(free_energies))
+
+    def learn(
+        self: SelfMPQ,
+        total_timesteps: int,
+        callback: MaybeCallback = None,
+        log_interval: int = 4,
+        tb_log_name: str | None = None,
+        reset_num_timesteps: bool = True,
+        progress_bar: bool = False,
+    ) -> SelfMPQ:
+        return super().learn(
+            total_timesteps=total_timesteps,
+            callback=callback,
+            log_interval=log_interval,
+            tb_log_name=tb_log_name or type(self).__name__,
+            reset_num_timesteps=reset_num_timesteps,
+            progress_bar=progress_bar,
+        )

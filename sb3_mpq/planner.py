@@ -1,0 +1,182 @@
+"""Infinite-horizon MPPI (Bhardwaj et al., "Information Theoretic Model Predictive Q-Learning", L4DC 2020, Sec. 3.2).
+
+Batched over E start states: every iteration samples N action sequences per state, rolls all E * N of them
+through the model in one call and moves each state's mean. Nothing here knows about Stable-Baselines3.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Protocol
+
+import numpy as np
+from gymnasium import spaces
+
+# terminal_cost(features (B, F), actions (B, A)) -> (B,): the cost-to-go Q(s_{H-1}, a_{H-1}).
+TerminalCost = Callable[[np.ndarray, np.ndarray], np.ndarray]
+
+# Finite stand-in for an infinite or NaN sample cost: the sample gets (numerically) zero weight, and when every
+# sample is non-finite the update is uniform and the free energy stays finite instead of NaN.
+NONFINITE_COST = 1e30
+
+
+class BatchedModel(Protocol):
+    """What the planner needs from a model of the system (implemented by the envs, duck-typed)."""
+
+    action_space: spaces.Box
+    state_dim: int
+    feature_dim: int
+
+    def rollout(self, states: np.ndarray, actions: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """states (B, state_dim), actions (B, H, A) -> costs (B, H) with costs[:, t] = c(s_t, a_t),
+        and the Q-features (B, feature_dim) of s_{H-1}."""
+        ...
+
+    def seed(self, seed: int | None = None) -> None: ...
+
+
+@dataclass
+class PlanResult:
+    mean: np.ndarray  # (E, H, A) the updated control means
+    free_energy: np.ndarray  # (E,) from the samples of the last iteration
+    n_nonfinite: int  # samples of the last iteration whose cost was inf or NaN
+
+
+class MPPIPlanner:
+    """Batched infinite-horizon MPPI with a terminal soft Q-function.
+
+    Sample cost of sequence n from state s, with actions a_t = u_t + eps_t (clipped to the bounds; eps is the noise
+    actually applied after clipping):
+
+        S_n = sum_{t=0}^{H-2} gamma^t c(s_t, a_t) + gamma^{H-1} Q(s_{H-1}, a_{H-1})
+              + lambda * sum_{t=0}^{H-1} 1/2 u_t^T Sigma^-1 (u_t + 2 eps_t)
+
+    Without a terminal cost the last step costs c(s_{H-1}, a_{H-1}) (plain finite-horizon MPPI, value 0 after H).
+    Weights w = softmax(-S / lambda), update u_t <- u_t + alpha * sum_n w_n eps_t^n, and the free energy
+    F(s) = -lambda * log(1/N sum_n exp(-S_n / lambda)). With H = 1, F is the soft value of sampled actions.
+
+    :param model: batched model of the (biased) system
+    :param horizon: H, the number of actions per sequence (>= 1)
+    :param n_samples: N, sequences per start state (>= 1)
+    :param noise_cov: diagonal of Sigma, a scalar or one value per action dimension (> 0)
+    :param temperature: lambda (> 0)
+    :param step_size: alpha, the fraction of the weighted noise added to the mean (> 0)
+    :param gamma: discount factor in (0, 1]
+    :param seed: seed of the sampling noise
+    """
+
+    def __init__(
+        self,
+        model: BatchedModel,
+        horizon: int,
+        n_samples: int,
+        noise_cov: float | np.ndarray,
+        temperature: float,
+        step_size: float,
+        gamma: float,
+        seed: int | None = None,
+    ):
+        if int(horizon) != horizon or horizon < 1:
+            raise ValueError(f"horizon must be an integer >= 1 (1 is soft Q-learning), got {horizon}")
+        if int(n_samples) != n_samples or n_samples < 1:
+            raise ValueError(f"n_samples must be an integer >= 1, got {n_samples}")
+        if not np.isfinite(temperature) or temperature <= 0:
+            raise ValueError(f"temperature (lambda) must be > 0, got {temperature}; the paper uses 0.01 to 0.15")
+        if not np.isfinite(step_size) or step_size <= 0:
+            raise ValueError(f"step_size (alpha) must be > 0, got {step_size}")
+        if not 0 < gamma <= 1:
+            raise ValueError(f"gamma must be in (0, 1], got {gamma}")
+        space = model.action_space
+        if not isinstance(space, spaces.Box):
+            raise TypeError(f"MPPI needs a continuous (Box) action space, the model has {space}")
+        if not (np.all(np.isfinite(space.low)) and np.all(np.isfinite(space.high))):
+            raise ValueError(
+                f"MPPI clips samples to the action bounds, which must be finite: low={space.low}, high={space.high}"
+            )
+        action_dim = int(np.prod(space.shape))
+        cov = np.broadcast_to(np.asarray(noise_cov, dtype=np.float64), (action_dim,)).copy()
+        if not np.all(np.isfinite(cov)) or np.any(cov <= 0):
+            raise ValueError(f"noise_cov (the diagonal of Sigma) must be positive and finite, got {noise_cov}")
+
+        self.model = model
+        self.horizon = int(horizon)
+        self.n_samples = int(n_samples)
+        self.temperature = float(temperature)
+        self.step_size = float(step_size)
+        self.gamma = float(gamma)
+        self.action_dim = action_dim
+        self.noise_std = np.sqrt(cov)  # (A,)
+        self.inv_cov = 1.0 / cov  # (A,)
+        self.low = space.low.astype(np.float64).reshape(-1)
+        self.high = space.high.astype(np.float64).reshape(-1)
+        self.discounts = self.gamma ** np.arange(self.horizon)  # (H,)
+        self.rng = np.random.default_rng(seed)
+
+    def seed(self, seed: int | None = None) -> None:
+        self.rng = np.random.default_rng(seed)
+
+    def initial_mean(self, n_states: int) -> np.ndarray:
+        """The cold start: zero mean, the prior's, shape (E, H, A)."""
+        return np.zeros((n_states, self.horizon, self.action_dim))
+
+    @staticmethod
+    def shift(mean: np.ndarray) -> np.ndarray:
+        """Warm start for the next time step: drop the executed action, append the prior's zero."""
+        shifted = np.empty_like(mean)
+        shifted[:, :-1] = mean[:, 1:]
+        shifted[:, -1] = 0.0
+        return shifted
+
+    def sample_costs(
+        self, states: np.ndarray, mean: np.ndarray, terminal_cost: TerminalCost | None
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """Sample N sequences around ``mean`` (E, H, A) and return (S (E, N), applied noise eps (E, N, H, A))."""
+        n_states, horizon, action_dim = mean.shape
+        noise = self.rng.standard_normal((n_states, self.n_samples, horizon, action_dim)) * self.noise_std
+        actions = np.clip(mean[:, None] + noise, self.low, self.high)  # (E, N, H, A)
+        eps = actions - mean[:, None]  # (E, N, H, A)
+        flat_actions = actions.reshape(n_states * self.n_samples, horizon, action_dim)
+        flat_states = np.repeat(states, self.n_samples, axis=0)  # (E * N, state_dim)
+        costs, features = self.model.rollout(flat_states, flat_actions)  # (E * N, H), (E * N, F)
+        if terminal_cost is None:
+            path_cost = costs @ self.discounts
+        else:
+            terminal = np.asarray(terminal_cost(features, flat_actions[:, -1]), dtype=np.float64).reshape(-1)
+            path_cost = costs[:, :-1] @ self.discounts[:-1] + self.discounts[-1] * terminal
+        control_cost = 0.5 * np.einsum("ehd,enhd->en", mean * self.inv_cov, mean[:, None] + 2 * eps)  # (E, N)
+        return path_cost.reshape(n_states, self.n_samples) + self.temperature * control_cost, eps
+
+    def plan(
+        self,
+        states: np.ndarray,
+        mean: np.ndarray | None = None,
+        terminal_cost: TerminalCost | None = None,
+        n_iters: int = 1,
+    ) -> PlanResult:
+        """Run ``n_iters`` MPPI updates from ``states`` (E, state_dim), starting at ``mean`` (E, H, A; None: cold)."""
+        if n_iters < 1:
+            raise ValueError(f"n_iters must be >= 1, got {n_iters}")
+        states = np.asarray(states, dtype=np.float64)
+        if states.ndim != 2:
+            raise ValueError(f"states must have shape (n_states, state_dim), got {states.shape}")
+        mean = self.initial_mean(len(states)) if mean is None else np.array(mean, dtype=np.float64)
+        if mean.shape != (len(states), self.horizon, self.action_dim):
+            raise ValueError(f"mean must have shape {(len(states), self.horizon, self.action_dim)}, got {mean.shape}")
+        for _ in range(n_iters):
+            sample_costs, eps = self.sample_costs(states, mean, terminal_cost)
+            nonfinite = ~np.isfinite(sample_costs)
+            sample_costs = np.where(nonfinite, NONFINITE_COST, sample_costs)
+            log_weights = -sample_costs / self.temperature
+            max_log_weight = log_weights.max(axis=1, keepdims=True)  # (E, 1): shift so exp never overflows
+            unnormalized = np.exp(log_weights - max_log_weight)  # (E, N), the best sample is 1
+            total = unnormalized.sum(axis=1, keepdims=True)
+            weights = unnormalized / total  # (E, N), each row sums to 1
+            log_norm = max_log_weight + np.log(total)  # (E, 1) = logsumexp(-S / lambda)
+            mean = np.clip(mean + self.step_size * np.einsum("en,enhd->ehd", weights, eps), self.low, self.high)
+        free_energy = -self.temperature * (log_norm[:, 0] - np.log(self.n_samples))
+        return PlanResult(mean=mean, free_energy=free_energy, n_nonfinite=int(nonfinite.sum()))
+
+    def free_energy(self, states: np.ndarray, terminal_cost: TerminalCost | None = None, n_iters: int = 1) -> np.ndarray:
+        """F(s) (E,) after ``n_iters`` cold-started iterations: the soft value used in MPQ's Q targets."""
+        return self.plan(states, None, terminal_cost, n_iters).free_energy

@@ -1,0 +1,164 @@
+"""MPQ, SoftQ and MPPI through the SB3 API: learn, predict, evaluate, save/load, logs."""
+
+import csv
+
+import gymnasium as gym
+import numpy as np
+import pytest
+import torch as th
+from stable_baselines3.common.env_util import make_vec_env
+from stable_baselines3.common.evaluation import evaluate_policy
+from stable_baselines3.common.logger import configure
+
+import mpq_envs  # noqa: F401
+from sb3_mpq import MPPI, MPQ, SoftQ
+
+ENV_ID = "MPQ/PendulumSwingup-v0"
+SMALL = dict(horizon=4, n_samples=8, learning_starts=50, batch_size=16)
+
+
+@pytest.mark.parametrize("model_class", [MPQ, SoftQ, MPPI])
+def test_learn_and_predict(model_class):
+    kwargs = dict(horizon=4, n_samples=8) if model_class is MPPI else dict(SMALL)
+    if model_class is SoftQ:
+        kwargs.pop("horizon")
+    model = model_class("MlpPolicy", ENV_ID, seed=0, **kwargs).learn(250)
+    assert model.num_timesteps == 250
+    obs = model.env.reset()
+    actions, _ = model.predict(obs)
+    assert actions.shape == (1, 1) and np.all(np.abs(actions) <= 2.0)
+    single_obs, _ = gym.make(ENV_ID).reset(seed=0)
+    action, _ = model.predict(single_obs)
+    assert action.shape == (1,)
+
+
+def test_paper_defaults_and_model_env():
+    model = MPQ("MlpPolicy", ENV_ID)
+    assert (model.horizon, model.n_samples, model.noise_cov, model.temperature, model.step_size) == (8, 24, 4.0, 0.15, 0.5)
+    assert model.gamma == 0.9 and model.n_target_iters == 3 and model.n_iters == 1
+    assert model.model_env == ENV_ID and model.model_env_kwargs == {"dynamics": "biased"}
+    assert model.planner.model.dynamics == "biased"
+    assert model.policy.q_net_target is None  # MPQ uses no target network
+    assert SoftQ("MlpPolicy", ENV_ID).policy.q_net_target is not None
+    assert SoftQ("MlpPolicy", ENV_ID).horizon == 1
+    true_mppi = MPPI("MlpPolicy", ENV_ID, horizon=32, model_env_kwargs={"dynamics": "true"})
+    assert true_mppi.planner.model.dynamics == "true" and true_mppi.planner.horizon == 32
+
+
+def test_default_q_network_is_the_papers():
+    model = MPQ("MlpPolicy", ENV_ID)
+    layers = list(model.policy.q_net.net)
+    linear = [layer for layer in layers if isinstance(layer, th.nn.Linear)]
+    assert [(layer.in_features, layer.out_features) for layer in linear] == [(4, 100), (100, 100), (100, 1)]
+    assert sum(isinstance(layer, th.nn.Tanh) for layer in layers) == 2
+    assert isinstance(model.policy.optimizer, th.optim.Adam)
+    assert model.policy.optimizer.param_groups[0]["lr"] == 1e-3
+
+
+def test_training_logs_q_loss_and_free_energy(tmp_path):
+    model = MPQ("MlpPolicy", ENV_ID, seed=0, **SMALL)
+    model.set_logger(configure(str(tmp_path), ["csv"]))
+    model.learn(600, log_interval=1)
+    with open(tmp_path / "progress.csv") as file:
+        rows = list(csv.DictReader(file))
+    for column in ["train/q_loss", "train/free_energy", "rollout/ep_rew_mean", "time/total_timesteps"]:
+        assert rows[-1][column] != "", column
+    assert np.isfinite(float(rows[-1]["train/q_loss"]))
+    assert float(rows[-1]["train/free_energy"]) > 0  # costs are positive, so is their soft value
+
+
+def test_train_regresses_q_on_free_energy_targets():
+    # y = c + gamma * (1 - done) * F(s'), with F from the planner at the batch's next states, n_target_iters iterations.
+    model = MPQ("MlpPolicy", ENV_ID, seed=0, **SMALL).learn(200)
+    buffer = model.replay_buffer
+    next_states = buffer.next_observations["state"][: buffer.pos, 0]
+    calls = []
+
+    def fake_free_energy(states, terminal_cost, n_iters):
+        calls.append((states, n_iters))
+        return np.sin(states[:, 0]) * 5.0 + 10.0  # a known function of s'
+
+    model.planner.free_energy = fake_free_energy
+    model.policy.optimizer.param_groups[0]["lr"] = 3e-3
+    model.learning_rate = model.lr_schedule = lambda _: 3e-3
+    model.train(gradient_steps=1500, batch_size=64)
+    assert all(n_iters == model.n_target_iters for _, n_iters in calls)
+    assert all(len(states) == 64 for states, _ in calls)  # one batched planner call per minibatch
+    assert np.isin(calls[0][0][:, 0], next_states[:, 0]).all()
+
+    obs = th.as_tensor(buffer.observations["observation"][: buffer.pos, 0])
+    actions = th.as_tensor(buffer.actions[: buffer.pos, 0])
+    target = -buffer.rewards[: buffer.pos, 0] + model.gamma * (np.sin(next_states[:, 0]) * 5.0 + 10.0)
+    with th.no_grad():
+        q = model.policy.q_net(obs, actions).squeeze(-1).numpy()
+    assert np.sqrt(np.mean((q - target) ** 2)) < 0.2 * np.std(target)
+
+
+def test_predict_episode_start_resets_the_warm_start():
+    model = MPQ("MlpPolicy", ENV_ID, seed=0, horizon=4, n_samples=8)
+    obs, _ = gym.make(ENV_ID).reset(seed=0)
+    model.set_random_seed(5)
+    fresh, _ = model.predict(obs, episode_start=np.array([True]))
+    model.predict(obs)
+    model.predict(obs)  # a warm mean now
+    model.set_random_seed(5)
+    warm, _ = model.predict(obs)
+    model.set_random_seed(5)
+    reset, _ = model.predict(obs, episode_start=np.array([True]))
+    np.testing.assert_array_equal(fresh, reset)
+    assert not np.array_equal(fresh, warm)
+
+
+def test_warm_start_travels_in_the_returned_state():
+    model = MPQ("MlpPolicy", ENV_ID, seed=0, horizon=4, n_samples=8)
+    obs, _ = gym.make(ENV_ID).reset(seed=0)
+    action, state = model.predict(obs, episode_start=np.array([True]))
+    assert state[0].shape == (1, 4, 1)
+    np.testing.assert_array_equal(state[0][0, -1], 0.0)  # shifted: the prior's zero appended
+    kept = model._predict_mean.copy()
+    model.set_random_seed(1)
+    explicit, _ = model.predict(obs, state=state)
+    np.testing.assert_array_equal(model._predict_mean, kept)  # an explicit state leaves the model's own alone
+    model.set_random_seed(1)
+    implicit, _ = model.predict(obs)
+    np.testing.assert_array_equal(explicit, implicit)
+
+
+def test_many_envs_and_evaluate_policy():
+    env = make_vec_env(ENV_ID, n_envs=2, seed=0)
+    model = MPQ("MlpPolicy", env, seed=0, **SMALL).learn(200)
+    assert model.num_timesteps == 200 and model._rollout_mean.shape == (2, 4, 1)
+    mean_reward, std_reward = evaluate_policy(model, make_vec_env(ENV_ID, n_envs=2, seed=1), n_eval_episodes=2)
+    assert np.isfinite(mean_reward) and mean_reward < 0
+
+
+@pytest.mark.parametrize("model_class", [MPQ, SoftQ, MPPI])
+def test_save_load_round_trip(tmp_path, model_class):
+    kwargs = dict(horizon=4, n_samples=8, temperature=0.2) if model_class is MPPI else dict(SMALL, temperature=0.2)
+    if model_class is SoftQ:
+        kwargs.pop("horizon")
+    model = model_class("MlpPolicy", ENV_ID, seed=0, model_env_kwargs={"dynamics": {"m": 1.2}}, **kwargs).learn(120)
+    model.save(tmp_path / "model.zip")
+    obs, _ = gym.make(ENV_ID).reset(seed=3)
+
+    for env in [None, gym.make(ENV_ID)]:
+        loaded = model_class.load(tmp_path / "model.zip", env=env)
+        for name in ["horizon", "n_samples", "noise_cov", "temperature", "step_size", "gamma", "n_iters", "n_target_iters"]:
+            assert getattr(loaded, name) == getattr(model, name), name
+        assert loaded.model_env_kwargs == {"dynamics": {"m": 1.2}}
+        assert loaded.planner is not None and loaded.planner.model.dynamics == {"m": 1.2, "l": 1.0}
+        for key, value in model.policy.state_dict().items():
+            th.testing.assert_close(loaded.policy.state_dict()[key], value)
+        actions = []
+        for agent in (model, loaded):
+            agent.set_random_seed(11)
+            actions.append(agent.predict(obs, episode_start=np.array([True]))[0])
+        np.testing.assert_array_equal(actions[0], actions[1])
+
+
+def test_loaded_model_keeps_learning(tmp_path):
+    model = MPQ("MlpPolicy", ENV_ID, seed=0, **SMALL).learn(100)
+    model.save(tmp_path / "model")
+    loaded = MPQ.load(tmp_path / "model", env=gym.make(ENV_ID))
+    loaded.learn(100, reset_num_timesteps=False)
+    assert loaded.num_timesteps == 200
