@@ -129,15 +129,15 @@ class MPPIPlanner:
         return shifted
 
     def sample_costs(
-        self, states: np.ndarray, mean: np.ndarray, terminal_cost: TerminalCost | None
+        self, flat_states: np.ndarray, mean: np.ndarray, terminal_cost: TerminalCost | None
     ) -> tuple[np.ndarray, np.ndarray]:
-        """Sample N sequences around ``mean`` (E, H, A) and return (S (E, N), applied noise eps (E, N, H, A))."""
+        """Sample N sequences around ``mean`` (E, H, A) from ``flat_states`` (E * N, state_dim), each start state
+        repeated N times, and return (S (E, N), applied noise eps (E, N, H, A))."""
         n_states, horizon, action_dim = mean.shape
         noise = self.rng.standard_normal((n_states, self.n_samples, horizon, action_dim)) * self.noise_std
         actions = np.clip(mean[:, None] + noise, self.low, self.high)  # (E, N, H, A)
         eps = actions - mean[:, None]  # (E, N, H, A)
         flat_actions = actions.reshape(n_states * self.n_samples, horizon, action_dim)
-        flat_states = np.repeat(states, self.n_samples, axis=0)  # (E * N, state_dim)
         costs, features = self.model.rollout(flat_states, flat_actions)  # (E * N, H), (E * N, F)
         if terminal_cost is None:
             path_cost = costs @ self.discounts
@@ -163,8 +163,9 @@ class MPPIPlanner:
         mean = self.initial_mean(len(states)) if mean is None else np.array(mean, dtype=np.float64)
         if mean.shape != (len(states), self.horizon, self.action_dim):
             raise ValueError(f"mean must have shape {(len(states), self.horizon, self.action_dim)}, got {mean.shape}")
+        flat_states = np.repeat(states, self.n_samples, axis=0)  # (E * N, state_dim)
         for _ in range(n_iters):
-            sample_costs, eps = self.sample_costs(states, mean, terminal_cost)
+            sample_costs, eps = self.sample_costs(flat_states, mean, terminal_cost)
             nonfinite = ~np.isfinite(sample_costs)
             sample_costs = np.where(nonfinite, NONFINITE_COST, sample_costs)
             log_weights = -sample_costs / self.temperature

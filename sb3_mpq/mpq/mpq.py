@@ -102,7 +102,7 @@ class MPQ(OffPolicyAlgorithm):
         learning_rate: float | Schedule = 1e-3,
         buffer_size: int = 1_000_000,
         learning_starts: int = 100,
-        batch_size: int = 64,
+        batch_size: int = 128,
         tau: float = 0.005,
         train_freq: int | tuple[int, str] = 1,
         gradient_steps: int = 1,
