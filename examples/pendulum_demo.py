@@ -74,7 +74,8 @@ def main() -> None:
         results[name] = list(evaluate(agent, args.eval_episodes))
         wall[f"{name} eval"] = time.perf_counter() - start
 
-    print(f"\nEpisode cost on the real pendulum, {args.eval_episodes} seeded start states (lower is better)")
+    print(f"\nEpisode cost on the real pendulum from {args.eval_episodes} seeded start states (lower is better);")
+    print(f"MPQ: over its {len(args.seeds)} training seeds, so {len(args.seeds) * args.eval_episodes} episodes")
     print(f"{'agent':<34} {'mean':>9} {'std':>8} {'median':>9}")
     for name, costs in results.items():
         print(f"{name:<34} {np.mean(costs):9.1f} {np.std(costs):8.1f} {np.median(costs):9.1f}")
