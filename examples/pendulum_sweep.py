@@ -1,0 +1,40 @@
+"""MPQ settings sweep on PendulumSwingup: train with each setting and seed, evaluate on fixed start states.
+
+Each ``--config`` is a JSON dict of MPQ keyword arguments; each is trained for ``--timesteps`` steps per seed and
+evaluated on the 10 start states of seeds 1000..1009 of the real pendulum (mean episode cost, lower is better).
+
+    python examples/pendulum_sweep.py --seeds 0 1 --config '{}' '{"n_samples": 48}' '{"gradient_steps": 4}'
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+
+import gymnasium as gym
+import numpy as np
+
+import mpq_envs  # noqa: F401
+from sb3_mpq import MPQ
+from sb3_mpq.evaluation import evaluate_on_seeds
+
+ENV_ID = "MPQ/PendulumSwingup-v0"
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--config", nargs="+", default=["{}"], help="JSON dicts of MPQ keyword arguments")
+    parser.add_argument("--seeds", type=int, nargs="+", default=[0, 1])
+    parser.add_argument("--timesteps", type=int, default=4000)
+    args = parser.parse_args()
+    env = gym.make(ENV_ID)
+    for config in args.config:
+        costs = []
+        for seed in args.seeds:
+            model = MPQ("MlpPolicy", ENV_ID, seed=seed, **json.loads(config)).learn(args.timesteps)
+            costs.append(float(evaluate_on_seeds(model, env, range(1000, 1010)).mean()))
+        print(f"{config:<60} per seed {np.round(costs, 1).tolist()}  mean {np.mean(costs):.1f}", flush=True)
+
+
+if __name__ == "__main__":
+    main()
