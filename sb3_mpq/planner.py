@@ -40,7 +40,24 @@ class BatchedModel(Protocol):
 class PlanResult:
     mean: np.ndarray  # (E, H, A) the updated control means
     free_energy: np.ndarray  # (E,) from the samples of the last iteration
-    n_nonfinite: int  # samples of the last iteration whose cost was inf or NaN
+    n_nonfinite: np.ndarray  # (E,) samples, over all iterations, whose cost was inf or NaN (given zero weight)
+    all_nonfinite: np.ndarray  # (E,) bool: every sample of the last iteration was inf or NaN, the free energy is junk
+
+
+def softmin(sample_costs: np.ndarray, temperature: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """MPPI's weights and free energy of sample costs S (E, N) at temperature lambda.
+
+    Returns (w (E, N) = softmax(-S / lambda) per row, F (E,) = -lambda * log(1/N sum_n exp(-S_n / lambda)),
+    non-finite mask (E, N)). Non-finite costs count as NONFINITE_COST, so F is never NaN and the weights always form a
+    distribution (uniform when every sample is non-finite).
+    """
+    nonfinite = ~np.isfinite(sample_costs)
+    log_weights = -np.where(nonfinite, NONFINITE_COST, sample_costs) / temperature  # (E, N)
+    max_log_weight = log_weights.max(axis=1, keepdims=True)  # (E, 1): shift so exp never overflows
+    unnormalized = np.exp(log_weights - max_log_weight)  # (E, N), the best sample is 1
+    total = unnormalized.sum(axis=1, keepdims=True)  # (E, 1), in [1, N]
+    log_mean_exp = max_log_weight[:, 0] + np.log(total[:, 0]) - np.log(sample_costs.shape[1])  # (E,)
+    return unnormalized / total, -temperature * log_mean_exp, nonfinite
 
 
 class MPPIPlanner:
@@ -139,13 +156,14 @@ class MPPIPlanner:
         eps = actions - mean[:, None]  # (E, N, H, A)
         flat_actions = actions.reshape(n_states * self.n_samples, horizon, action_dim)
         costs, features = self.model.rollout(flat_states, flat_actions)  # (E * N, H), (E * N, F)
-        if terminal_cost is None:
-            path_cost = costs @ self.discounts
-        else:
-            terminal = np.asarray(terminal_cost(features, flat_actions[:, -1]), dtype=np.float64).reshape(-1)
-            path_cost = costs[:, :-1] @ self.discounts[:-1] + self.discounts[-1] * terminal
-        control_cost = 0.5 * np.einsum("ehd,enhd->en", mean * self.inv_cov, mean[:, None] + 2 * eps)  # (E, N)
-        return path_cost.reshape(n_states, self.n_samples) + self.temperature * control_cost, eps
+        with np.errstate(invalid="ignore", over="ignore"):  # inf / NaN costs are expected faults: softmin handles them
+            if terminal_cost is None:
+                path_cost = costs @ self.discounts
+            else:
+                terminal = np.asarray(terminal_cost(features, flat_actions[:, -1]), dtype=np.float64).reshape(-1)
+                path_cost = costs[:, :-1] @ self.discounts[:-1] + self.discounts[-1] * terminal
+            control_cost = 0.5 * np.einsum("ehd,enhd->en", mean * self.inv_cov, mean[:, None] + 2 * eps)  # (E, N)
+            return path_cost.reshape(n_states, self.n_samples) + self.temperature * control_cost, eps
 
     def plan(
         self,
@@ -164,19 +182,13 @@ class MPPIPlanner:
         if mean.shape != (len(states), self.horizon, self.action_dim):
             raise ValueError(f"mean must have shape {(len(states), self.horizon, self.action_dim)}, got {mean.shape}")
         flat_states = np.repeat(states, self.n_samples, axis=0)  # (E * N, state_dim)
+        n_nonfinite = np.zeros(len(states), dtype=np.int64)
         for _ in range(n_iters):
             sample_costs, eps = self.sample_costs(flat_states, mean, terminal_cost)
-            nonfinite = ~np.isfinite(sample_costs)
-            sample_costs = np.where(nonfinite, NONFINITE_COST, sample_costs)
-            log_weights = -sample_costs / self.temperature
-            max_log_weight = log_weights.max(axis=1, keepdims=True)  # (E, 1): shift so exp never overflows
-            unnormalized = np.exp(log_weights - max_log_weight)  # (E, N), the best sample is 1
-            total = unnormalized.sum(axis=1, keepdims=True)
-            weights = unnormalized / total  # (E, N), each row sums to 1
-            log_norm = max_log_weight + np.log(total)  # (E, 1) = logsumexp(-S / lambda)
+            weights, free_energy, nonfinite = softmin(sample_costs, self.temperature)
+            n_nonfinite += nonfinite.sum(axis=1)
             mean = np.clip(mean + self.step_size * np.einsum("en,enhd->ehd", weights, eps), self.low, self.high)
-        free_energy = -self.temperature * (log_norm[:, 0] - np.log(self.n_samples))
-        return PlanResult(mean=mean, free_energy=free_energy, n_nonfinite=int(nonfinite.sum()))
+        return PlanResult(mean=mean, free_energy=free_energy, n_nonfinite=n_nonfinite, all_nonfinite=nonfinite.all(axis=1))
 
     def free_energy(self, states: np.ndarray, terminal_cost: TerminalCost | None = None, n_iters: int = 1) -> np.ndarray:
         """F(s) (E,) after ``n_iters`` cold-started iterations: the soft value used in MPQ's Q targets."""

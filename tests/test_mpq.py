@@ -12,6 +12,7 @@ from stable_baselines3.common.logger import configure
 
 import mpq_envs  # noqa: F401
 from sb3_mpq import MPPI, MPQ, SoftQ
+from sb3_mpq.planner import PlanResult
 
 ENV_ID = "MPQ/PendulumSwingup-v0"
 SMALL = dict(horizon=4, n_samples=8, learning_starts=50, batch_size=16)
@@ -74,16 +75,18 @@ def test_train_regresses_q_on_free_energy_targets():
     next_states = buffer.next_observations["state"][: buffer.pos, 0]
     calls = []
 
-    def fake_free_energy(states, terminal_cost, n_iters):
-        calls.append((states, n_iters))
-        return np.sin(states[:, 0]) * 5.0 + 10.0  # a known function of s'
+    def fake_plan(states, mean, terminal_cost, n_iters):
+        calls.append((states, mean, n_iters))
+        n_states = len(states)
+        free_energy = np.sin(states[:, 0]) * 5.0 + 10.0  # a known function of s'
+        return PlanResult(np.zeros((n_states, 4, 1)), free_energy, np.zeros(n_states, int), np.zeros(n_states, bool))
 
-    model.planner.free_energy = fake_free_energy
+    model.planner.plan = fake_plan
     model.policy.optimizer.param_groups[0]["lr"] = 3e-3
     model.learning_rate = model.lr_schedule = lambda _: 3e-3
     model.train(gradient_steps=1500, batch_size=64)
-    assert all(n_iters == model.n_target_iters for _, n_iters in calls)
-    assert all(len(states) == 64 for states, _ in calls)  # one batched planner call per minibatch
+    assert all(n_iters == model.n_target_iters and mean is None for _, mean, n_iters in calls)  # cold-started
+    assert all(len(states) == 64 for states, _, _ in calls)  # one batched planner call per minibatch
     assert np.isin(calls[0][0][:, 0], next_states[:, 0]).all()
 
     obs = th.as_tensor(buffer.observations["observation"][: buffer.pos, 0])

@@ -1,6 +1,7 @@
 from __future__ import annotations
 
 import dataclasses
+import warnings
 from typing import Any, ClassVar, TypeVar
 
 import gymnasium as gym
@@ -8,18 +9,19 @@ import numpy as np
 import torch as th
 from gymnasium import spaces
 from gymnasium.envs.registration import EnvSpec
+from stable_baselines3.common.base_class import maybe_make_env
 from stable_baselines3.common.buffers import ReplayBuffer
 from stable_baselines3.common.noise import ActionNoise
 from stable_baselines3.common.off_policy_algorithm import OffPolicyAlgorithm
 from stable_baselines3.common.policies import BasePolicy
 from stable_baselines3.common.type_aliases import GymEnv, MaybeCallback, Schedule
 from stable_baselines3.common.utils import polyak_update
-from stable_baselines3.common.vec_env import VecEnv
+from stable_baselines3.common.vec_env import VecEnv, VecNormalize
 from torch.nn import functional as F
 
 from sb3_mpq.defaults import default_noise_cov, planner_defaults
 from sb3_mpq.mpq.policies import MlpPolicy, MPQPolicy, QNetwork
-from sb3_mpq.planner import MPPIPlanner, TerminalCost
+from sb3_mpq.planner import MPPIPlanner, PlanResult, TerminalCost
 
 SelfMPQ = TypeVar("SelfMPQ", bound="MPQ")
 
@@ -33,6 +35,16 @@ def find_env_spec(env: GymEnv | str | None) -> EnvSpec | None:
     if isinstance(env, VecEnv):
         return env.get_attr("spec", indices=[0])[0]
     return env.spec
+
+
+def _check_action_bounds(action_space: spaces.Space | None, name: str) -> None:
+    if isinstance(action_space, spaces.Box) and not (
+        np.all(np.isfinite(action_space.low)) and np.all(np.isfinite(action_space.high))
+    ):
+        raise ValueError(
+            f"{name} clips planned actions to the action bounds, which must be finite: low={action_space.low}, "
+            f"high={action_space.high}. Give the env's action space the actuator limits."
+        )
 
 
 class MPQ(OffPolicyAlgorithm):
@@ -125,6 +137,8 @@ class MPQ(OffPolicyAlgorithm):
                 "Pass model_env='<registered env id>' (and model_env_kwargs) explicitly."
             )
         defaults = planner_defaults(model_env or (real_spec.id if real_spec else None))
+        env = maybe_make_env(env, verbose)  # SB3 would make it too; made here to check the bounds before SB3 asserts
+        _check_action_bounds(getattr(env, "action_space", None), type(self).__name__)
         super().__init__(
             # A class, not the alias: SB3 rejects the name "MlpPolicy" with Dict observations.
             self._get_policy_from_name(policy) if isinstance(policy, str) else policy,
@@ -169,6 +183,9 @@ class MPQ(OffPolicyAlgorithm):
         # (n_envs, H, A) warm-started means: one set for the training rollouts, one for predict() without state
         self._rollout_mean: np.ndarray | None = None
         self._predict_mean: np.ndarray | None = None
+        # Planner samples whose cost or Q value was inf / NaN (given zero weight), while acting and in the targets
+        self.n_nonfinite_samples = {"rollout": 0, "train": 0}
+        self.n_dropped_targets = 0
 
         if _init_setup_model:
             self._setup_model()
@@ -197,6 +214,34 @@ class MPQ(OffPolicyAlgorithm):
                 raise ValueError(f"observation['{key}'] must be a 1-D Box, got {space[key]}")
         if not np.issubdtype(space["state"].dtype, np.floating):
             raise ValueError(f"observation['state'] must have a float dtype, got {space['state'].dtype}")
+        if space["state"].dtype != np.float64:
+            warnings.warn(
+                f"observation['state'] is {space['state'].dtype}: the planner resets its model to rounded states and its "
+                "rollouts drift from the real system's. Return the state as float64.",
+                stacklevel=3,
+            )
+        self._check_vec_normalize(self._vec_normalize_env)
+
+    def _check_vec_normalize(self, vec_normalize: VecNormalize | None) -> None:
+        if vec_normalize is None or not (vec_normalize.norm_obs or vec_normalize.norm_reward):
+            return
+        keys = vec_normalize.norm_obs_keys if vec_normalize.norm_obs else []
+        if "state" in keys:
+            raise ValueError(
+                "VecNormalize normalizes observation['state']: the planner would reset its model to normalized states. "
+                "MPQ needs raw states, features and rewards (its planner adds the model's raw costs to the Q-values): "
+                "remove VecNormalize, or create it with norm_obs=False, norm_reward=False."
+            )
+        raise ValueError(
+            f"VecNormalize normalizes {'the observations ' + str(keys) if keys else ''}"
+            f"{' and ' if keys and vec_normalize.norm_reward else ''}{'the rewards' if vec_normalize.norm_reward else ''}: "
+            "MPQ's planner feeds the model's raw features and costs to the same Q-function, so the Q-function must "
+            "learn from raw ones too. Remove VecNormalize, or create it with norm_obs=False, norm_reward=False."
+        )
+
+    def set_env(self, env: GymEnv, force_reset: bool = True) -> None:
+        super().set_env(env, force_reset)
+        self._check_vec_normalize(self._vec_normalize_env)
 
     def _build_planner(self) -> None:
         """Build the model env and the planner from picklable settings (at creation and on load)."""
@@ -251,6 +296,10 @@ class MPQ(OffPolicyAlgorithm):
     def _excluded_save_params(self) -> list[str]:
         return [*super()._excluded_save_params(), "planner", "_model_env", "_rollout_mean", "_predict_mean"]
 
+    def _get_torch_save_params(self) -> tuple[list[str], list[str]]:
+        # The Adam moments are saved too: a resumed run continues the same optimization.
+        return ["policy", "policy.optimizer"], []
+
     def _terminal_cost(self, use_target: bool = False) -> TerminalCost | None:
         """Q(s_{H-1}, a_{H-1}) for the planner, from the Q-network (or its target copy)."""
         q_net: QNetwork = (
@@ -273,7 +322,30 @@ class MPQ(OffPolicyAlgorithm):
                 f"got {type(observation).__name__}"
             )
         assert self.planner is not None, "The planner is not built: create the model with _init_setup_model=True"
-        return np.asarray(observation["state"], dtype=np.float64).reshape(-1, self.planner.model.state_dim)
+        state_dim = self.planner.model.state_dim
+        states = np.asarray(observation["state"])
+        if states.dtype.kind not in "fiu":
+            raise TypeError(f"observation['state'] must be numbers, got dtype {states.dtype}")
+        if states.ndim not in (1, 2) or states.shape[-1] != state_dim:
+            raise ValueError(
+                f"observation['state'] must have shape ({state_dim},) for one env or (n_envs, {state_dim}), got "
+                f"{states.shape}. Pass the observation the env (or VecEnv) returned, unchanged."
+            )
+        return states.astype(np.float64).reshape(-1, state_dim)
+
+    def _count_nonfinite(self, result: PlanResult, where: str) -> int:
+        """Count (and warn once about) planner samples with inf / NaN costs; they got zero weight."""
+        n_nonfinite = int(result.n_nonfinite.sum())
+        if n_nonfinite:
+            if self.n_nonfinite_samples["rollout"] + self.n_nonfinite_samples["train"] == 0:
+                warnings.warn(
+                    f"{n_nonfinite} planner samples had an inf or NaN cost or Q-value ({where}); they get zero weight. "
+                    f"Counted in {where}/n_nonfinite_samples. Check the model env and the Q-network if this persists.",
+                    RuntimeWarning,
+                    stacklevel=2,
+                )
+            self.n_nonfinite_samples[where] += n_nonfinite
+        return n_nonfinite
 
     def _plan(
         self, states: np.ndarray, mean: np.ndarray | None, episode_start: np.ndarray | None
@@ -285,6 +357,7 @@ class MPQ(OffPolicyAlgorithm):
         if episode_start is not None:
             mean = np.where(np.asarray(episode_start, dtype=bool).reshape(-1, 1, 1), 0.0, mean)
         result = self.planner.plan(states, mean, self._terminal_cost(), self.n_iters)
+        self._count_nonfinite(result, "rollout")
         return result.mean[:, 0].astype(self.action_space.dtype), self.planner.shift(result.mean)
 
     def predict(
@@ -315,6 +388,7 @@ class MPQ(OffPolicyAlgorithm):
         # The planner explores from the first step (Algorithm 1): no random warm-up actions. Rollouts keep their own
         # warm start, so predict() calls in callbacks (EvalCallback) do not disturb it.
         action, self._rollout_mean = self._plan(self._states(self._last_obs), self._rollout_mean, None)
+        self.logger.record("rollout/n_nonfinite_samples", self.n_nonfinite_samples["rollout"])
         buffer_action = self.policy.scale_action(action)
         if action_noise is not None:
             buffer_action = np.clip(buffer_action + action_noise(), -1, 1)
@@ -340,22 +414,31 @@ class MPQ(OffPolicyAlgorithm):
             data = self.replay_buffer.sample(batch_size, env=self._vec_normalize_env)
             next_states = data.next_observations["state"].cpu().numpy()  # (K, state_dim)
             # All K next states in one batched planner call: K * N rollouts per iteration.
-            free_energy = self.planner.free_energy(next_states, target_cost, self.n_target_iters)  # (K,)
-            free_energy_th = th.as_tensor(free_energy, dtype=th.float32, device=self.device).unsqueeze(1)
+            result = self.planner.plan(next_states, None, target_cost, self.n_target_iters)
+            self._count_nonfinite(result, "train")
+            free_energy_th = th.as_tensor(result.free_energy, dtype=th.float32, device=self.device).unsqueeze(1)
             target = -data.rewards + (1 - data.dones) * self.gamma * free_energy_th  # (K, 1), cost units
+            # A target is dropped when all samples at s' failed (its free energy is the stand-in) or it overflowed.
+            valid = th.isfinite(target) & ~th.as_tensor(result.all_nonfinite, device=self.device).unsqueeze(1)
+            self.n_dropped_targets += int((~valid).sum())
+            if not valid.any():
+                continue
             q_values = self.policy.q_net(data.observations["observation"].float(), data.actions.float())
-            loss = F.mse_loss(q_values, target)
+            loss = F.mse_loss(q_values[valid], target[valid])
             self.policy.optimizer.zero_grad()
             loss.backward()
             self.policy.optimizer.step()
             if self.policy.q_net_target is not None:
                 polyak_update(self.policy.q_net.parameters(), self.policy.q_net_target.parameters(), self.tau)
             q_losses.append(loss.item())
-            free_energies.append(float(free_energy.mean()))
+            free_energies.append(float(result.free_energy[~result.all_nonfinite].mean()))
         self._n_updates += gradient_steps
         self.logger.record("train/n_updates", self._n_updates, exclude="tensorboard")
-        self.logger.record("train/q_loss", np.mean(q_losses))
-        self.logger.record("train/free_energy", np.mean(free_energies))
+        if q_losses:
+            self.logger.record("train/q_loss", np.mean(q_losses))
+            self.logger.record("train/free_energy", np.mean(free_energies))
+        self.logger.record("train/n_nonfinite_samples", self.n_nonfinite_samples["train"])
+        self.logger.record("train/n_dropped_targets", self.n_dropped_targets)
 
     def learn(
         self: SelfMPQ,

@@ -1,0 +1,143 @@
+"""Any Gymnasium MuJoCo env (``gymnasium.envs.mujoco``) for MPQ: its observation plus MuJoCo's full physics state,
+and a model that plans on copies of the env itself with cost = -reward.
+
+    env = gym.make("MPQ/GymMujoco-v0", env_id="InvertedPendulum-v5")
+    model = MPQ("MlpPolicy", env, model_env_kwargs={"dynamics": "true"}, horizon=5)
+
+The model is the clone-and-step fallback: the env's reward is Python code that cannot be vectorized in general, so
+each rollout restores the start state into one of ``n_threads`` private copies of the env and calls its ``step``
+H times. It is exact (it is the env's own code) and slow next to :class:`mpq_envs.mujoco_model.MujocoModel`: it
+runs at Python speed, about the env's own steps per second per thread (benchmarks/). The paper's tasks have
+vectorized models instead.
+"""
+
+from __future__ import annotations
+
+from concurrent.futures import ThreadPoolExecutor
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+from gymnasium import spaces
+from gymnasium.envs.mujoco import MujocoEnv
+
+from mpq_envs.mujoco_model import default_thread_count, get_state, set_state
+
+
+def make_mujoco_env(env_id: str, env_kwargs: dict[str, Any] | None) -> MujocoEnv:
+    env = gym.make(env_id, disable_env_checker=True, **(env_kwargs or {})).unwrapped
+    if not isinstance(env, MujocoEnv):
+        raise TypeError(f"{env_id!r} is not a Gymnasium MuJoCo env (gymnasium.envs.mujoco.MujocoEnv): got {type(env)}")
+    return env
+
+
+class EnvStepModel:
+    """Batched model of a Gymnasium MuJoCo env by stepping private copies of it (see the module docstring).
+
+    Costs are minus the rewards of ``env.step``; after a termination the rollout stays where it ended at cost 0
+    (nothing more is earned or paid). Features are the env's observation at s_{H-1}.
+    """
+
+    def __init__(self, env_id: str, env_kwargs: dict[str, Any] | None = None, n_threads: int | None = None):
+        self.env_id, self.env_kwargs = env_id, dict(env_kwargs or {})
+        self.n_threads = default_thread_count() if n_threads is None else max(1, int(n_threads))
+        self.envs = [make_mujoco_env(env_id, env_kwargs) for _ in range(self.n_threads)]
+        template = self.envs[0]
+        self.action_space = template.action_space
+        self.state_dim = len(get_state(template.model, template.data))
+        self.feature_dim = int(np.prod(template.observation_space.shape))
+        self._executor = ThreadPoolExecutor(self.n_threads) if self.n_threads > 1 else None
+
+    def seed(self, seed: int | None = None) -> None:
+        pass  # deterministic: no parameter draws
+
+    def _rollout_chunk(self, env: MujocoEnv, states, actions, costs, features) -> None:
+        horizon = actions.shape[1]
+        for i in range(len(states)):
+            set_state(env.model, env.data, states[i])
+            features[i] = env._get_obs()
+            costs[i] = 0.0
+            for t in range(horizon):
+                observation, reward, terminated, _, _ = env.step(actions[i, t])
+                costs[i, t] = -reward
+                if terminated or t < horizon - 1:
+                    features[i] = observation  # ends as the observation of s_{H-1}, or of the terminal state
+                if terminated:
+                    break
+
+    def rollout(self, states: np.ndarray, actions: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """states (B, state_dim), actions (B, H, A) -> costs (B, H), features of s_{H-1} (B, feature_dim)."""
+        costs = np.empty(actions.shape[:2])
+        features = np.empty((len(states), self.feature_dim))
+        chunks = np.array_split(np.arange(len(states)), len(self.envs))
+        jobs = [(env, idx) for env, idx in zip(self.envs, chunks, strict=True) if len(idx)]
+
+        def run(job):
+            env, idx = job
+            chunk_costs = np.empty((len(idx), actions.shape[1]))
+            chunk_features = np.empty((len(idx), self.feature_dim))
+            self._rollout_chunk(env, states[idx], actions[idx], chunk_costs, chunk_features)
+            costs[idx], features[idx] = chunk_costs, chunk_features
+
+        if self._executor is None:
+            for job in jobs:
+                run(job)
+        else:
+            list(self._executor.map(run, jobs))
+        return costs, features
+
+
+class GymMujocoStateEnv(gym.Env):
+    """A Gymnasium MuJoCo env with Dict observations: ``"observation"`` (the env's own, the Q-features) and
+    ``"state"`` (MuJoCo's full physics state, float64). Rewards, terminations and the time limit are the env's.
+
+    :param env_id: a registered Gymnasium MuJoCo env id, e.g. ``"InvertedPendulum-v5"``
+    :param env_kwargs: its keyword arguments
+    :param dynamics: only ``"true"``: a stock env comes without a distribution of biased parameters
+    :param n_threads: threads of the model (:meth:`make_model`)
+    """
+
+    def __init__(
+        self,
+        env_id: str,
+        env_kwargs: dict[str, Any] | None = None,
+        dynamics: str = "true",
+        n_threads: int | None = None,
+    ):
+        if dynamics != "true":
+            raise ValueError(
+                f"{env_id!r} has no biased parameter distribution, so dynamics must be 'true', got {dynamics!r}. "
+                "Plan on the true model with MPQ(..., model_env_kwargs={'dynamics': 'true'})."
+            )
+        self.env_id, self.env_kwargs, self.n_threads = env_id, dict(env_kwargs or {}), n_threads
+        self.env = gym.make(env_id, **self.env_kwargs)  # with its TimeLimit
+        mujoco_env = self.env.unwrapped
+        if not isinstance(mujoco_env, MujocoEnv):
+            raise TypeError(f"{env_id!r} is not a Gymnasium MuJoCo env (gymnasium.envs.mujoco.MujocoEnv)")
+        self._mujoco_env: MujocoEnv = mujoco_env
+        state_dim = len(get_state(mujoco_env.model, mujoco_env.data))
+        self.action_space = self.env.action_space
+        self.observation_space = spaces.Dict(
+            {
+                "observation": self.env.observation_space,
+                "state": spaces.Box(-np.inf, np.inf, shape=(state_dim,), dtype=np.float64),
+            }
+        )
+
+    def _obs(self, observation: np.ndarray) -> dict[str, np.ndarray]:
+        return {"observation": observation, "state": get_state(self._mujoco_env.model, self._mujoco_env.data)}
+
+    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
+        super().reset(seed=seed)
+        observation, info = self.env.reset(seed=seed, options=options)
+        return self._obs(observation), info
+
+    def step(self, action):
+        observation, reward, terminated, truncated, info = self.env.step(action)
+        return self._obs(observation), reward, terminated, truncated, info
+
+    def make_model(self, seed: int | None = None) -> EnvStepModel:
+        return EnvStepModel(self.env_id, self.env_kwargs, self.n_threads)
+
+    def close(self) -> None:
+        self.env.close()

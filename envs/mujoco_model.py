@@ -1,0 +1,185 @@
+"""Batched models of MuJoCo envs: B start states x H actions through ``mujoco.rollout`` on a persistent thread pool.
+
+A MuJoCo task's model subclasses :class:`MujocoModel` and says, vectorized over the batch, what an env step costs
+and what the Q-features of a state are. The state is MuJoCo's full physics state (``mjSTATE_FULLPHYSICS``: time,
+qpos, qvel, act, mocap, ...), the same vector the env returns as ``observation["state"]``.
+"""
+
+from __future__ import annotations
+
+import os
+
+import mujoco
+import numpy as np
+from gymnasium import spaces
+from mujoco import rollout
+
+STATE_SPEC = mujoco.mjtState.mjSTATE_FULLPHYSICS
+
+
+def get_state(model: mujoco.MjModel, data: mujoco.MjData) -> np.ndarray:
+    """The full physics state of ``data`` as a float64 vector (what the planner resets its model to)."""
+    state = np.empty(mujoco.mj_stateSize(model, STATE_SPEC))
+    mujoco.mj_getState(model, data, state, STATE_SPEC)
+    return state
+
+
+def set_state(model: mujoco.MjModel, data: mujoco.MjData, state: np.ndarray) -> None:
+    mujoco.mj_setState(model, data, np.asarray(state, dtype=np.float64), STATE_SPEC)
+    mujoco.mj_forward(model, data)
+
+
+def default_thread_count() -> int:
+    return len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 1
+
+
+class MujocoModel:
+    """Open-loop rollouts of an MjModel for the planner: ``rollout(states, actions) -> (costs, features)``.
+
+    Each action is held for ``frame_skip`` physics steps (one env step). ``costs[:, t]`` is the cost of the env step
+    that applies ``a_t`` from ``s_t`` (a function of the state it reaches, ``s_{t+1}``, and of ``a_t``), and the
+    features are those of ``s_{H-1}``, the state at which the planner's terminal Q(s_{H-1}, a_{H-1}) is evaluated.
+
+    A rollout that MuJoCo stops because the simulation diverged (it then pads the remaining states with the last one,
+    so time stops advancing) gets NaN costs from that env step on, and NaN features when it diverged before
+    ``s_{H-1}``: the planner gives such samples zero weight and counts them.
+
+    Subclasses implement :meth:`step_costs` and :meth:`features`; :meth:`controls` maps actions to MuJoCo controls
+    (default: ``ctrl`` = action) and :meth:`models_for` may return a model per rollout (sampled parameters).
+
+    :param model: the MjModel (true parameters unless :meth:`models_for` says otherwise)
+    :param frame_skip: physics steps per env step
+    :param action_space: the env's action space
+    :param feature_dim: size of the Q-features
+    :param n_threads: rollout threads (None: the cores this process may use); one MjData each
+    :param seed: seed of parameter draws (used by subclasses through ``self.rng``)
+    """
+
+    def __init__(
+        self,
+        model: mujoco.MjModel,
+        frame_skip: int,
+        action_space: spaces.Box,
+        feature_dim: int,
+        n_threads: int | None = None,
+        seed: int | None = None,
+    ):
+        if frame_skip < 1:
+            raise ValueError(f"frame_skip must be >= 1, got {frame_skip}")
+        self.model = model
+        self.frame_skip = int(frame_skip)
+        self.action_space = action_space
+        self.feature_dim = int(feature_dim)
+        self.state_dim = mujoco.mj_stateSize(model, STATE_SPEC)
+        self.n_threads = default_thread_count() if n_threads is None else int(n_threads)
+        self.rng = np.random.default_rng(seed)
+        self._datas: list[mujoco.MjData] = []
+        self._pool: rollout.Rollout | None = None
+        self._outputs: dict[tuple[int, int], tuple[np.ndarray, np.ndarray | None]] = {}
+
+    # What a task defines -----------------------------------------------------------------------------------------
+
+    def step_costs(self, next_states: np.ndarray, next_sensordata: np.ndarray | None, actions: np.ndarray) -> np.ndarray:
+        """Costs (B, H) of the env steps that reach ``next_states`` (B, H, state_dim) by ``actions`` (B, H, A);
+        ``next_sensordata`` (B, H, nsensordata) are the sensors there (None without sensors)."""
+        raise NotImplementedError
+
+    def features(self, states: np.ndarray, sensordata: np.ndarray | None) -> np.ndarray:
+        """Q-features (B, feature_dim) of full physics states (B, state_dim) with their sensors (B, nsensordata)."""
+        raise NotImplementedError
+
+    def controls(self, actions: np.ndarray) -> np.ndarray:
+        """MuJoCo controls (B, H, nu) for env actions (B, H, A)."""
+        return actions
+
+    control_spec: int = mujoco.mjtState.mjSTATE_CTRL.value
+
+    def models_for(self, n_rollouts: int) -> mujoco.MjModel | list[mujoco.MjModel]:
+        """The model of each rollout: one shared model here; subclasses draw parameters per rollout."""
+        return self.model
+
+    # The batched rollout -----------------------------------------------------------------------------------------
+
+    def seed(self, seed: int | None = None) -> None:
+        self.rng = np.random.default_rng(seed)
+
+    def _ensure_pool(self) -> None:
+        if self._pool is None:
+            self._datas = [mujoco.MjData(self.model) for _ in range(max(1, self.n_threads))]
+            self._pool = rollout.Rollout(nthread=self.n_threads if self.n_threads > 1 else 0)
+
+    def _output_arrays(self, n_rollouts: int, n_physics_steps: int) -> tuple[np.ndarray, np.ndarray | None]:
+        key = (n_rollouts, n_physics_steps)
+        if key not in self._outputs:
+            states = np.empty((n_rollouts, n_physics_steps, self.state_dim))
+            sensordata = np.empty((n_rollouts, n_physics_steps, self.model.nsensordata)) if self.model.nsensordata else None
+            self._outputs = {key: (states, sensordata)}  # one batch shape at a time: acting and targets alternate rarely
+        return self._outputs[key]
+
+    def physics_rollout(self, states: np.ndarray, controls: np.ndarray) -> tuple[np.ndarray, np.ndarray | None]:
+        """Raw ``mujoco.rollout``: states (B, state_dim), controls (B, T, nu) -> states and sensordata (B, T, .)
+        after each physics step. The output arrays are reused by the next call of the same shape."""
+        self._ensure_pool()
+        assert self._pool is not None
+        out_states, out_sensordata = self._output_arrays(len(states), controls.shape[1])
+        self._pool.rollout(
+            self.models_for(len(states)),
+            self._datas,
+            np.ascontiguousarray(states, dtype=np.float64),
+            np.ascontiguousarray(controls, dtype=np.float64),
+            control_spec=self.control_spec,
+            state=out_states,
+            sensordata=out_sensordata,
+        )
+        return out_states, out_sensordata
+
+    def rollout(self, states: np.ndarray, actions: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """states (B, state_dim), actions (B, H, A) -> costs (B, H), features of s_{H-1} (B, feature_dim)."""
+        n_rollouts, horizon = actions.shape[:2]
+        controls = np.repeat(self.controls(actions), self.frame_skip, axis=1)  # (B, H * frame_skip, nu)
+        physics_states, physics_sensordata = self.physics_rollout(states, controls)
+        env_step_ends = np.arange(1, horizon + 1) * self.frame_skip - 1  # physics step that ends env step t
+        next_states = physics_states[:, env_step_ends]  # (B, H, state_dim): s_1 .. s_H
+        next_sensordata = None if physics_sensordata is None else physics_sensordata[:, env_step_ends]
+        costs = np.asarray(self.step_costs(next_states, next_sensordata, actions), dtype=np.float64)  # (B, H)
+
+        # Time (state entry 0) advances by timestep at every physics step unless MuJoCo stopped a diverged rollout.
+        expected_time = states[:, :1] + self.model.opt.timestep * (env_step_ends + 1)  # (B, H)
+        diverged = np.abs(next_states[:, :, 0] - expected_time) > 0.5 * self.model.opt.timestep  # (B, H)
+        diverged = np.maximum.accumulate(diverged, axis=1)
+        costs[diverged] = np.nan
+
+        if horizon == 1:
+            last_states = np.asarray(states, dtype=np.float64)
+            last_sensordata = self._sensordata_at(last_states)
+            last_diverged = np.zeros(n_rollouts, dtype=bool)
+        else:
+            last_states = next_states[:, horizon - 2]
+            last_sensordata = None if next_sensordata is None else next_sensordata[:, horizon - 2]
+            last_diverged = diverged[:, horizon - 2]
+        features = np.asarray(self.features(last_states, last_sensordata), dtype=np.float64)  # (B, F)
+        features[last_diverged] = np.nan
+        return costs, features
+
+    def _sensordata_at(self, states: np.ndarray) -> np.ndarray | None:
+        """Sensors of given states (B, state_dim) (for H = 1, where s_{H-1} is the start state)."""
+        if not self.model.nsensordata:
+            return None
+        self._ensure_pool()
+        data = self._datas[0]
+        sensordata = np.empty((len(states), self.model.nsensordata))
+        for i, state in enumerate(states):
+            set_state(self.model, data, state)
+            sensordata[i] = data.sensordata
+        return sensordata
+
+    def close(self) -> None:
+        if self._pool is not None:
+            self._pool.close()
+            self._pool = None
+
+    def __getstate__(self) -> dict:
+        # MjData and the thread pool are rebuilt where the model is used (after a copy or in a worker process).
+        state = self.__dict__.copy()
+        state.update(_datas=[], _pool=None, _outputs={})
+        return state

@@ -1,0 +1,52 @@
+"""rl-zoo3 with MPQ, MPPI and SoftQ registered beside the stock algorithms, without a fork of rl-zoo3.
+
+    python -m sb3_mpq.zoo train --algo mpq --env MPQ/PendulumSwingup-v0 -f logs --eval-freq 800 --save-freq 1000
+    python -m sb3_mpq.zoo enjoy --algo mpq --env MPQ/PendulumSwingup-v0 -f logs --no-render
+
+The first word is rl-zoo3's script (train or enjoy); every other flag is rl-zoo3's own and works as documented
+there. Two defaults differ from plain rl-zoo3, only when the flag is not given: ``-conf`` is this project's
+``zoo_hyperparams/<algo>.yml`` (when that file exists), and ``--gym-packages`` is ``mpq_envs`` (when installed), so
+that the ``MPQ/...`` ids are registered.
+"""
+
+from __future__ import annotations
+
+import importlib.util
+import sys
+from pathlib import Path
+
+from sb3_mpq import MPPI, MPQ, SoftQ
+
+ZOO_ALGOS = {"mpq": MPQ, "mppi": MPPI, "softq": SoftQ}
+DEFAULT_GYM_PACKAGE = "mpq_envs"
+ZOO_SCRIPTS = {"train": "rl_zoo3.train", "enjoy": "rl_zoo3.enjoy"}
+HYPERPARAMS_FOLDER = Path(__file__).resolve().parents[1] / "zoo_hyperparams"
+
+
+def register_algorithms() -> None:
+    """Add mpq, mppi and softq to rl-zoo3's algorithm table (the dict its CLIs read their choices from)."""
+    from rl_zoo3.utils import ALGOS
+
+    ALGOS.update(ZOO_ALGOS)
+
+
+def main(argv: list[str] | None = None) -> None:
+    argv = list(sys.argv[1:] if argv is None else argv)
+    if not argv or argv[0] not in ZOO_SCRIPTS:
+        raise SystemExit(f"usage: python -m sb3_mpq.zoo {{{','.join(ZOO_SCRIPTS)}}} [rl-zoo3 flags]\n{__doc__}")
+    script, flags = argv[0], argv[1:]
+    if "--gym-packages" not in flags and importlib.util.find_spec(DEFAULT_GYM_PACKAGE):
+        flags += ["--gym-packages", DEFAULT_GYM_PACKAGE]
+    if script == "train" and not {"-conf", "--conf-file"} & set(flags):
+        algo = flags[flags.index("--algo") + 1] if "--algo" in flags[:-1] else None
+        if algo is not None and (HYPERPARAMS_FOLDER / f"{algo}.yml").is_file():
+            flags += ["--conf-file", str(HYPERPARAMS_FOLDER / f"{algo}.yml")]
+    register_algorithms()
+    # Imported one by one, not through rl_zoo3.cli: its plot scripts need pandas and seaborn, which train does not.
+    run = getattr(importlib.import_module(ZOO_SCRIPTS[script]), script)
+    sys.argv = [f"rl_zoo3 {script}", *flags]
+    run()
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,103 @@
+"""What tests/test_reliability.py runs in a fresh Python process (nothing imported or registered beforehand).
+
+python tests/fresh_process.py load ALGO MODEL.zip BUFFER.pkl OUT.npz   load, dump parameters, buffer, plans, resume
+python tests/fresh_process.py train ALGO SEED OUT.npz                   train, dump actions, losses, evaluation
+python tests/fresh_process.py interrupt ALGO MODEL.zip                  train until SIGINT, then save
+"""
+
+from __future__ import annotations
+
+import sys
+
+import numpy as np
+from stable_baselines3.common.callbacks import BaseCallback
+
+import sb3_mpq
+
+ENV_ID = "MPQ/PendulumSwingup-v0"
+OBS_STATES = np.array([[0.3, -1.0], [3.0, 0.5], [-2.0, 2.0]])  # (3, state_dim), the start states of the probes
+
+
+def probe_actions(model) -> np.ndarray:
+    """Planned first actions (3, 1) from fixed states after the same reseed."""
+    model.set_random_seed(5)
+    return model.predict({"state": OBS_STATES}, episode_start=np.ones(3, dtype=bool))[0]
+
+
+def load(algo: str, model_path: str, buffer_path: str, out: str) -> None:
+    import gymnasium as gym
+
+    model_class = getattr(sb3_mpq, algo)
+    model = model_class.load(model_path)  # without an env, before mpq_envs registers anything: the saved spec only
+    model.load_replay_buffer(buffer_path)
+    buffer = model.replay_buffer
+    size = buffer.buffer_size if buffer.full else buffer.pos
+    result = {f"param/{k}": v.numpy().copy() for k, v in model.policy.state_dict().items()}
+    for group_index, group in model.policy.optimizer.state_dict()["state"].items():
+        for key, value in group.items():
+            result[f"optim/{group_index}/{key}"] = np.array(value, copy=True)
+    result["buffer/state"] = buffer.observations["state"][:size].copy()
+    result["buffer/next_state"] = buffer.next_observations["state"][:size].copy()
+    result["buffer/actions"] = buffer.actions[:size].copy()
+    result["buffer/rewards"] = buffer.rewards[:size].copy()
+    result["actions"] = probe_actions(model)
+    result["model_dynamics"] = np.array(str(model.planner.model.dynamics))
+    import mpq_envs  # noqa: F401  (registers the env the model resumes on)
+
+    model.set_env(gym.make(ENV_ID))
+    loaded_timesteps = model.num_timesteps
+    model.learn(60, reset_num_timesteps=False)
+    result["timesteps"] = np.array([loaded_timesteps, model.num_timesteps])
+    np.savez(out, **result)
+
+
+class LossRecorder(BaseCallback):
+    """The Q loss after every env step, as logged (NaN before the first update), and every action taken."""
+
+    def __init__(self):
+        super().__init__()
+        self.losses: list[float] = []
+        self.actions: list[np.ndarray] = []
+
+    def _on_step(self) -> bool:
+        self.losses.append(self.logger.name_to_value.get("train/q_loss", np.nan))
+        self.actions.append(np.array(self.locals["actions"]))
+        return True
+
+
+def train(algo: str, seed: str, out: str) -> None:
+    import gymnasium as gym
+
+    import mpq_envs  # noqa: F401
+    from sb3_mpq.evaluation import evaluate_on_seeds
+
+    model = getattr(sb3_mpq, algo)("MlpPolicy", ENV_ID, seed=int(seed), horizon=4, n_samples=8, learning_starts=40)
+    recorder = LossRecorder()
+    model.learn(150, callback=recorder)
+    costs = evaluate_on_seeds(model, gym.make(ENV_ID, max_episode_steps=30), [100, 101])
+    np.savez(out, losses=np.array(recorder.losses), actions=np.array(recorder.actions), costs=costs)
+
+
+class AnnounceSteps(BaseCallback):
+    def _on_step(self) -> bool:
+        if self.num_timesteps == 150:
+            print("training", flush=True)
+        return True
+
+
+def interrupt(algo: str, model_path: str) -> None:
+    import mpq_envs  # noqa: F401
+
+    model_class = getattr(sb3_mpq, algo)
+    kwargs = {} if model_class is sb3_mpq.MPPI else dict(learning_starts=50)
+    model = model_class("MlpPolicy", ENV_ID, seed=0, horizon=4, n_samples=8, **kwargs)
+    try:
+        model.learn(1_000_000, callback=AnnounceSteps())
+    except KeyboardInterrupt:
+        model.save(model_path)
+        model.save_replay_buffer(model_path + ".buffer")
+        print(f"saved at {model.num_timesteps}", flush=True)
+
+
+if __name__ == "__main__":
+    {"load": load, "train": train, "interrupt": interrupt}[sys.argv[1]](*sys.argv[2:])

@@ -1,0 +1,119 @@
+"""Properties of MPPI's weights, free energy and actions that hold for any costs (hypothesis), and the planner under
+numerical faults: inf / NaN costs or Q values, and every sample equally bad."""
+
+import numpy as np
+from gymnasium import spaces
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from hypothesis.extra.numpy import arrays
+
+from sb3_mpq.planner import MPPIPlanner, softmin
+
+temperatures = st.floats(min_value=1e-3, max_value=1e3)
+finite_costs = arrays(
+    np.float64,
+    st.tuples(st.integers(1, 4), st.integers(1, 32)),  # (E, N)
+    elements=st.floats(min_value=-1e6, max_value=1e6),
+)
+faulty_costs = arrays(
+    np.float64,
+    st.tuples(st.integers(1, 4), st.integers(1, 32)),
+    elements=st.one_of(st.floats(min_value=-1e12, max_value=1e12), st.sampled_from([np.inf, -np.inf, np.nan])),
+)
+
+
+@given(costs=faulty_costs, temperature=temperatures)
+def test_weights_are_a_distribution_for_any_costs(costs, temperature):
+    weights, free_energy, _ = softmin(costs, temperature)
+    assert np.all(np.isfinite(weights)) and np.all(weights >= 0)
+    np.testing.assert_allclose(weights.sum(axis=1), 1.0, rtol=1e-12)
+    assert not np.any(np.isnan(free_energy))
+
+
+@given(costs=finite_costs, temperature=temperatures, shift=st.floats(min_value=-1e3, max_value=1e3))
+def test_constant_cost_shift_moves_only_the_free_energy(costs, temperature, shift):
+    weights, free_energy, _ = softmin(costs, temperature)
+    shifted_weights, shifted_free_energy, _ = softmin(costs + shift, temperature)
+    # Rounding of costs + shift is relative to the costs' size, then divided by the temperature in the exponent.
+    tolerance = 1e-9 * (1 + np.abs(costs).max() + abs(shift)) / temperature
+    np.testing.assert_allclose(shifted_weights, weights, atol=max(1e-9, 10 * tolerance))
+    np.testing.assert_allclose(shifted_free_energy, free_energy + shift, atol=1e-9 * (1 + np.abs(costs).max() + abs(shift)))
+
+
+@given(costs=finite_costs, temperature=temperatures)
+def test_free_energy_lies_between_the_best_cost_and_the_mean_cost(costs, temperature):
+    _, free_energy, _ = softmin(costs, temperature)
+    best, n_samples = costs.min(axis=1), costs.shape[1]
+    slack = 1e-9 * (1 + np.abs(costs).max(axis=1))
+    assert np.all(free_energy >= best - slack)
+    assert np.all(free_energy <= best + temperature * np.log(n_samples) + slack)
+    assert np.all(free_energy <= costs.mean(axis=1) + slack)
+
+
+class RandomCostModel:
+    """Costs drawn from ``cost_values`` (inf and NaN included), whatever the actions; records the actions it gets."""
+
+    state_dim = 1
+    feature_dim = 1
+
+    def __init__(self, low, high, cost_values, seed=0):
+        self.action_space = spaces.Box(np.asarray(low), np.asarray(high), dtype=np.float64)
+        self.cost_values = np.asarray(cost_values, dtype=np.float64)
+        self.rng = np.random.default_rng(seed)
+        self.actions = []
+
+    def seed(self, seed=None):
+        pass
+
+    def rollout(self, states, actions):
+        self.actions.append(actions.copy())
+        costs = self.rng.choice(self.cost_values, size=actions.shape[:2])
+        return costs, states.copy()
+
+
+bounds = st.tuples(st.floats(-100, 100), st.floats(1e-3, 100)).map(lambda lb: (lb[0], lb[0] + lb[1]))
+
+
+@settings(max_examples=50, deadline=None)
+@given(
+    action_bounds=st.lists(bounds, min_size=1, max_size=3),
+    noise_cov=st.floats(1e-4, 1e4),
+    horizon=st.integers(1, 6),
+    n_iters=st.integers(1, 3),
+    cost_values=st.lists(st.sampled_from([0.0, 1.0, -5.0, 1e300, np.inf, -np.inf, np.nan]), min_size=1, max_size=4),
+    start_mean=st.floats(-1e3, 1e3),
+)
+def test_planned_actions_are_finite_and_within_bounds(action_bounds, noise_cov, horizon, n_iters, cost_values, start_mean):
+    low, high = np.array(action_bounds).T
+    model = RandomCostModel(low, high, cost_values)
+    planner = MPPIPlanner(model, horizon, 16, noise_cov, temperature=0.1, step_size=0.5, gamma=0.9, seed=0)
+    mean = np.full((3, horizon, len(low)), start_mean)  # possibly far outside the bounds
+    result = planner.plan(np.zeros((3, 1)), mean, lambda features, actions: np.zeros(len(actions)), n_iters)
+    sampled = np.concatenate(model.actions)
+    assert np.all(sampled >= low) and np.all(sampled <= high)
+    assert np.all(np.isfinite(result.mean)) and np.all(result.mean >= low) and np.all(result.mean <= high)
+    assert not np.any(np.isnan(result.free_energy))
+
+
+def test_nan_and_inf_samples_get_zero_weight_and_are_counted():
+    costs = np.array([[1.0, np.nan, 2.0, np.inf], [np.nan, np.nan, np.nan, np.nan]])
+    weights, free_energy, nonfinite = softmin(costs, temperature=1.0)
+    assert weights[0, 1] == 0.0 and weights[0, 3] == 0.0 and weights[0, 0] > weights[0, 2] > 0
+    np.testing.assert_allclose(weights[1], 0.25)  # all equally bad: uniform, the mean moves by the mean noise
+    assert np.isfinite(free_energy[0]) and not np.isnan(free_energy[1])
+    assert nonfinite.sum(axis=1).tolist() == [2, 4]
+
+
+def test_nan_q_values_are_survived_and_counted():
+    model = RandomCostModel([-1.0], [1.0], [1.0])
+    planner = MPPIPlanner(model, 3, 8, 1.0, temperature=0.1, step_size=0.5, gamma=0.9, seed=0)
+
+    def half_nan_q(features, actions):
+        q = np.zeros(len(actions))
+        q[::2] = np.nan
+        return q
+
+    result = planner.plan(np.zeros((2, 1)), None, half_nan_q, n_iters=2)
+    assert result.n_nonfinite.tolist() == [8, 8]  # 4 of 8 samples per state, in each of 2 iterations
+    assert not result.all_nonfinite.any() and np.all(np.isfinite(result.free_energy))
+    assert np.all(np.isfinite(result.mean))

@@ -1,0 +1,315 @@
+"""Reliability (issue 5): save / resume in a fresh process, determinism across processes, many envs, bad input,
+numerical faults in the model or the Q-function, and Ctrl-C during learn()."""
+
+from __future__ import annotations
+
+import signal
+import subprocess
+import sys
+import warnings
+from pathlib import Path
+
+import gymnasium as gym
+import numpy as np
+import pytest
+import torch as th
+from stable_baselines3.common.env_util import make_vec_env
+from stable_baselines3.common.evaluation import evaluate_policy
+from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv, VecNormalize
+
+import mpq_envs  # noqa: F401
+from mpq_envs.pendulum import PendulumModel, PendulumSwingupEnv
+from sb3_mpq import MPPI, MPQ, SoftQ
+
+ENV_ID = "MPQ/PendulumSwingup-v0"
+SMALL = dict(horizon=4, n_samples=8, learning_starts=50, batch_size=16)
+FRESH_PROCESS = [sys.executable, str(Path(__file__).with_name("fresh_process.py"))]
+
+
+def run_fresh(*args: str, timeout: float = 240) -> None:
+    subprocess.run([*FRESH_PROCESS, *args], check=True, timeout=timeout)
+
+
+def small_kwargs(model_class):
+    if model_class is MPPI:
+        return dict(horizon=4, n_samples=8)
+    return {k: v for k, v in SMALL.items() if not (model_class is SoftQ and k == "horizon")}
+
+
+# 1. Save / load / resume
+
+
+@pytest.mark.parametrize("model_class", [MPQ, SoftQ, MPPI])
+def test_save_load_resume_in_a_fresh_process(tmp_path, model_class):
+    model = model_class("MlpPolicy", ENV_ID, seed=0, model_env_kwargs={"dynamics": {"m": 1.3}}, **small_kwargs(model_class))
+    model.learn(120)
+    model.save(tmp_path / "model.zip")
+    model.save_replay_buffer(tmp_path / "buffer.pkl")
+    run_fresh(
+        "load", model_class.__name__, str(tmp_path / "model.zip"), str(tmp_path / "buffer.pkl"), str(tmp_path / "out.npz")
+    )
+    loaded = np.load(tmp_path / "out.npz")
+
+    for key, value in model.policy.state_dict().items():
+        np.testing.assert_array_equal(loaded[f"param/{key}"], value.numpy(), err_msg=key)
+    optimizer_state = model.policy.optimizer.state_dict()["state"]
+    assert sum(k.startswith("optim/") for k in loaded.files) == sum(len(group) for group in optimizer_state.values())
+    for group_index, group in optimizer_state.items():
+        for key, value in group.items():
+            np.testing.assert_array_equal(loaded[f"optim/{group_index}/{key}"], np.asarray(value))
+    buffer = model.replay_buffer
+    size = buffer.buffer_size if buffer.full else buffer.pos
+    assert size == (1 if model_class is MPPI else 120)
+    np.testing.assert_array_equal(loaded["buffer/state"], buffer.observations["state"][:size])
+    np.testing.assert_array_equal(loaded["buffer/next_state"], buffer.next_observations["state"][:size])
+    np.testing.assert_array_equal(loaded["buffer/actions"], buffer.actions[:size])
+    np.testing.assert_array_equal(loaded["buffer/rewards"], buffer.rewards[:size])
+    assert str(loaded["model_dynamics"]) == str({"m": 1.3, "l": 1.0})  # the model env rebuilt from saved settings
+    from fresh_process import probe_actions
+
+    np.testing.assert_array_equal(loaded["actions"], probe_actions(model))  # same reseed, same plans
+    assert loaded["timesteps"].tolist() == [120, 180]  # learn(reset_num_timesteps=False) carries on
+
+
+# 2. Determinism
+
+
+@pytest.mark.parametrize("model_class", [MPQ])
+def test_same_seed_gives_the_same_run_in_two_processes(tmp_path, model_class):
+    for name in ("a", "b"):
+        run_fresh("train", model_class.__name__, "3", str(tmp_path / f"{name}.npz"))
+    first, second = np.load(tmp_path / "a.npz"), np.load(tmp_path / "b.npz")
+    assert np.isfinite(first["losses"][60:]).all()  # updates from step 40 on: losses are real numbers
+    for key in ("actions", "losses", "costs"):
+        np.testing.assert_array_equal(first[key], second[key], err_msg=key)
+    run_fresh("train", model_class.__name__, "4", str(tmp_path / "c.npz"))
+    assert not np.array_equal(np.load(tmp_path / "c.npz")["actions"], first["actions"])
+
+
+def test_planner_noise_ignores_global_random_state():
+    model = MPQ("MlpPolicy", ENV_ID, seed=0, **SMALL)
+    obs, _ = gym.make(ENV_ID).reset(seed=0)
+    actions = []
+    for global_seed in (1, 2):
+        model.set_random_seed(9)  # also seeds the global generators: scramble them after it
+        np.random.seed(global_seed)
+        th.manual_seed(global_seed)
+        actions.append(model.predict(obs, episode_start=np.array([True]))[0])
+    np.testing.assert_array_equal(actions[0], actions[1])
+
+
+# 3. Many envs
+
+
+class CountingModel:
+    """Wraps a model and records the batch shape of every rollout call."""
+
+    def __init__(self, model):
+        self.model = model
+        self.calls: list[tuple[int, ...]] = []
+
+    def __getattr__(self, name):
+        return getattr(self.model, name)
+
+    def rollout(self, states, actions):
+        self.calls.append(actions.shape)
+        return self.model.rollout(states, actions)
+
+
+def test_one_planner_call_per_step_for_all_envs():
+    env = make_vec_env(ENV_ID, n_envs=3, seed=0)
+    model = MPQ("MlpPolicy", env, seed=0, **dict(SMALL, learning_starts=1000))  # no training: rollout calls only
+    model.planner.model = CountingModel(model.planner.model)
+    model.learn(30)
+    assert model.num_timesteps == 30  # 10 steps of 3 envs
+    assert model.planner.model.calls == [(3 * 8, 4, 1)] * 10
+
+
+def test_each_envs_warm_start_resets_when_its_episode_ends():
+    short = lambda: gym.make(ENV_ID, max_episode_steps=5)  # noqa: E731
+    long = lambda: gym.make(ENV_ID, max_episode_steps=200)  # noqa: E731
+    model = MPQ("MlpPolicy", DummyVecEnv([short, long]), seed=0, **SMALL)
+    model.learn(10)  # 5 steps of 2 envs: env 0 ends its episode at the last step
+    assert np.all(model._rollout_mean[0] == 0)
+    assert np.any(model._rollout_mean[1] != 0)
+
+
+def test_subproc_vec_env_learn_and_evaluate():
+    # "module:id" makes the worker processes import mpq_envs, which registers the MPQ/... ids there.
+    env = make_vec_env(f"mpq_envs:{ENV_ID}", n_envs=2, seed=0, vec_env_cls=SubprocVecEnv)
+    try:
+        model = MPQ("MlpPolicy", env, seed=0, **SMALL).learn(120)
+        assert model.num_timesteps == 120 and model.replay_buffer.pos == 60
+        mean_reward, _ = evaluate_policy(model, env, n_eval_episodes=2)
+        assert np.isfinite(mean_reward)
+    finally:
+        env.close()
+
+
+# 4. Bad input
+
+
+@pytest.fixture(scope="module")
+def pendulum_model():
+    return MPQ("MlpPolicy", ENV_ID, seed=0, **SMALL)
+
+
+@pytest.mark.parametrize(
+    "observation, error, message",
+    [
+        (np.zeros(3), ValueError, "Dict observation with a 'state'"),
+        ({"observation": np.zeros(3)}, ValueError, "Dict observation with a 'state'"),
+        ({"state": np.zeros(3)}, ValueError, r"shape \(2,\)"),
+        ({"state": np.zeros((2, 3))}, ValueError, r"\(n_envs, 2\)"),
+        ({"state": np.zeros((2, 1, 2))}, ValueError, "shape"),
+        ({"state": np.array(["a", "b"])}, TypeError, "numbers"),
+    ],
+)
+def test_bad_observations_at_predict(pendulum_model, observation, error, message):
+    with pytest.raises(error, match=message):
+        pendulum_model.predict(observation)
+
+
+class Float32StatePendulumEnv(PendulumSwingupEnv):
+    def __init__(self, **kwargs):
+        super().__init__(**kwargs)
+        self.observation_space["state"] = gym.spaces.Box(-np.inf, np.inf, shape=(2,), dtype=np.float32)
+
+
+class UnboundedPendulumEnv(PendulumSwingupEnv):
+    def __init__(self, **kwargs):
+        super().__init__(**kwargs)
+        self.action_space = gym.spaces.Box(-np.inf, np.inf, shape=(1,), dtype=np.float32)
+
+
+gym.register("MPQTest/Float32StatePendulum-v0", entry_point=Float32StatePendulumEnv, max_episode_steps=200)
+gym.register("MPQTest/UnboundedPendulum-v0", entry_point=UnboundedPendulumEnv, max_episode_steps=200)
+
+
+def test_float32_state_warns():
+    with pytest.warns(UserWarning, match="float64"):
+        MPQ("MlpPolicy", "MPQTest/Float32StatePendulum-v0", model_env=ENV_ID, **SMALL)
+
+
+def test_infinite_action_bounds_are_rejected():
+    with pytest.raises(ValueError, match="finite"):
+        MPQ("MlpPolicy", "MPQTest/UnboundedPendulum-v0", model_env=ENV_ID, **SMALL)
+
+
+@pytest.mark.parametrize("noise_cov", [0.0, -1.0, [np.nan], np.inf])
+def test_sigma_must_be_positive(noise_cov):
+    with pytest.raises(ValueError, match="noise_cov"):
+        MPQ("MlpPolicy", ENV_ID, noise_cov=noise_cov, **SMALL)
+
+
+@pytest.mark.parametrize(
+    "vec_normalize_kwargs, message",
+    [
+        (dict(), "normalizes observation\\['state'\\]"),
+        (dict(norm_obs_keys=["observation"], norm_reward=False), "the observations \\['observation'\\]"),
+        (dict(norm_obs=False), "the rewards"),
+    ],
+)
+def test_vec_normalize_is_rejected(vec_normalize_kwargs, message):
+    env = VecNormalize(make_vec_env(ENV_ID, n_envs=1), **vec_normalize_kwargs)
+    with pytest.raises(ValueError, match=message):
+        MPQ("MlpPolicy", env, **SMALL)
+    model = MPQ("MlpPolicy", make_vec_env(ENV_ID, n_envs=1), **SMALL)
+    with pytest.raises(ValueError, match="norm_obs=False, norm_reward=False"):
+        model.set_env(env)
+
+
+def test_vec_normalize_without_normalization_is_accepted():
+    env = VecNormalize(make_vec_env(ENV_ID, n_envs=1), norm_obs=False, norm_reward=False)
+    assert MPQ("MlpPolicy", env, **SMALL).learn(60).num_timesteps == 60
+
+
+def test_unknown_model_env_id_says_what_to_do():
+    with pytest.raises(ValueError, match="Register it first"):
+        MPQ("MlpPolicy", ENV_ID, model_env="MPQ/NoSuchTask-v0")
+
+
+# 5. Numerical faults
+
+
+class FaultyPendulumModel(PendulumModel):
+    """Every 5th rollout's costs are NaN, every 7th diverges (NaN features), and start states with theta > 2.5
+    fail in every rollout (all samples equally bad)."""
+
+    def rollout(self, states, actions):
+        costs, features = super().rollout(states, actions)
+        costs[::5] = np.nan
+        features[::7] = np.nan
+        failing = states[:, 0] > 2.5
+        costs[failing], features[failing] = np.inf, np.nan
+        return costs, features
+
+
+class FaultyPendulumEnv(PendulumSwingupEnv):
+    def make_model(self, seed=None):
+        return FaultyPendulumModel(self.dynamics, seed=seed)
+
+
+gym.register("MPQTest/FaultyPendulum-v0", entry_point=FaultyPendulumEnv, max_episode_steps=200)
+
+
+@pytest.mark.parametrize("model_class", [MPQ, SoftQ])
+def test_faulty_model_is_survived_counted_and_never_nan(tmp_path, model_class):
+    from stable_baselines3.common.logger import configure
+
+    env = gym.make(ENV_ID)
+    kwargs = small_kwargs(model_class) | dict(model_env="MPQTest/FaultyPendulum-v0", learning_starts=20)
+    model = model_class("MlpPolicy", env, seed=0, **kwargs)
+    model.set_logger(configure(str(tmp_path), ["csv"]))
+    with pytest.warns(RuntimeWarning, match="inf or NaN"):
+        model.learn(260)
+    assert model.n_nonfinite_samples["rollout"] > 0 and model.n_nonfinite_samples["train"] > 0
+    assert model.n_dropped_targets > 0  # next states with theta > 2.5: every sample failed
+    assert all(th.isfinite(p).all() for p in model.policy.parameters())
+    logged = model.logger.name_to_value
+    assert logged["train/n_nonfinite_samples"] == model.n_nonfinite_samples["train"]
+    assert logged["train/n_dropped_targets"] == model.n_dropped_targets
+    assert np.isfinite(logged["train/q_loss"])
+    actions = model.replay_buffer.actions[: model.replay_buffer.pos]
+    assert np.isfinite(actions).all() and np.abs(actions).max() <= 1.0
+    obs, _ = env.reset(options={"state": [3.0, 0.0]})
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # warned once per model, not at every step
+        action, _ = model.predict(obs)
+    assert np.isfinite(action).all() and np.abs(action).max() <= 2.0
+
+
+def test_nan_q_network_does_not_poison_the_plan():
+    model = MPQ("MlpPolicy", ENV_ID, seed=0, **SMALL)
+    with th.no_grad():
+        model.policy.q_net.net[-1].bias.fill_(float("nan"))
+    obs, _ = gym.make(ENV_ID).reset(seed=0)
+    with pytest.warns(RuntimeWarning, match="zero weight"):
+        action, _ = model.predict(obs)
+    assert np.isfinite(action).all() and np.abs(action).max() <= 2.0
+    assert model.n_nonfinite_samples["rollout"] == 8
+
+
+# 7. Interrupts
+
+
+@pytest.mark.parametrize("model_class", [MPQ, MPPI])
+def test_ctrl_c_during_learn_leaves_a_loadable_model(tmp_path, model_class):
+    path = str(tmp_path / "interrupted.zip")
+    process = subprocess.Popen([*FRESH_PROCESS, "interrupt", model_class.__name__, path], stdout=subprocess.PIPE, text=True)
+    try:
+        assert process.stdout.readline().strip() == "training"
+        process.send_signal(signal.SIGINT)
+        saved = process.stdout.readline().strip()
+        assert process.wait(timeout=120) == 0
+    finally:
+        process.kill()
+    timesteps = int(saved.removeprefix("saved at "))
+    assert timesteps >= 150
+    model = model_class.load(path, env=gym.make(ENV_ID))
+    model.load_replay_buffer(path + ".buffer")
+    assert model.num_timesteps == timesteps
+    if model_class is MPQ:
+        assert model.replay_buffer.pos in (timesteps - 1, timesteps)  # at most the step in flight is lost
+    model.learn(20, reset_num_timesteps=False)
+    assert model.num_timesteps == timesteps + 20

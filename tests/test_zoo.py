@@ -1,0 +1,73 @@
+"""The rl-zoo3 CLI with mpq, mppi, softq and sac: train, checkpoints at --save-freq, enjoy, Ctrl-C."""
+
+from __future__ import annotations
+
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from sb3_mpq import MPQ
+
+ENV_ID = "MPQ/PendulumSwingup-v0"
+RUN_FOLDER = "MPQ-PendulumSwingup-v0_1"
+ZOO = [sys.executable, "-m", "sb3_mpq.zoo"]
+# Small planner settings so that each run takes seconds; the rest comes from zoo_hyperparams/<algo>.yml (the default
+# -conf of sb3_mpq.zoo).
+SMALL_PARAMS = {
+    "mpq": ["horizon:4", "n_samples:8", "learning_starts:50"],
+    "mppi": ["horizon:4", "n_samples:8"],
+    "softq": ["n_samples:8", "learning_starts:50"],
+    "sac": ["learning_starts:50"],
+}
+
+
+def zoo_train(algo: str, folder: Path, *flags: str) -> list[str]:
+    return [
+        *ZOO, "train", "--algo", algo, "--env", ENV_ID, "-f", str(folder), "--seed", "0", *flags,
+        "-params", *SMALL_PARAMS[algo],
+    ]  # fmt: skip
+
+
+@pytest.mark.parametrize("algo", ["mpq", "mppi", "softq", "sac"])
+def test_zoo_train_checkpoints_and_enjoy(tmp_path, algo):
+    subprocess.run(
+        zoo_train(algo, tmp_path, "-n", "400", "--eval-freq", "200", "--eval-episodes", "1", "--save-freq", "200"),
+        check=True,
+        timeout=300,
+    )
+    run = tmp_path / algo / RUN_FOLDER
+    for name in ("MPQ-PendulumSwingup-v0.zip", "rl_model_200_steps.zip", "rl_model_400_steps.zip", "0.monitor.csv"):
+        assert (run / name).is_file(), name
+    evaluations = np.load(run / "evaluations.npz")
+    assert evaluations["timesteps"].tolist() == [200, 400]
+    assert np.isfinite(evaluations["results"]).all() and (evaluations["results"] < 0).all()
+    enjoyed = subprocess.run(
+        [*ZOO, "enjoy", "--algo", algo, "--env", ENV_ID, "-f", str(tmp_path), "--no-render", "-n", "200"],
+        check=True,
+        timeout=300,
+        capture_output=True,
+        text=True,
+    )
+    mean_reward = float(enjoyed.stdout.split("Mean reward:")[1].split()[0])
+    assert np.isfinite(mean_reward) and mean_reward < 0
+
+
+def test_ctrl_c_during_zoo_training_saves_the_model(tmp_path):
+    process = subprocess.Popen(zoo_train("mpq", tmp_path, "-n", "100000", "--save-freq", "100"))
+    run = tmp_path / "mpq" / RUN_FOLDER
+    try:
+        deadline = time.time() + 240
+        while not (run / "rl_model_100_steps.zip").exists():
+            assert time.time() < deadline and process.poll() is None, "no checkpoint was written"
+            time.sleep(0.5)
+        process.send_signal(signal.SIGINT)
+        assert process.wait(timeout=120) == 0
+    finally:
+        process.kill()
+    model = MPQ.load(run / "MPQ-PendulumSwingup-v0.zip")  # rl-zoo3 saves the model when interrupted
+    assert 100 <= model.num_timesteps < 100000

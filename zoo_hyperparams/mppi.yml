@@ -1,0 +1,13 @@
+# MPPI baseline (sb3_mpq.MPPI: the planner alone, no terminal value, nothing learned). Table 3 settings.
+MPQ/PendulumSwingup-v0:
+  n_timesteps: 4000
+  policy: MlpPolicy
+  model_env_kwargs:
+    dynamics: biased
+  horizon: 8
+  n_samples: 24
+  noise_cov: 4.0
+  temperature: 0.15
+  step_size: 0.5
+  gamma: 0.9
+  n_iters: 1
