@@ -1,0 +1,124 @@
+"""MuJoCo model speed: the physics limit against the planner's achieved rate, for 1 and for all threads.
+
+For a Gymnasium MuJoCo model (default Hopper-v5: 6 DOF, contacts) and E start states x N samples x H env steps:
+
+- physics limit: raw ``mujoco.rollout`` of the same batch (E * N rollouts, H * frame_skip physics steps) on a
+  persistent pool with the same threads, preallocated outputs: physics steps per second;
+- planner: one full MPPI iteration of :class:`sb3_mpq.MPPIPlanner` on :class:`mpq_envs.mujoco_model.MujocoModel`
+  (sampling, control mapping, rollout, vectorized costs and features, the 2 x 100 tanh Q-network as terminal cost,
+  weights and the mean update): physics steps per second of the same rollouts, and its ratio to the limit;
+- the clone-and-step fallback (:class:`mpq_envs.gym_mujoco.EnvStepModel`) on the same batch, for comparison.
+
+Each timing is the median over ``--repeats`` calls in this one run.
+
+    python benchmarks/bench_mujoco.py --repeats 20
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import platform
+
+import gymnasium as gym
+import mujoco
+import numpy as np
+import torch
+from bench_planner import median_seconds
+from mujoco import rollout
+
+from mpq_envs.gym_mujoco import EnvStepModel
+from mpq_envs.mujoco_model import MujocoModel, default_thread_count, get_state
+from sb3_mpq import MPPIPlanner
+from sb3_mpq.mpq.policies import QNetwork
+
+NOISE_COV = 0.5
+
+
+class ForwardProgressModel(MujocoModel):
+    """A vectorized stand-in cost of the size of a real task's: forward speed and control effort; features
+    [qpos[1:], qvel]."""
+
+    def __init__(self, env: gym.Env, n_threads: int):
+        mujoco_env = env.unwrapped
+        self.nq, self.nv = mujoco_env.model.nq, mujoco_env.model.nv
+        super().__init__(mujoco_env.model, mujoco_env.frame_skip, env.action_space, self.nq - 1 + self.nv, n_threads)
+
+    def step_costs(self, next_states, next_sensordata, actions):
+        x_velocity = next_states[..., 1 + self.nq]  # state = [time, qpos, qvel, ...]
+        return -x_velocity + 1e-3 * np.square(actions).sum(axis=-1)
+
+    def features(self, states, sensordata):
+        return states[:, 2 : 1 + self.nq + self.nv]
+
+
+def bench(env_id: str, n_states: int, n_samples: int, horizon: int, n_threads: int, repeats: int) -> dict:
+    env = gym.make(env_id)
+    env.reset(seed=0)
+    model = ForwardProgressModel(env, n_threads)
+    start = get_state(model.model, env.unwrapped.data)
+    states = np.repeat(start[None], n_states, axis=0)  # (E, state_dim)
+    n_rollouts, n_physics_steps = n_states * n_samples, horizon * model.frame_skip
+    physics_per_call = n_rollouts * n_physics_steps
+
+    flat_states = np.repeat(states, n_samples, axis=0)
+    # The planner's samples around a zero mean, so that both see the same contacts and solver work.
+    noise = np.random.default_rng(0).normal(0.0, np.sqrt(NOISE_COV), (n_rollouts, horizon, model.model.nu))
+    actions = np.clip(noise, env.action_space.low, env.action_space.high)
+    controls = np.repeat(actions, model.frame_skip, axis=1)  # (E * N, H * frame_skip, nu)
+    out_states = np.empty((n_rollouts, n_physics_steps, model.state_dim))
+    datas = [mujoco.MjData(model.model) for _ in range(n_threads)]
+    with rollout.Rollout(nthread=n_threads if n_threads > 1 else 0) as pool:
+        raw = median_seconds(
+            lambda: pool.rollout(model.model, datas, flat_states, controls, state=out_states), repeats, warmup=2
+        )
+
+    q_net = QNetwork(model.feature_dim, int(env.action_space.shape[0]), [100, 100], torch.nn.Tanh)
+    scale = env.action_space.high.astype(np.float64)
+
+    def terminal_cost(features, actions):
+        with torch.no_grad():
+            inputs = torch.as_tensor(features, dtype=torch.float32)
+            return q_net(inputs, torch.as_tensor(actions / scale, dtype=torch.float32)).squeeze(-1).numpy()
+
+    planner = MPPIPlanner(model, horizon, n_samples, NOISE_COV, temperature=0.05, step_size=0.5, gamma=0.99, seed=0)
+    planned = median_seconds(lambda: planner.plan(states, None, terminal_cost), repeats, warmup=2)
+
+    fallback = EnvStepModel(env_id, n_threads=n_threads)
+    clone_and_step = median_seconds(lambda: fallback.rollout(flat_states, actions), max(3, repeats // 5), warmup=1)
+    model.close()
+    return {
+        "threads": n_threads,
+        "physics_steps_per_call": physics_per_call,
+        "raw_rollout_steps_per_s": physics_per_call / raw,
+        "planner_steps_per_s": physics_per_call / planned,
+        "planner_over_raw": raw / planned,
+        "clone_and_step_steps_per_s": physics_per_call / clone_and_step,
+    }
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--env", default="Hopper-v5")
+    parser.add_argument("--states", type=int, default=1, help="E, start states planned at once (64: a target batch)")
+    parser.add_argument("--samples", type=int, default=36)
+    parser.add_argument("--horizon", type=int, default=10)
+    parser.add_argument("--repeats", type=int, default=20)
+    args = parser.parse_args()
+    torch.set_num_threads(1)
+    rows = [
+        bench(args.env, args.states, args.samples, args.horizon, threads, args.repeats)
+        for threads in sorted({1, default_thread_count()})
+    ]
+    print(f"{args.env}: E={args.states} states x N={args.samples} samples x H={args.horizon} env steps, {platform.machine()}")
+    for row in rows:
+        print(
+            f"  {row['threads']} thread(s): physics limit {row['raw_rollout_steps_per_s']:,.0f} steps/s, planner "
+            f"{row['planner_steps_per_s']:,.0f} steps/s ({100 * row['planner_over_raw']:.0f} % of the limit), "
+            f"clone-and-step fallback {row['clone_and_step_steps_per_s']:,.0f} steps/s"
+        )
+    print(json.dumps(rows))
+
+
+if __name__ == "__main__":
+    main()

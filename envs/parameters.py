@@ -1,0 +1,100 @@
+"""Dynamics parameters of MuJoCo tasks: true values, the paper's biased distributions (Table 1), per-rollout draws.
+
+A task lists its :class:`Parameter` s; ``dynamics`` is then ``"true"``, ``"biased"`` (uniform over each biased range)
+or a dict of explicit values. Draws below a parameter's physical floor (a mass or damping can not be negative) are
+clipped to the floor.
+"""
+
+from __future__ import annotations
+
+import copy
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+
+
+@dataclass(frozen=True)
+class Parameter:
+    """One scalar (or per-axis) dynamics parameter and where it lives in the MjModel.
+
+    :param name: what ``dynamics={name: value}`` sets
+    :param true: the real system's value
+    :param biased_range: (low, high) of the uniform biased distribution
+    :param floor: physical lower bound; draws and explicit values below it are clipped to it
+    :param write: writes a value into an MjModel
+    """
+
+    name: str
+    true: float
+    biased_range: tuple[float, float]
+    floor: float
+    write: Callable[[mujoco.MjModel, float], None]
+
+
+def parse_dynamics(dynamics: str | dict[str, float], parameters: Sequence[Parameter]) -> str | dict[str, float]:
+    """Check ``dynamics`` and return ``"true"``, ``"biased"`` or the full dict of explicit values (floored)."""
+    names = [p.name for p in parameters]
+    if isinstance(dynamics, str):
+        if dynamics not in ("true", "biased"):
+            raise ValueError(f"dynamics must be 'true', 'biased' or a dict of parameters {names}, got {dynamics!r}")
+        return dynamics
+    if not isinstance(dynamics, dict):
+        raise TypeError(f"dynamics must be a str or a dict, got {type(dynamics).__name__}")
+    unknown = set(dynamics) - set(names)
+    if unknown:
+        raise ValueError(f"Unknown parameters {sorted(unknown)}; the known ones are {names}")
+    return {p.name: max(float(dynamics.get(p.name, p.true)), p.floor) for p in parameters}
+
+
+def sample_parameters(
+    dynamics: str | dict[str, float], parameters: Sequence[Parameter], rng: np.random.Generator, n: int
+) -> dict[str, np.ndarray]:
+    """n values (n,) per parameter: the true ones, the explicit ones, or uniform draws over the biased ranges."""
+    values = {}
+    for p in parameters:
+        if dynamics == "true":
+            values[p.name] = np.full(n, p.true)
+        elif dynamics == "biased":
+            values[p.name] = np.maximum(rng.uniform(*p.biased_range, size=n), p.floor)
+        else:
+            values[p.name] = np.full(n, dynamics[p.name])
+    return values
+
+
+def write_parameters(
+    model: mujoco.MjModel, parameters: Sequence[Parameter], values: dict[str, float], scratch: mujoco.MjData
+) -> None:
+    """Write the values, then recompute the model's derived constants: MuJoCo precomputes the mass matrix of
+    "simple" bodies (``dof_M0``), so a new mass or inertia has no effect on it without ``mj_setConst``."""
+    for p in parameters:
+        p.write(model, float(values[p.name]))
+    mujoco.mj_setConst(model, scratch)
+
+
+class ModelPool:
+    """MjModel copies with their own parameters, for one MuJoCo rollout each.
+
+    ``models(n)`` redraws the parameters of ``min(n, max_models)`` copies; when more rollouts than copies are asked
+    for, the rollouts share the fresh draws at random (every rollout still gets a draw of this call). The copies are
+    made once and reused, so a call costs a few array writes per copy, not model copies.
+    """
+
+    def __init__(self, model: mujoco.MjModel, parameters: Sequence[Parameter], max_models: int = 512):
+        self.template = model
+        self.parameters = list(parameters)
+        self.max_models = int(max_models)
+        self._copies: list[mujoco.MjModel] = []
+        self._scratch = mujoco.MjData(model)
+
+    def models(self, dynamics: str | dict[str, float], rng: np.random.Generator, n: int) -> list[mujoco.MjModel]:
+        n_copies = min(n, self.max_models)
+        while len(self._copies) < n_copies:
+            self._copies.append(copy.copy(self.template))  # an independent MjModel (mj_copyModel)
+        values = sample_parameters(dynamics, self.parameters, rng, n_copies)
+        for i, model_copy in enumerate(self._copies[:n_copies]):
+            write_parameters(model_copy, self.parameters, {name: v[i] for name, v in values.items()}, self._scratch)
+        if n == n_copies:
+            return self._copies[:n]
+        return [self._copies[i] for i in rng.integers(0, n_copies, size=n)]

@@ -1,0 +1,124 @@
+"""BallInCupSparse: the batched model is the env, the paper's parameters and ranges, sparse cost and success."""
+
+import gymnasium as gym
+import mujoco
+import numpy as np
+import pytest
+from gymnasium.utils.env_checker import check_env
+
+import mpq_envs  # noqa: F401
+from mpq_envs.ball_in_cup import PARAMETERS, BallInCupModel, BallInCupSparseEnv
+from sb3_mpq import MPQ
+from sb3_mpq.defaults import planner_defaults
+
+ENV_ID = "MPQ/BallInCupSparse-v0"
+
+
+def env_rollouts(env, seeds, actions):
+    """Start states, costs (B, H) and the features of s_{H-1} from stepping the env with open-loop actions."""
+    starts, costs, features = [], [], []
+    for seed, sequence in zip(seeds, actions, strict=True):
+        obs, _ = env.reset(seed=seed)
+        starts.append(obs["state"])
+        step_costs = []
+        for t, action in enumerate(sequence):
+            if t == len(sequence) - 1:
+                features.append(obs["observation"])
+            obs, reward, _, _, _ = env.step(action)
+            step_costs.append(-reward)
+        costs.append(step_costs)
+    return np.array(starts), np.array(costs), np.array(features)
+
+
+@pytest.mark.parametrize("dynamics", ["true", {"ball_mass": 0.3, "string_stiffness": 1.0}])
+def test_model_reproduces_the_env(dynamics):
+    env = gym.make(ENV_ID, dynamics=dynamics)
+    actions = np.random.default_rng(0).uniform(-1, 1, size=(8, 60, 2))  # (B, H, A), 1.2 s
+    starts, costs, features = env_rollouts(env, range(8), actions)
+    model_costs, model_features = BallInCupModel(dynamics, n_threads=2).rollout(starts, actions)
+    np.testing.assert_array_equal(model_costs, costs)
+    np.testing.assert_array_equal(model_features, features)
+    assert (costs == 0).any() and (costs == 1).any()  # some steps with the ball in the cup, some without
+
+
+def test_observation_and_state_sizes_and_env_checker():
+    env = gym.make(ENV_ID)
+    obs, info = env.reset(seed=0)
+    assert obs["observation"].shape == (12,) and obs["state"].shape == (11,)  # time, qpos (5), qvel (5)
+    assert env.spec.max_episode_steps == 200 and env.unwrapped.model.opt.timestep * 2 == pytest.approx(0.02)
+    assert info["is_success"] is False
+    check_env(env.unwrapped, skip_render_check=True)
+
+
+def ball_in_cup_state(env: BallInCupSparseEnv) -> np.ndarray:
+    env.reset(seed=0)
+    env.data.qpos[:] = 0.0
+    env.data.qpos[env.layout.ball[1] - 1] = 0.55 - 0.2 - 0.02  # ball just above the cup's target centre
+    mujoco.mj_forward(env.model, env.data)
+    return env._obs()["state"]
+
+
+def test_sparse_cost_and_success():
+    env = gym.make(ENV_ID)
+    state = ball_in_cup_state(env.unwrapped)
+    obs, info = env.reset(options={"state": state})
+    assert info["is_success"] is True
+    obs, reward, terminated, truncated, info = env.step(np.zeros(2))
+    assert reward == 0.0 and info["is_success"] is True and not terminated
+    obs, _ = env.reset(seed=1)
+    assert env.unwrapped.layout.in_cup(obs["state"]) == False  # noqa: E712  (random starts hang below the cup)
+    _, reward, _, _, info = env.step(np.zeros(2))
+    assert reward == -1.0 and info["is_success"] is False
+
+
+def test_paper_parameters_and_biased_ranges():
+    model = BallInCupModel("true").model
+    ball = model.body("ball").id
+    assert model.body_mass[ball] == 0.058
+    np.testing.assert_array_equal(model.body_inertia[ball], 1.47e-5)
+    assert model.tendon_stiffness[model.tendon("string").id] == 0.05
+    biased = BallInCupModel("biased", seed=0)
+    copies = biased.models_for(200)
+    for parameter, values in [
+        ("ball_mass", [m.body_mass[ball] for m in copies]),
+        ("ball_inertia", [m.body_inertia[ball][0] for m in copies]),
+        ("string_stiffness", [m.tendon_stiffness[0] for m in copies]),
+    ]:
+        low, high = next(p.biased_range for p in PARAMETERS if p.name == parameter)
+        assert low <= min(values) and max(values) <= high, parameter
+        assert len(set(values)) == 200, parameter  # a fresh draw per rollout
+    first_masses = [float(m.body_mass[ball]) for m in copies]
+    again = [float(m.body_mass[ball]) for m in biased.models_for(200)]  # the next planning step: fresh draws
+    assert len(set(again)) == 200 and not set(again) & set(first_masses)
+
+
+@pytest.mark.parametrize("parameter", [p for p in PARAMETERS], ids=lambda p: p.name)
+def test_each_parameter_changes_the_physics(parameter):
+    env = BallInCupSparseEnv()
+    state = ball_in_cup_state(env)  # in the cup: mass, inertia (rolling contact) and the string all matter
+    controls = np.repeat(np.random.default_rng(0).uniform(-1, 1, size=(1, 30, 2)), 2, axis=1)
+    finals = []
+    for value in parameter.biased_range:
+        states, _ = BallInCupModel({parameter.name: value}, n_threads=1).physics_rollout(state[None], controls)
+        finals.append(states[0, -1].copy())
+    assert np.abs(finals[0] - finals[1]).max() > 1e-3
+
+
+def test_bad_dynamics():
+    with pytest.raises(ValueError, match="known ones"):
+        BallInCupSparseEnv(dynamics={"cup_mass": 1.0})
+    with pytest.raises(ValueError, match="'true', 'biased'"):
+        BallInCupSparseEnv(dynamics="randomized")
+
+
+def test_paper_defaults_and_mpq_learn_save_load(tmp_path):
+    defaults = planner_defaults(ENV_ID)
+    assert (defaults["horizon"], defaults["n_samples"], defaults["noise_cov"]) == (4, 36, 4.0)
+    kwargs = dict(n_samples=8, learning_starts=20, batch_size=8)
+    model = MPQ("MlpPolicy", ENV_ID, seed=0, **kwargs).learn(60)
+    assert model.horizon == 4 and model.planner.model.dynamics == "biased"
+    model.save(tmp_path / "mpq")
+    loaded = MPQ.load(tmp_path / "mpq", env=gym.make(ENV_ID))
+    obs, _ = gym.make(ENV_ID).reset(seed=0)
+    action, _ = loaded.predict(obs)
+    assert action.shape == (2,) and np.abs(action).max() <= 1.0
