@@ -24,6 +24,8 @@ test-slow: $(STAMP)
 
 bench: $(STAMP)
 	$(PY) benchmarks/bench_planner.py --repeats 200
+	$(PY) benchmarks/bench_mujoco.py --repeats 20
+	$(PY) benchmarks/bench_mujoco.py --repeats 10 --states 64
 
 lint: $(STAMP)
 	$(PY) -m ruff check sb3_mpq envs tests examples benchmarks

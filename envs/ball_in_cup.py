@@ -175,15 +175,21 @@ class BallInCupSparseEnv(gym.Env):
 
     :param dynamics: ``"true"`` (the paper's true parameters, the default), ``"biased"`` (ball mass, inertia and
         string stiffness drawn from Table 1's biased ranges at every reset) or a dict such as ``{"ball_mass": 0.1}``
+    :param resample: when ``"biased"`` parameters are drawn: ``"reset"`` (once per episode) or ``"step"`` (every
+        step: domain randomization, the simulated experience of the paper's MPQ-DR)
     """
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 50}
 
-    def __init__(self, dynamics: str | dict[str, float] = "true", render_mode: str | None = None):
+    def __init__(self, dynamics: str | dict[str, float] = "true", render_mode: str | None = None, resample: str = "reset"):
+        if resample not in ("reset", "step"):
+            raise ValueError(f"resample must be 'reset' or 'step' (domain randomization), got {resample!r}")
+        self.resample = resample
         self.dynamics = parse_dynamics(dynamics, PARAMETERS)
         self.render_mode = render_mode
         self.model = build_model()
         self.data = mujoco.MjData(self.model)
+        self._scratch = mujoco.MjData(self.model)  # mj_setConst's workspace: it must not clobber self.data
         self.layout = StateLayout(self.model)
         self.action_space = action_space()
         state_dim = len(get_state(self.model, self.data))
@@ -204,8 +210,7 @@ class BallInCupSparseEnv(gym.Env):
 
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
         super().reset(seed=seed)
-        values = sample_parameters(self.dynamics, PARAMETERS, self.np_random, 1)
-        write_parameters(self.model, PARAMETERS, {k: v[0] for k, v in values.items()}, self.data)
+        self._draw_parameters()
         mujoco.mj_resetData(self.model, self.data)
         if options is not None and "state" in options:
             set_state(self.model, self.data, options["state"])
@@ -218,7 +223,13 @@ class BallInCupSparseEnv(gym.Env):
                     break
         return self._obs(), {"is_success": bool(self.layout.in_cup(get_state(self.model, self.data)))}
 
+    def _draw_parameters(self) -> None:
+        values = sample_parameters(self.dynamics, PARAMETERS, self.np_random, 1)
+        write_parameters(self.model, PARAMETERS, {k: v[0] for k, v in values.items()}, self._scratch)
+
     def step(self, action):
+        if self.resample == "step":
+            self._draw_parameters()
         self.data.ctrl[:] = np.asarray(action, dtype=np.float64)
         mujoco.mj_step(self.model, self.data, nstep=FRAME_SKIP)
         obs = self._obs()

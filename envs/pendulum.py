@@ -118,11 +118,16 @@ class PendulumSwingupEnv(gym.Env):
 
     :param dynamics: ``"true"`` (m = l = 1, the default: the real system), ``"biased"`` (m, l ~ U[0.9, 1.5]
         drawn at every reset) or a dict of explicit values such as ``{"m": 1.2}``.
+    :param resample: when ``"biased"`` parameters are drawn: ``"reset"`` (once per episode) or ``"step"`` (every
+        step: domain randomization, the simulated experience of the paper's MPQ-DR)
     """
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": int(1 / DT)}
 
-    def __init__(self, dynamics: str | dict[str, float] = "true", render_mode: str | None = None):
+    def __init__(self, dynamics: str | dict[str, float] = "true", render_mode: str | None = None, resample: str = "reset"):
+        if resample not in ("reset", "step"):
+            raise ValueError(f"resample must be 'reset' or 'step' (domain randomization), got {resample!r}")
+        self.resample = resample
         if render_mode not in (None, "rgb_array"):
             raise ValueError(f"render_mode must be None or 'rgb_array', got {render_mode!r}")
         self.render_mode = render_mode
@@ -173,6 +178,8 @@ class PendulumSwingupEnv(gym.Env):
         theta, theta_dot = self._state[:1], self._state[1:]  # (1,) views: the same vectorized code as the model
         cost = float(pendulum_cost(theta, theta_dot)[0])
         torque = np.asarray(action, dtype=np.float64).reshape(1)
+        if self.resample == "step":
+            self.params = {k: float(v) for k, v in _sample_params(self.dynamics, self.np_random, None).items()}
         new_theta, new_theta_dot = pendulum_step(theta, theta_dot, torque, self.params["m"], self.params["l"])
         self._state = np.concatenate([new_theta, new_theta_dot])
         return self._obs(), -cost, False, False, {"cost": cost}

@@ -122,3 +122,15 @@ def test_paper_defaults_and_mpq_learn_save_load(tmp_path):
     obs, _ = gym.make(ENV_ID).reset(seed=0)
     action, _ = loaded.predict(obs)
     assert action.shape == (2,) and np.abs(action).max() <= 1.0
+
+
+@pytest.mark.parametrize("resample, n_distinct", [("reset", 1), ("step", 6)])
+def test_domain_randomization_draws_parameters_every_step(resample, n_distinct):
+    env = BallInCupSparseEnv(dynamics="biased", resample=resample)
+    env.reset(seed=0)
+    masses = []
+    for _ in range(6):
+        env.step(np.zeros(2))
+        masses.append(float(env.model.body_mass[env.model.body("ball").id]))
+    assert len(set(masses)) == n_distinct
+    assert all(0.0087 <= mass <= 0.87 for mass in masses)

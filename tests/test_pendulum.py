@@ -117,3 +117,14 @@ def test_reset_to_a_given_state_and_render():
 def test_bad_dynamics_are_rejected(dynamics):
     with pytest.raises(ValueError):
         PendulumSwingupEnv(dynamics=dynamics)
+
+
+@pytest.mark.parametrize("resample, n_distinct", [("reset", 1), ("step", 5)])
+def test_domain_randomization_draws_parameters_every_step(resample, n_distinct):
+    env = PendulumSwingupEnv(dynamics="biased", resample=resample)
+    env.reset(seed=0)
+    masses = []
+    for _ in range(5):
+        env.step(np.zeros(1))
+        masses.append(env.params["m"])
+    assert len(set(masses)) == n_distinct and all(0.9 <= m <= 1.5 for m in masses)
