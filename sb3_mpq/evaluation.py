@@ -10,9 +10,7 @@ import numpy as np
 from tqdm.auto import tqdm
 
 
-def evaluate_episodes(
-    agent: Any, env: gym.Env, seeds: Sequence[int], progress: bool = False
-) -> tuple[np.ndarray, np.ndarray]:
+def evaluate_episodes(agent: Any, env: gym.Env, seeds: Sequence[int], progress: bool = False) -> tuple[np.ndarray, np.ndarray]:
     """Episode costs (minus the summed rewards) and successes (``info["is_success"]`` at the last step, False when
     the env does not say) of ``agent`` on ``env``, one episode per ``env.reset(seed=seed)``.
 
