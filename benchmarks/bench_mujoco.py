@@ -1,6 +1,8 @@
 """MuJoCo model speed: the physics limit against the planner's achieved rate, for 1 and for all threads.
 
-For a Gymnasium MuJoCo model (default Hopper-v5: 6 DOF, contacts) and E start states x N samples x H env steps:
+For a Gymnasium MuJoCo model (default Hopper-v5: 6 DOF, contacts, a stand-in forward-speed cost) or an mpq_envs
+task (``--env MPQ/BallInCupSparse-v0``: its own model, biased, a parameter draw per rollout) and E start states x
+N samples x H env steps:
 
 - physics limit: raw ``mujoco.rollout`` of the same batch (E * N rollouts, H * frame_skip physics steps) on a
   persistent pool with the same threads, preallocated outputs: physics steps per second;
@@ -12,6 +14,9 @@ For a Gymnasium MuJoCo model (default Hopper-v5: 6 DOF, contacts) and E start st
 Each timing is the median over ``--repeats`` calls in this one run.
 
     python benchmarks/bench_mujoco.py --repeats 20
+    python benchmarks/bench_mujoco.py --env MPQ/BallInCupSparse-v0 --samples 36 --horizon 4 --states 64
+
+With E = 64 an iteration is one of the 3 per batch of 64 Q targets: target throughput is states/s divided by 3.
 """
 
 from __future__ import annotations
@@ -27,6 +32,7 @@ import torch
 from bench_planner import median_seconds
 from mujoco import rollout
 
+import mpq_envs  # noqa: F401
 from mpq_envs.gym_mujoco import EnvStepModel
 from mpq_envs.mujoco_model import MujocoModel, default_thread_count, get_state
 from sb3_mpq import MPPIPlanner
@@ -55,7 +61,9 @@ class ForwardProgressModel(MujocoModel):
 def bench(env_id: str, n_states: int, n_samples: int, horizon: int, n_threads: int, repeats: int) -> dict:
     env = gym.make(env_id)
     env.reset(seed=0)
-    model = ForwardProgressModel(env, n_threads)
+    is_task = hasattr(env.unwrapped, "make_model")  # an mpq_envs task: its own model (biased: a draw per rollout)
+    model = env.unwrapped.make_model(seed=0) if is_task else ForwardProgressModel(env, n_threads)
+    model.n_threads = n_threads
     start = get_state(model.model, env.unwrapped.data)
     states = np.repeat(start[None], n_states, axis=0)  # (E, state_dim)
     n_rollouts, n_physics_steps = n_states * n_samples, horizon * model.frame_skip
@@ -68,10 +76,9 @@ def bench(env_id: str, n_states: int, n_samples: int, horizon: int, n_threads: i
     controls = np.repeat(actions, model.frame_skip, axis=1)  # (E * N, H * frame_skip, nu)
     out_states = np.empty((n_rollouts, n_physics_steps, model.state_dim))
     datas = [mujoco.MjData(model.model) for _ in range(n_threads)]
+    models = model.models_for(n_rollouts)  # drawn once: the limit is the physics alone
     with rollout.Rollout(nthread=n_threads if n_threads > 1 else 0) as pool:
-        raw = median_seconds(
-            lambda: pool.rollout(model.model, datas, flat_states, controls, state=out_states), repeats, warmup=2
-        )
+        raw = median_seconds(lambda: pool.rollout(models, datas, flat_states, controls, state=out_states), repeats, 2)
 
     q_net = QNetwork(model.feature_dim, int(env.action_space.shape[0]), [100, 100], torch.nn.Tanh)
     scale = env.action_space.high.astype(np.float64)
@@ -84,8 +91,10 @@ def bench(env_id: str, n_states: int, n_samples: int, horizon: int, n_threads: i
     planner = MPPIPlanner(model, horizon, n_samples, NOISE_COV, temperature=0.05, step_size=0.5, gamma=0.99, seed=0)
     planned = median_seconds(lambda: planner.plan(states, None, terminal_cost), repeats, warmup=2)
 
-    fallback = EnvStepModel(env_id, n_threads=n_threads)
-    clone_and_step = median_seconds(lambda: fallback.rollout(flat_states, actions), max(3, repeats // 5), warmup=1)
+    clone_and_step = np.nan
+    if not is_task:
+        fallback = EnvStepModel(env_id, n_threads=n_threads)
+        clone_and_step = median_seconds(lambda: fallback.rollout(flat_states, actions), max(3, repeats // 5), warmup=1)
     model.close()
     return {
         "threads": n_threads,
@@ -93,6 +102,7 @@ def bench(env_id: str, n_states: int, n_samples: int, horizon: int, n_threads: i
         "raw_rollout_steps_per_s": physics_per_call / raw,
         "planner_steps_per_s": physics_per_call / planned,
         "planner_over_raw": raw / planned,
+        "planner_states_per_s": n_states / planned,
         "clone_and_step_steps_per_s": physics_per_call / clone_and_step,
     }
 
@@ -112,10 +122,12 @@ def main() -> None:
     ]
     print(f"{args.env}: E={args.states} states x N={args.samples} samples x H={args.horizon} env steps, {platform.machine()}")
     for row in rows:
+        fallback = row["clone_and_step_steps_per_s"]
         print(
             f"  {row['threads']} thread(s): physics limit {row['raw_rollout_steps_per_s']:,.0f} steps/s, planner "
-            f"{row['planner_steps_per_s']:,.0f} steps/s ({100 * row['planner_over_raw']:.0f} % of the limit), "
-            f"clone-and-step fallback {row['clone_and_step_steps_per_s']:,.0f} steps/s"
+            f"{row['planner_steps_per_s']:,.0f} steps/s ({100 * row['planner_over_raw']:.0f} % of the limit, "
+            f"{row['planner_states_per_s']:,.1f} states/s)"
+            + ("" if np.isnan(fallback) else f", clone-and-step fallback {fallback:,.0f} steps/s")
         )
     print(json.dumps(rows))
 
