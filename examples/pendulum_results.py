@@ -68,7 +68,7 @@ def main() -> None:
     parser.add_argument("--timesteps", type=int, default=4000)
     parser.add_argument("--eval-freq", type=int, default=400)
     parser.add_argument("--eval-episodes", type=int, default=10)
-    parser.add_argument("--sac-timesteps", type=int, default=20000)
+    parser.add_argument("--sac-timesteps", type=int, default=20000, help="0: no SAC")
     parser.add_argument("--sac-eval-freq", type=int, default=1000)
     parser.add_argument("--out", type=Path, default=Path("runs/pendulum_results"))
     args = parser.parse_args()
@@ -89,18 +89,19 @@ def main() -> None:
             agent = MPPI("MlpPolicy", ENV_ID, seed=seed, **kwargs)
             runs[name][seed] = float(np.mean(evaluate_on_seeds(agent, gym.make(ENV_ID), eval_seeds)))
 
-        sac_eval = SeededEvalCallback(lambda: features_only(gym.make(ENV_ID)), eval_seeds, args.sac_eval_freq)
-        start = time.perf_counter()
-        SAC("MlpPolicy", features_only(gym.make(ENV_ID)), seed=seed).learn(
-            args.sac_timesteps, callback=sac_eval, progress_bar=True
-        )
-        runs["sac"][seed] = {"curve": sac_eval.curve, "wall_s": time.perf_counter() - start}
+        if args.sac_timesteps > 0:
+            sac_eval = SeededEvalCallback(lambda: features_only(gym.make(ENV_ID)), eval_seeds, args.sac_eval_freq)
+            start = time.perf_counter()
+            SAC("MlpPolicy", features_only(gym.make(ENV_ID)), seed=seed).learn(
+                args.sac_timesteps, callback=sac_eval, progress_bar=True
+            )
+            runs["sac"][seed] = {"curve": sac_eval.curve, "wall_s": time.perf_counter() - start}
 
     mpq_final = np.array([runs["mpq"][s]["curve"][-1][1] for s in args.seeds])
     mppi8 = np.array([runs["mppi_h8_biased"][s] for s in args.seeds])
     mppi32 = np.array([runs["mppi_h32_true"][s] for s in args.seeds])
     sac_steps = []
-    for seed in args.seeds:
+    for seed in runs["sac"]:
         reached = [steps for steps, cost, _ in runs["sac"][seed]["curve"] if cost <= np.mean(mpq_final)]
         sac_steps.append(reached[0] if reached else None)
     summary = {
@@ -115,7 +116,7 @@ def main() -> None:
         "mpq_over_mppi_h32_true": float(mpq_final.mean() / mppi32.mean()),
         "sac_steps_to_reach_mpq": sac_steps,
         "mpq_train_wall_s": [runs["mpq"][s]["wall_s"] for s in args.seeds],
-        "sac_train_wall_s": [runs["sac"][s]["wall_s"] for s in args.seeds],
+        "sac_train_wall_s": [run["wall_s"] for run in runs["sac"].values()],
     }
     (args.out / "results.json").write_text(json.dumps({"summary": summary, "runs": runs}, indent=2))
 
@@ -126,8 +127,10 @@ def main() -> None:
     print(f"  MPQ / MPPI H=32 true:                   {mpq_final.mean() / mppi32.mean():7.2f}")
     print(f"  SAC steps to reach MPQ's cost:          {sac_steps}")
 
-    fig, (ax_mpq, ax_sac) = plt.subplots(1, 2, figsize=(12, 4.5), sharey=True)
-    for ax, key, label in [(ax_mpq, "mpq", "MPQ H=8 (biased model)"), (ax_sac, "sac", "SAC")]:
+    panels = [("mpq", "MPQ H=8 (biased model)")] + ([("sac", "SAC")] if runs["sac"] else [])
+    fig, axes = plt.subplots(1, len(panels), figsize=(6 * len(panels), 4.5), sharey=True, squeeze=False)
+    ax_mpq = axes[0, 0]
+    for ax, (key, label) in zip(axes[0], panels, strict=True):
         curves = np.array([[cost for _, cost, _ in runs[key][s]["curve"]] for s in args.seeds])
         steps = np.array([steps for steps, _, _ in runs[key][args.seeds[0]]["curve"]])
         ax.plot(steps, curves.mean(0), color="tab:green" if key == "mpq" else "tab:purple", label=f"{label}, mean")
