@@ -80,6 +80,9 @@ class MPPIPlanner:
     :param temperature: lambda (> 0)
     :param step_size: alpha, the fraction of the weighted noise added to the mean (> 0)
     :param gamma: discount factor in (0, 1]
+    :param noise_smoothing: beta in [0, 1): the noise of each sequence is an AR(1) process along the horizon,
+        eps_t = beta eps_{t-1} + sqrt(1 - beta^2) w_t, with the same per-step covariance Sigma. 0 (the default) is
+        the paper's white noise; smooth noise explores sparse-cost tasks better (docs/RESULTS.md, BallInCupSparse)
     :param seed: seed of the sampling noise
     """
 
@@ -92,8 +95,11 @@ class MPPIPlanner:
         temperature: float,
         step_size: float,
         gamma: float,
+        noise_smoothing: float = 0.0,
         seed: int | None = None,
     ):
+        if not 0 <= noise_smoothing < 1:
+            raise ValueError(f"noise_smoothing (the AR(1) coefficient of the noise) must be in [0, 1), got {noise_smoothing}")
         if int(horizon) != horizon or horizon < 1:
             raise ValueError(f"horizon must be an integer >= 1 (1 is soft Q-learning), got {horizon}")
         if int(n_samples) != n_samples or n_samples < 1:
@@ -124,6 +130,7 @@ class MPPIPlanner:
         self.gamma = float(gamma)
         self.action_dim = action_dim
         self.noise_std = np.sqrt(cov)  # (A,)
+        self.noise_smoothing = float(noise_smoothing)
         self.inv_cov = 1.0 / cov  # (A,)
         self.low = space.low.astype(np.float64).reshape(-1)
         self.high = space.high.astype(np.float64).reshape(-1)
@@ -145,13 +152,23 @@ class MPPIPlanner:
         shifted[:, -1] = 0.0
         return shifted
 
+    def sample_noise(self, shape: tuple[int, int, int, int]) -> np.ndarray:
+        """Zero-mean noise (E, N, H, A) with per-step covariance Sigma, white or AR(1)-smoothed along the horizon."""
+        noise = self.rng.standard_normal(shape)
+        beta = self.noise_smoothing
+        if beta > 0:
+            innovation_scale = np.sqrt(1 - beta**2)
+            for t in range(1, shape[2]):  # H steps: a short loop over time, vectorized over samples
+                noise[:, :, t] = beta * noise[:, :, t - 1] + innovation_scale * noise[:, :, t]
+        return noise * self.noise_std
+
     def sample_costs(
         self, flat_states: np.ndarray, mean: np.ndarray, terminal_cost: TerminalCost | None
     ) -> tuple[np.ndarray, np.ndarray]:
         """Sample N sequences around ``mean`` (E, H, A) from ``flat_states`` (E * N, state_dim), each start state
         repeated N times, and return (S (E, N), applied noise eps (E, N, H, A))."""
         n_states, horizon, action_dim = mean.shape
-        noise = self.rng.standard_normal((n_states, self.n_samples, horizon, action_dim)) * self.noise_std
+        noise = self.sample_noise((n_states, self.n_samples, horizon, action_dim))
         actions = np.clip(mean[:, None] + noise, self.low, self.high)  # (E, N, H, A)
         eps = actions - mean[:, None]  # (E, N, H, A)
         flat_actions = actions.reshape(n_states * self.n_samples, horizon, action_dim)

@@ -165,3 +165,11 @@ def test_loaded_model_keeps_learning(tmp_path):
     loaded = MPQ.load(tmp_path / "model", env=gym.make(ENV_ID))
     loaded.learn(100, reset_num_timesteps=False)
     assert loaded.num_timesteps == 200
+
+
+def test_noise_smoothing_reaches_the_planner_and_survives_save_load(tmp_path):
+    model = MPPI("MlpPolicy", ENV_ID, horizon=4, n_samples=8, noise_smoothing=0.8)
+    assert model.planner.noise_smoothing == 0.8
+    model.save(tmp_path / "mppi")
+    assert MPPI.load(tmp_path / "mppi").planner.noise_smoothing == 0.8
+    assert MPQ("MlpPolicy", ENV_ID, **SMALL).planner.noise_smoothing == 0.0  # the paper's white noise by default

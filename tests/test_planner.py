@@ -148,3 +148,16 @@ def test_infinite_action_bounds_are_rejected():
     model.action_space = spaces.Box(-np.inf, np.inf, shape=(1,))
     with pytest.raises(ValueError, match="finite"):
         make_planner(model)
+
+
+def test_smoothed_noise_keeps_sigma_and_correlates_along_the_horizon():
+    model = QuadraticModel(np.zeros(1))
+    white = make_planner(model, horizon=6, noise_cov=4.0, seed=3).sample_noise((1, 20000, 6, 1))[0, :, :, 0]
+    smooth = make_planner(model, horizon=6, noise_cov=4.0, noise_smoothing=0.9, seed=3).sample_noise((1, 20000, 6, 1))
+    smooth = smooth[0, :, :, 0]  # (N, H)
+    np.testing.assert_allclose(smooth.std(axis=0), 2.0, rtol=0.03)  # every step keeps Sigma = 4
+    lag_one = [np.corrcoef(smooth[:, t], smooth[:, t + 1])[0, 1] for t in range(5)]
+    np.testing.assert_allclose(lag_one, 0.9, atol=0.02)
+    assert abs(np.corrcoef(white[:, 0], white[:, 1])[0, 1]) < 0.03
+    with pytest.raises(ValueError, match="noise_smoothing"):
+        make_planner(model, noise_smoothing=1.0)

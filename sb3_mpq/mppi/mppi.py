@@ -31,6 +31,7 @@ class MPPI(MPQ):
     :param step_size: alpha
     :param gamma: discount factor of the planned costs
     :param n_iters: MPPI iterations per env step (warm-started)
+    :param noise_smoothing: AR(1) coefficient of the sampling noise along the horizon (0: white, the paper's)
     :param stats_window_size: episodes averaged in the rollout logs
     :param tensorboard_log: tensorboard log folder (None: no logging)
     :param verbose: 0 no output, 1 info, 2 debug
@@ -52,6 +53,7 @@ class MPPI(MPQ):
         step_size: float | None = None,
         gamma: float | None = None,
         n_iters: int = 1,
+        noise_smoothing: float = 0.0,
         stats_window_size: int = 100,
         tensorboard_log: str | None = None,
         verbose: int = 0,
@@ -71,6 +73,7 @@ class MPPI(MPQ):
             step_size=step_size,
             gamma=gamma,
             n_iters=n_iters,
+            noise_smoothing=noise_smoothing,
             buffer_size=1,  # transitions are never replayed
             learning_starts=0,
             gradient_steps=0,

@@ -71,6 +71,8 @@ class MPQ(OffPolicyAlgorithm):
     :param temperature: lambda, the temperature of the exponential weights and the free energy
     :param step_size: alpha, the step of the mean update
     :param gamma: discount factor, used by the planner and the Q targets
+    :param noise_smoothing: AR(1) coefficient beta in [0, 1) of the sampling noise along the horizon; 0 is the
+        paper's white noise (see :class:`~sb3_mpq.planner.MPPIPlanner`)
     :param n_iters: MPPI iterations per env step (warm-started)
     :param n_target_iters: MPPI iterations per Q target (cold-started from ``s'``)
     :param learning_rate: Adam learning rate of the Q-network, constant or a schedule of the remaining progress
@@ -111,6 +113,7 @@ class MPQ(OffPolicyAlgorithm):
         gamma: float | None = None,
         n_iters: int = 1,
         n_target_iters: int | None = None,
+        noise_smoothing: float = 0.0,
         learning_rate: float | Schedule = 1e-3,
         buffer_size: int = 1_000_000,
         learning_starts: int = 100,
@@ -176,6 +179,7 @@ class MPQ(OffPolicyAlgorithm):
         self.temperature = defaults["temperature"] if temperature is None else temperature
         self.step_size = defaults["step_size"] if step_size is None else step_size
         self.n_iters = n_iters
+        self.noise_smoothing = noise_smoothing
         self.n_target_iters = defaults["n_target_iters"] if n_target_iters is None else n_target_iters
         self.policy_kwargs["use_target_network"] = use_target_network
         self.planner: MPPIPlanner | None = None
@@ -277,7 +281,15 @@ class MPQ(OffPolicyAlgorithm):
                 )
         noise_cov = default_noise_cov(self.action_space) if self.noise_cov is None else self.noise_cov
         self.planner = MPPIPlanner(
-            model, self.horizon, self.n_samples, noise_cov, self.temperature, self.step_size, self.gamma
+            model,
+            self.horizon,
+            self.n_samples,
+            noise_cov,
+            self.temperature,
+            self.step_size,
+            self.gamma,
+            # getattr: models saved before this setting existed load with the paper's white noise
+            noise_smoothing=getattr(self, "noise_smoothing", 0.0),
         )
         self._rollout_mean = self._predict_mean = None
         self._seed_planner(self.seed)
