@@ -1,7 +1,8 @@
 """MPQ settings sweep on PendulumSwingup: train with each setting and seed, evaluate on fixed start states.
 
 Each ``--config`` is a JSON dict of MPQ keyword arguments; each is trained for ``--timesteps`` steps per seed and
-evaluated on the 10 start states of seeds 1000..1009 of the real pendulum (mean episode cost, lower is better).
+evaluated on the ``--eval-episodes`` start states of seeds 1000, 1001, ... of the real pendulum (mean episode cost,
+lower is better).
 
     python examples/pendulum_sweep.py --seeds 0 1 --config '{}' '{"n_samples": 48}' '{"gradient_steps": 4}'
 """
@@ -26,13 +27,14 @@ def main() -> None:
     parser.add_argument("--config", nargs="+", default=["{}"], help="JSON dicts of MPQ keyword arguments")
     parser.add_argument("--seeds", type=int, nargs="+", default=[0, 1])
     parser.add_argument("--timesteps", type=int, default=4000)
+    parser.add_argument("--eval-episodes", type=int, default=10, help="start states: seeds 1000, 1001, ...")
     args = parser.parse_args()
     env = gym.make(ENV_ID)
     for config in args.config:
         costs = []
         for seed in args.seeds:
             model = MPQ("MlpPolicy", ENV_ID, seed=seed, **json.loads(config)).learn(args.timesteps)
-            costs.append(float(evaluate_on_seeds(model, env, range(1000, 1010)).mean()))
+            costs.append(float(evaluate_on_seeds(model, env, range(1000, 1000 + args.eval_episodes)).mean()))
         print(f"{config:<60} per seed {np.round(costs, 1).tolist()}  mean {np.mean(costs):.1f}", flush=True)
 
 

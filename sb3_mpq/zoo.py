@@ -2,9 +2,11 @@
 
     python -m sb3_mpq.zoo train --algo mpq --env MPQ/PendulumSwingup-v0 -f logs --eval-freq 800 --save-freq 1000
     python -m sb3_mpq.zoo enjoy --algo mpq --env MPQ/PendulumSwingup-v0 -f logs --no-render
+    python -m sb3_mpq.zoo plot -f logs --env MPQ/PendulumSwingup-v0 --algos mpq mppi
 
-The first word is rl-zoo3's script (train or enjoy); every other flag is rl-zoo3's own and works as documented
-there. Two defaults differ from plain rl-zoo3, only when the flag is not given: ``-conf`` is this project's
+The first word is rl-zoo3's script (train or enjoy), whose flags are rl-zoo3's own and work as documented there,
+or ``plot`` (:mod:`sb3_mpq.zoo_plot`: success and cost curves from the log folder, matplotlib only). Two defaults
+differ from plain rl-zoo3, only when the flag is not given: ``-conf`` is this project's
 ``zoo_hyperparams/<algo>.yml`` (when that file exists), and ``--gym-packages`` is ``mpq_envs`` (when installed), so
 that the ``MPQ/...`` ids are registered.
 """
@@ -32,8 +34,13 @@ def register_algorithms() -> None:
 
 def main(argv: list[str] | None = None) -> None:
     argv = list(sys.argv[1:] if argv is None else argv)
+    if argv and argv[0] == "plot":
+        from sb3_mpq.zoo_plot import main as plot_main
+
+        plot_main(argv[1:])
+        return
     if not argv or argv[0] not in ZOO_SCRIPTS:
-        raise SystemExit(f"usage: python -m sb3_mpq.zoo {{{','.join(ZOO_SCRIPTS)}}} [rl-zoo3 flags]\n{__doc__}")
+        raise SystemExit(f"usage: python -m sb3_mpq.zoo {{{','.join(ZOO_SCRIPTS)},plot}} [flags]\n{__doc__}")
     script, flags = argv[0], argv[1:]
     if "--gym-packages" not in flags and importlib.util.find_spec(DEFAULT_GYM_PACKAGE):
         flags += ["--gym-packages", DEFAULT_GYM_PACKAGE]

@@ -71,3 +71,24 @@ def test_ctrl_c_during_zoo_training_saves_the_model(tmp_path):
         process.kill()
     model = MPQ.load(run / "MPQ-PendulumSwingup-v0.zip")  # rl-zoo3 saves the model when interrupted
     assert 100 <= model.num_timesteps < 100000
+
+
+def test_zoo_logs_success_rates_and_plots_curves(tmp_path):
+    bic = "MPQ/BallInCupSparse-v0"
+    subprocess.run(
+        [*ZOO, "train", "--algo", "mpq", "--env", bic, "-f", str(tmp_path), "--seed", "0", "-n", "400",
+         "--eval-freq", "200", "--eval-episodes", "2", "-params", "n_samples:8", "gradient_steps:2", "batch_size:16"],
+        check=True,
+        timeout=300,
+    )  # fmt: skip
+    evaluations = np.load(tmp_path / "mpq" / "MPQ-BallInCupSparse-v0_1" / "evaluations.npz")
+    assert evaluations["successes"].shape == (2, 2)  # info["is_success"] of each evaluation episode's end
+    out = tmp_path / "curves.png"
+    subprocess.run([*ZOO, "plot", "-f", str(tmp_path), "--env", bic, "--algos", "mpq", "-o", str(out)], check=True)
+    assert out.stat().st_size > 10_000
+
+    from sb3_mpq.zoo_plot import find_runs, read_run
+
+    curve = read_run(find_runs(tmp_path, "mpq", bic)[0])
+    assert curve.episodes.tolist() == [1, 2] and curve.success is not None and np.all(np.diff(curve.wall_s) > 0)
+    np.testing.assert_allclose(curve.cost, -evaluations["results"].mean(axis=1))

@@ -11,3 +11,15 @@ MPQ/PendulumSwingup-v0:
   step_size: 0.5
   gamma: 0.9
   n_iters: 1
+
+MPQ/BallInCupSparse-v0:
+  n_timesteps: 4000
+  policy: MlpPolicy
+  model_env_kwargs:
+    dynamics: biased
+  horizon: 4
+  n_samples: 36
+  noise_cov: 4.0
+  temperature: 0.15
+  step_size: 0.55
+  gamma: 0.9

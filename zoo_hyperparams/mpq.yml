@@ -18,3 +18,22 @@ MPQ/PendulumSwingup-v0:
   batch_size: 128
   train_freq: 1
   gradient_steps: 1
+
+# The paper's Table 3 and case-study H = 4; Algorithm 1's schedule: M minibatches of K after every episode.
+MPQ/BallInCupSparse-v0:
+  n_timesteps: 70000  # 350 episodes of 200 steps, as Table 2
+  policy: MlpPolicy
+  model_env_kwargs:
+    dynamics: biased
+  horizon: 4
+  n_samples: 36
+  noise_cov: 4.0
+  temperature: 0.15
+  step_size: 0.55
+  gamma: 0.9
+  n_target_iters: 3
+  learning_rate: 0.001
+  learning_starts: 200
+  batch_size: 64
+  train_freq: [1, "episode"]
+  gradient_steps: 20
