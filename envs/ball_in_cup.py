@@ -73,23 +73,11 @@ BALL_IN_CUP_XML = f"""
 """
 
 
-def _set_ball_mass(model: mujoco.MjModel, value: float) -> None:
-    model.body_mass[model.body("ball").id] = value
-
-
-def _set_ball_inertia(model: mujoco.MjModel, value: float) -> None:
-    model.body_inertia[model.body("ball").id] = value
-
-
-def _set_string_stiffness(model: mujoco.MjModel, value: float) -> None:
-    model.tendon_stiffness[model.tendon("string").id] = value
-
-
 # Table 1 of the paper: true values and the biased uniform ranges. Floors: a positive mass and inertia.
 PARAMETERS = (
-    Parameter("ball_mass", 0.058, (0.0087, 0.87), 1e-4, _set_ball_mass),
-    Parameter("ball_inertia", 1.47e-5, (0.22e-5, 22e-5), 1e-8, _set_ball_inertia),
-    Parameter("string_stiffness", 0.05, (0.00375, 1.5), 0.0, _set_string_stiffness),
+    Parameter("ball_mass", 0.058, (0.0087, 0.87), 1e-4, "body_mass", ("body", "ball")),
+    Parameter("ball_inertia", 1.47e-5, (0.22e-5, 22e-5), 1e-8, "body_inertia", ("body", "ball")),
+    Parameter("string_stiffness", 0.05, (0.00375, 1.5), 0.0, "tendon_stiffness", ("tendon", "string")),
 )
 
 

@@ -8,7 +8,7 @@ clipped to the floor.
 from __future__ import annotations
 
 import copy
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import mujoco
@@ -23,14 +23,20 @@ class Parameter:
     :param true: the real system's value
     :param biased_range: (low, high) of the uniform biased distribution
     :param floor: physical lower bound; draws and explicit values below it are clipped to it
-    :param write: writes a value into an MjModel
+    :param field: the MjModel array that holds it, e.g. ``"body_mass"``
+    :param element: which row of that array: (element kind, name), e.g. ``("body", "ball")``
     """
 
     name: str
     true: float
     biased_range: tuple[float, float]
     floor: float
-    write: Callable[[mujoco.MjModel, float], None]
+    field: str
+    element: tuple[str, str]
+
+    def row(self, model: mujoco.MjModel) -> int:
+        kind, element_name = self.element
+        return getattr(model, kind)(element_name).id
 
 
 def parse_dynamics(dynamics: str | dict[str, float], parameters: Sequence[Parameter]) -> str | dict[str, float]:
@@ -64,12 +70,18 @@ def sample_parameters(
 
 
 def write_parameters(
-    model: mujoco.MjModel, parameters: Sequence[Parameter], values: dict[str, float], scratch: mujoco.MjData
+    model: mujoco.MjModel,
+    parameters: Sequence[Parameter],
+    values: dict[str, float],
+    scratch: mujoco.MjData,
+    rows: Sequence[int] | None = None,
 ) -> None:
-    """Write the values, then recompute the model's derived constants: MuJoCo precomputes the mass matrix of
-    "simple" bodies (``dof_M0``), so a new mass or inertia has no effect on it without ``mj_setConst``."""
-    for p in parameters:
-        p.write(model, float(values[p.name]))
+    """Write the values (at ``rows``, each parameter's row, looked up when not given), then recompute the model's
+    derived constants: MuJoCo precomputes the mass matrix of "simple" bodies (``dof_M0``), so a new mass or inertia
+    has no effect on it without ``mj_setConst``."""
+    rows = [p.row(model) for p in parameters] if rows is None else rows
+    for p, row in zip(parameters, rows, strict=True):
+        getattr(model, p.field)[row] = float(values[p.name])
     mujoco.mj_setConst(model, scratch)
 
 
@@ -87,6 +99,7 @@ class ModelPool:
         self.max_models = int(max_models)
         self._copies: list[mujoco.MjModel] = []
         self._scratch = mujoco.MjData(model)
+        self._rows = [p.row(model) for p in self.parameters]  # looked up once: the copies share the layout
 
     def models(self, dynamics: str | dict[str, float], rng: np.random.Generator, n: int) -> list[mujoco.MjModel]:
         n_copies = min(n, self.max_models)
@@ -94,7 +107,8 @@ class ModelPool:
             self._copies.append(copy.copy(self.template))  # an independent MjModel (mj_copyModel)
         values = sample_parameters(dynamics, self.parameters, rng, n_copies)
         for i, model_copy in enumerate(self._copies[:n_copies]):
-            write_parameters(model_copy, self.parameters, {name: v[i] for name, v in values.items()}, self._scratch)
+            row_values = {name: v[i] for name, v in values.items()}
+            write_parameters(model_copy, self.parameters, row_values, self._scratch, self._rows)
         if n == n_copies:
             return self._copies[:n]
         return [self._copies[i] for i in rng.integers(0, n_copies, size=n)]
