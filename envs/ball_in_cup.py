@@ -18,7 +18,14 @@ import numpy as np
 from gymnasium import spaces
 
 from mpq_envs.mujoco_model import MujocoModel, get_state, set_state
-from mpq_envs.parameters import ModelPool, Parameter, parse_dynamics, sample_parameters, write_parameters
+from mpq_envs.parameters import (
+    ModelPool,
+    Parameter,
+    check_resample,
+    parse_dynamics,
+    sample_parameters,
+    write_parameters,
+)
 
 FRAME_SKIP = 2  # physics steps of 0.01 s per env step of 0.02 s
 CUP_HEIGHT = 0.6  # world z of the cup body at cup_z = 0
@@ -170,9 +177,7 @@ class BallInCupSparseEnv(gym.Env):
     metadata = {"render_modes": ["rgb_array"], "render_fps": 50}
 
     def __init__(self, dynamics: str | dict[str, float] = "true", render_mode: str | None = None, resample: str = "reset"):
-        if resample not in ("reset", "step"):
-            raise ValueError(f"resample must be 'reset' or 'step' (domain randomization), got {resample!r}")
-        self.resample = resample
+        self.resample = check_resample(resample)
         self.dynamics = parse_dynamics(dynamics, PARAMETERS)
         self.render_mode = render_mode
         self.model = build_model()
@@ -216,7 +221,7 @@ class BallInCupSparseEnv(gym.Env):
         write_parameters(self.model, PARAMETERS, {k: v[0] for k, v in values.items()}, self._scratch)
 
     def step(self, action):
-        if self.resample == "step":
+        if self.resample == "step" and self.dynamics == "biased":  # fixed dynamics have nothing to redraw
             self._draw_parameters()
         self.data.ctrl[:] = np.asarray(action, dtype=np.float64)
         mujoco.mj_step(self.model, self.data, nstep=FRAME_SKIP)

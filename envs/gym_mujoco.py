@@ -24,11 +24,17 @@ from gymnasium.envs.mujoco import MujocoEnv
 from mpq_envs.mujoco_model import default_thread_count, get_state, set_state
 
 
+def mujoco_env_of(env: gym.Env, env_id: str) -> MujocoEnv:
+    """The MujocoEnv under ``env``'s wrappers, or a clear error."""
+    if not isinstance(env.unwrapped, MujocoEnv):
+        raise TypeError(
+            f"{env_id!r} is not a Gymnasium MuJoCo env (gymnasium.envs.mujoco.MujocoEnv): got {type(env.unwrapped)}"
+        )
+    return env.unwrapped
+
+
 def make_mujoco_env(env_id: str, env_kwargs: dict[str, Any] | None) -> MujocoEnv:
-    env = gym.make(env_id, disable_env_checker=True, **(env_kwargs or {})).unwrapped
-    if not isinstance(env, MujocoEnv):
-        raise TypeError(f"{env_id!r} is not a Gymnasium MuJoCo env (gymnasium.envs.mujoco.MujocoEnv): got {type(env)}")
-    return env
+    return mujoco_env_of(gym.make(env_id, disable_env_checker=True, **(env_kwargs or {})), env_id)
 
 
 class EnvStepModel:
@@ -111,10 +117,7 @@ class GymMujocoStateEnv(gym.Env):
             )
         self.env_id, self.env_kwargs, self.n_threads = env_id, dict(env_kwargs or {}), n_threads
         self.env = gym.make(env_id, **self.env_kwargs)  # with its TimeLimit
-        mujoco_env = self.env.unwrapped
-        if not isinstance(mujoco_env, MujocoEnv):
-            raise TypeError(f"{env_id!r} is not a Gymnasium MuJoCo env (gymnasium.envs.mujoco.MujocoEnv)")
-        self._mujoco_env: MujocoEnv = mujoco_env
+        mujoco_env = self._mujoco_env = mujoco_env_of(self.env, env_id)
         state_dim = len(get_state(mujoco_env.model, mujoco_env.data))
         self.action_space = self.env.action_space
         self.observation_space = spaces.Dict(

@@ -39,18 +39,32 @@ class Parameter:
         return getattr(model, kind)(element_name).id
 
 
-def parse_dynamics(dynamics: str | dict[str, float], parameters: Sequence[Parameter]) -> str | dict[str, float]:
-    """Check ``dynamics`` and return ``"true"``, ``"biased"`` or the full dict of explicit values (floored)."""
-    names = [p.name for p in parameters]
+def check_dynamics(dynamics: str | dict[str, float], names: Sequence[str]) -> str | dict[str, float]:
+    """Raise a clear error unless ``dynamics`` is ``"true"``, ``"biased"`` or a dict of known parameter names."""
     if isinstance(dynamics, str):
         if dynamics not in ("true", "biased"):
-            raise ValueError(f"dynamics must be 'true', 'biased' or a dict of parameters {names}, got {dynamics!r}")
+            raise ValueError(f"dynamics must be 'true', 'biased' or a dict of parameters {list(names)}, got {dynamics!r}")
         return dynamics
     if not isinstance(dynamics, dict):
         raise TypeError(f"dynamics must be a str or a dict, got {type(dynamics).__name__}")
     unknown = set(dynamics) - set(names)
     if unknown:
-        raise ValueError(f"Unknown parameters {sorted(unknown)}; the known ones are {names}")
+        raise ValueError(f"Unknown parameters {sorted(unknown)}; the known ones are {list(names)}")
+    return dynamics
+
+
+def check_resample(resample: str) -> str:
+    """When an env draws ``"biased"`` parameters: once per episode or every step (domain randomization)."""
+    if resample not in ("reset", "step"):
+        raise ValueError(f"resample must be 'reset' or 'step' (domain randomization), got {resample!r}")
+    return resample
+
+
+def parse_dynamics(dynamics: str | dict[str, float], parameters: Sequence[Parameter]) -> str | dict[str, float]:
+    """Check ``dynamics`` and return ``"true"``, ``"biased"`` or the full dict of explicit values (floored)."""
+    dynamics = check_dynamics(dynamics, [p.name for p in parameters])
+    if isinstance(dynamics, str):
+        return dynamics
     return {p.name: max(float(dynamics.get(p.name, p.true)), p.floor) for p in parameters}
 
 

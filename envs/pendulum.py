@@ -8,6 +8,8 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
+from mpq_envs.parameters import check_dynamics, check_resample
+
 GRAVITY = 10.0
 DT = 0.05
 MAX_TORQUE = 2.0
@@ -47,21 +49,13 @@ def pendulum_step(
 
 
 def _parse_dynamics(dynamics: str | dict[str, float]) -> str | dict[str, float]:
+    dynamics = check_dynamics(dynamics, sorted(TRUE_PARAMS))
     if isinstance(dynamics, str):
-        if dynamics not in ("true", "biased"):
-            raise ValueError(
-                f"dynamics must be 'true', 'biased' or a dict of parameters {sorted(TRUE_PARAMS)}, got {dynamics!r}"
-            )
         return dynamics
-    if isinstance(dynamics, dict):
-        unknown = set(dynamics) - set(TRUE_PARAMS)
-        if unknown:
-            raise ValueError(f"Unknown pendulum parameters {sorted(unknown)}; the known ones are {sorted(TRUE_PARAMS)}")
-        params = {**TRUE_PARAMS, **{k: float(v) for k, v in dynamics.items()}}
-        if min(params.values()) <= 0:
-            raise ValueError(f"Pendulum mass and length must be positive, got {params}")
-        return params
-    raise TypeError(f"dynamics must be a str or a dict, got {type(dynamics).__name__}")
+    params = {**TRUE_PARAMS, **{k: float(v) for k, v in dynamics.items()}}
+    if min(params.values()) <= 0:
+        raise ValueError(f"Pendulum mass and length must be positive, got {params}")
+    return params
 
 
 def _sample_params(dynamics: str | dict[str, float], rng: np.random.Generator, size: int | None) -> dict[str, Any]:
@@ -125,9 +119,7 @@ class PendulumSwingupEnv(gym.Env):
     metadata = {"render_modes": ["rgb_array"], "render_fps": int(1 / DT)}
 
     def __init__(self, dynamics: str | dict[str, float] = "true", render_mode: str | None = None, resample: str = "reset"):
-        if resample not in ("reset", "step"):
-            raise ValueError(f"resample must be 'reset' or 'step' (domain randomization), got {resample!r}")
-        self.resample = resample
+        self.resample = check_resample(resample)
         if render_mode not in (None, "rgb_array"):
             raise ValueError(f"render_mode must be None or 'rgb_array', got {render_mode!r}")
         self.render_mode = render_mode

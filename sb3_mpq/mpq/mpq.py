@@ -345,7 +345,7 @@ class MPQ(OffPolicyAlgorithm):
             )
         return states.astype(np.float64).reshape(-1, state_dim)
 
-    def _count_nonfinite(self, result: PlanResult, where: str) -> int:
+    def _count_nonfinite(self, result: PlanResult, where: str) -> None:
         """Count (and warn once about) planner samples with inf / NaN costs; they got zero weight."""
         n_nonfinite = int(result.n_nonfinite.sum())
         if n_nonfinite:
@@ -357,7 +357,6 @@ class MPQ(OffPolicyAlgorithm):
                     stacklevel=2,
                 )
             self.n_nonfinite_samples[where] += n_nonfinite
-        return n_nonfinite
 
     def _plan(
         self, states: np.ndarray, mean: np.ndarray | None, episode_start: np.ndarray | None
