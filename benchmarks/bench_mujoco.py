@@ -15,6 +15,11 @@ Each timing is the median over ``--repeats`` calls in this one run.
 
     python benchmarks/bench_mujoco.py --repeats 20
     python benchmarks/bench_mujoco.py --env MPQ/BallInCupSparse-v0 --samples 36 --horizon 4 --states 64
+    python benchmarks/bench_mujoco.py --env MPQ/FetchPushBlock-v0 --samples 36 --horizon 10 --repeats 5
+
+FetchPushBlock sets each env step's mocap target from the gripper pose the last step reached, so its model makes
+H rollout calls of frame_skip + 1 physics steps (the extra one reads the sensors of the state reached); its limit
+is one call of the same H * frame_skip physics steps with the first mocap target held.
 
 With E = 64 an iteration is one of the 3 per batch of 64 Q targets: target throughput is states/s divided by 3.
 """
@@ -59,26 +64,37 @@ class ForwardProgressModel(MujocoModel):
 
 
 def bench(env_id: str, n_states: int, n_samples: int, horizon: int, n_threads: int, repeats: int) -> dict:
-    env = gym.make(env_id)
+    # An mpq_envs task plans on its biased model (a parameter draw per rollout), as MPQ does.
+    env = gym.make(env_id, **({"dynamics": "biased"} if env_id.startswith("MPQ/") else {}))
     env.reset(seed=0)
     is_task = hasattr(env.unwrapped, "make_model")  # an mpq_envs task: its own model (biased: a draw per rollout)
     model = env.unwrapped.make_model(seed=0) if is_task else ForwardProgressModel(env, n_threads)
     model.n_threads = n_threads
-    start = get_state(model.model, env.unwrapped.data)
+    start = env.unwrapped._obs()["state"] if is_task else get_state(model.model, env.unwrapped.data)
     states = np.repeat(start[None], n_states, axis=0)  # (E, state_dim)
     n_rollouts, n_physics_steps = n_states * n_samples, horizon * model.frame_skip
     physics_per_call = n_rollouts * n_physics_steps
 
     flat_states = np.repeat(states, n_samples, axis=0)
+    flat_physics = np.ascontiguousarray(flat_states[:, : model.physics_dim])
     # The planner's samples around a zero mean, so that both see the same contacts and solver work.
-    noise = np.random.default_rng(0).normal(0.0, np.sqrt(NOISE_COV), (n_rollouts, horizon, model.model.nu))
+    action_dim = env.action_space.shape[0]
+    noise = np.random.default_rng(0).normal(0.0, np.sqrt(NOISE_COV), (n_rollouts, horizon, action_dim))
     actions = np.clip(noise, env.action_space.low, env.action_space.high)
-    controls = np.repeat(actions, model.frame_skip, axis=1)  # (E * N, H * frame_skip, nu)
-    out_states = np.empty((n_rollouts, n_physics_steps, model.state_dim))
+    if hasattr(model, "mocap_controls"):  # a mocap-driven task: the first step's mocap pose, held (one call)
+        first = model.mocap_controls(model.sensors_at(flat_physics), actions[:, 0])  # (E * N, 7)
+        controls = np.repeat(first[:, None], n_physics_steps, axis=1)
+    else:
+        controls = np.repeat(model.controls(actions), model.frame_skip, axis=1)  # (E * N, H * frame_skip, nu)
+    out_states = np.empty((n_rollouts, n_physics_steps, model.physics_dim))
     datas = [mujoco.MjData(model.model) for _ in range(n_threads)]
     models = model.models_for(n_rollouts)  # drawn once: the limit is the physics alone
+
+    def raw_rollout():
+        pool.rollout(models, datas, flat_physics, controls, control_spec=model.control_spec, state=out_states)
+
     with rollout.Rollout(nthread=n_threads if n_threads > 1 else 0) as pool:
-        raw = median_seconds(lambda: pool.rollout(models, datas, flat_states, controls, state=out_states), repeats, 2)
+        raw = median_seconds(raw_rollout, repeats, 2)
 
     q_net = QNetwork(model.feature_dim, int(env.action_space.shape[0]), [100, 100], torch.nn.Tanh)
     scale = env.action_space.high.astype(np.float64)

@@ -45,7 +45,10 @@ class MujocoModel:
     ``s_{H-1}``: the planner gives such samples zero weight and counts them.
 
     Subclasses implement :meth:`step_costs` and :meth:`features`; :meth:`controls` maps actions to MuJoCo controls
-    (default: ``ctrl`` = action) and :meth:`models_for` may return a model per rollout (sampled parameters).
+    (default: ``ctrl`` = action; ``control_spec`` says which inputs they are, e.g. mocap poses), :meth:`models_for`
+    may return a model per rollout (sampled parameters), and :meth:`env_step_trajectory` may run the env steps one
+    call at a time where a control depends on the state reached (a mocap target set from the gripper's pose).
+    Sensors (added through ``mujoco.MjSpec`` where kinematics are needed) must be position or velocity stage.
 
     :param model: the MjModel (true parameters unless :meth:`models_for` says otherwise)
     :param frame_skip: physics steps per env step
@@ -53,6 +56,8 @@ class MujocoModel:
     :param feature_dim: size of the Q-features
     :param n_threads: rollout threads (None: the cores this process may use); one MjData each
     :param seed: seed of parameter draws (used by subclasses through ``self.rng``)
+    :param extra_state_dim: entries the task appends to the physics state that the physics does not change (a goal):
+        the state is then [full physics state, extra], and costs and features see the extra entries unchanged
     """
 
     def __init__(
@@ -63,6 +68,7 @@ class MujocoModel:
         feature_dim: int,
         n_threads: int | None = None,
         seed: int | None = None,
+        extra_state_dim: int = 0,
     ):
         if frame_skip < 1:
             raise ValueError(f"frame_skip must be >= 1, got {frame_skip}")
@@ -70,7 +76,9 @@ class MujocoModel:
         self.frame_skip = int(frame_skip)
         self.action_space = action_space
         self.feature_dim = int(feature_dim)
-        self.state_dim = mujoco.mj_stateSize(model, STATE_SPEC)
+        self.physics_dim = mujoco.mj_stateSize(model, STATE_SPEC)
+        self.extra_state_dim = int(extra_state_dim)
+        self.state_dim = self.physics_dim + self.extra_state_dim
         self.n_threads = default_thread_count() if n_threads is None else int(n_threads)
         self.rng = np.random.default_rng(seed)
         self._datas: list[mujoco.MjData] = []
@@ -111,19 +119,23 @@ class MujocoModel:
     def _output_arrays(self, n_rollouts: int, n_physics_steps: int) -> tuple[np.ndarray, np.ndarray | None]:
         key = (n_rollouts, n_physics_steps)
         if key not in self._outputs:
-            states = np.empty((n_rollouts, n_physics_steps, self.state_dim))
+            states = np.empty((n_rollouts, n_physics_steps, self.physics_dim))
             sensordata = np.empty((n_rollouts, n_physics_steps, self.model.nsensordata)) if self.model.nsensordata else None
             self._outputs = {key: (states, sensordata)}  # one batch shape at a time: acting and targets alternate rarely
         return self._outputs[key]
 
-    def physics_rollout(self, states: np.ndarray, controls: np.ndarray) -> tuple[np.ndarray, np.ndarray | None]:
-        """Raw ``mujoco.rollout``: states (B, state_dim), controls (B, T, nu) -> states and sensordata (B, T, .)
-        after each physics step. The output arrays are reused by the next call of the same shape."""
+    def physics_rollout(
+        self, states: np.ndarray, controls: np.ndarray, models: mujoco.MjModel | list[mujoco.MjModel] | None = None
+    ) -> tuple[np.ndarray, np.ndarray | None]:
+        """Raw ``mujoco.rollout``: physics states (B, physics_dim), controls (B, T, ncontrol) -> states and sensordata
+        (B, T, .) of each physics step (``models``: one per rollout, default :meth:`models_for`). MuJoCo computes
+        sensors before it integrates, so ``sensordata[:, k]`` belongs to ``states[:, k - 1]`` (k = 0: the start
+        state). The output arrays are reused by the next call of the same shape."""
         self._ensure_pool()
         assert self._pool is not None
         out_states, out_sensordata = self._output_arrays(len(states), controls.shape[1])
         self._pool.rollout(
-            self.models_for(len(states)),
+            self.models_for(len(states)) if models is None else models,
             self._datas,
             np.ascontiguousarray(states, dtype=np.float64),
             np.ascontiguousarray(controls, dtype=np.float64),
@@ -133,25 +145,51 @@ class MujocoModel:
         )
         return out_states, out_sensordata
 
+    def env_step_trajectory(self, states: np.ndarray, actions: np.ndarray) -> tuple[np.ndarray, np.ndarray | None]:
+        """Physics states (B, physics_dim), actions (B, H, A) -> the physics states s_1 .. s_H reached after each env
+        step (B, H, physics_dim) and their sensors (B, H, nsensordata), or None without sensors.
+
+        Open loop, one ``mujoco.rollout`` call. With sensors it runs one physics step more than the H env steps,
+        because the sensors of a state are computed at the step that leaves it."""
+        horizon = actions.shape[1]
+        controls = np.repeat(self.controls(actions), self.frame_skip, axis=1)  # (B, H * frame_skip, ncontrol)
+        if self.model.nsensordata:
+            controls = np.concatenate([controls, controls[:, -1:]], axis=1)
+        physics_states, physics_sensordata = self.physics_rollout(states, controls)
+        env_step_ends = np.arange(1, horizon + 1) * self.frame_skip - 1  # physics step that ends env step t
+        next_sensordata = None if physics_sensordata is None else physics_sensordata[:, env_step_ends + 1]
+        return physics_states[:, env_step_ends], next_sensordata
+
+    def sensors_at(self, states: np.ndarray, models: mujoco.MjModel | list[mujoco.MjModel] | None = None) -> np.ndarray:
+        """Sensors (B, nsensordata) of physics states (B, physics_dim): one physics step, threaded like a rollout."""
+        controls = np.zeros((len(states), 1, mujoco.mj_stateSize(self.model, self.control_spec)))
+        _, sensordata = self.physics_rollout(states, controls, self.model if models is None else models)
+        assert sensordata is not None, "sensors_at needs a model with sensors"
+        return sensordata[:, 0].copy()
+
     def rollout(self, states: np.ndarray, actions: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """states (B, state_dim), actions (B, H, A) -> costs (B, H), features of s_{H-1} (B, feature_dim)."""
         n_rollouts, horizon = actions.shape[:2]
-        controls = np.repeat(self.controls(actions), self.frame_skip, axis=1)  # (B, H * frame_skip, nu)
-        physics_states, physics_sensordata = self.physics_rollout(states, controls)
-        env_step_ends = np.arange(1, horizon + 1) * self.frame_skip - 1  # physics step that ends env step t
-        next_states = physics_states[:, env_step_ends]  # (B, H, state_dim): s_1 .. s_H
-        next_sensordata = None if physics_sensordata is None else physics_sensordata[:, env_step_ends]
+        states = np.asarray(states, dtype=np.float64)
+        physics_states = states[:, : self.physics_dim]
+        next_physics, next_sensordata = self.env_step_trajectory(physics_states, actions)  # (B, H, physics_dim)
+        if self.extra_state_dim:  # the task's entries (a goal) stay what they were at the start
+            extra = np.broadcast_to(states[:, None, self.physics_dim :], (n_rollouts, horizon, self.extra_state_dim))
+            next_states = np.concatenate([next_physics, extra], axis=2)  # (B, H, state_dim)
+        else:
+            next_states = next_physics
         costs = np.asarray(self.step_costs(next_states, next_sensordata, actions), dtype=np.float64)  # (B, H)
 
         # Time (state entry 0) advances by timestep at every physics step unless MuJoCo stopped a diverged rollout.
+        env_step_ends = np.arange(1, horizon + 1) * self.frame_skip - 1
         expected_time = states[:, :1] + self.model.opt.timestep * (env_step_ends + 1)  # (B, H)
         diverged = np.abs(next_states[:, :, 0] - expected_time) > 0.5 * self.model.opt.timestep  # (B, H)
         diverged = np.maximum.accumulate(diverged, axis=1)
         costs[diverged] = np.nan
 
         if horizon == 1:
-            last_states = np.asarray(states, dtype=np.float64)
-            last_sensordata = self._sensordata_at(last_states)
+            last_states = states
+            last_sensordata = self.sensors_at(physics_states) if self.model.nsensordata else None
             last_diverged = np.zeros(n_rollouts, dtype=bool)
         else:
             last_states = next_states[:, horizon - 2]
@@ -160,18 +198,6 @@ class MujocoModel:
         features = np.asarray(self.features(last_states, last_sensordata), dtype=np.float64)  # (B, F)
         features[last_diverged] = np.nan
         return costs, features
-
-    def _sensordata_at(self, states: np.ndarray) -> np.ndarray | None:
-        """Sensors of given states (B, state_dim) (for H = 1, where s_{H-1} is the start state)."""
-        if not self.model.nsensordata:
-            return None
-        self._ensure_pool()
-        data = self._datas[0]
-        sensordata = np.empty((len(states), self.model.nsensordata))
-        for i, state in enumerate(states):
-            set_state(self.model, data, state)
-            sensordata[i] = data.sensordata
-        return sensordata
 
     def close(self) -> None:
         if self._pool is not None:

@@ -25,6 +25,7 @@ class Parameter:
     :param floor: physical lower bound; draws and explicit values below it are clipped to it
     :param field: the MjModel array that holds it, e.g. ``"body_mass"``
     :param element: which row of that array: (element kind, name), e.g. ``("body", "ball")``
+    :param column: which entry of the row (e.g. 0, the sliding friction of ``geom_friction``); None: all of them
     """
 
     name: str
@@ -33,6 +34,15 @@ class Parameter:
     floor: float
     field: str
     element: tuple[str, str]
+    column: int | None = None
+
+    @classmethod
+    def scaled(
+        cls, name: str, true: float, bias: float, sigma: float, floor: float, field: str, element: tuple[str, str], column=None
+    ) -> Parameter:
+        """The paper's Table 1 form for FetchPushBlock and FrankaDrawerOpen: uniform with mean ``bias * true`` and
+        range ``[-sigma, sigma] * true`` about it."""
+        return cls(name, true, (true * (bias - sigma), true * (bias + sigma)), floor, field, element, column)
 
     def row(self, model: mujoco.MjModel) -> int:
         kind, element_name = self.element
@@ -89,13 +99,23 @@ def write_parameters(
     values: dict[str, float],
     scratch: mujoco.MjData,
     rows: Sequence[int] | None = None,
+    fields: Sequence[np.ndarray] | None = None,
 ) -> None:
-    """Write the values (at ``rows``, each parameter's row, looked up when not given), then recompute the model's
-    derived constants: MuJoCo precomputes the mass matrix of "simple" bodies (``dof_M0``), so a new mass or inertia
-    has no effect on it without ``mj_setConst``."""
+    """Write the values (at ``rows``, each parameter's row, looked up when not given; ``fields``: the model's arrays
+    of the parameters, cached by callers that write often), then recompute the model's derived constants: MuJoCo
+    precomputes the mass matrix of "simple" bodies (``dof_M0``), so a new mass or inertia has no effect on it
+    without ``mj_setConst``."""
     rows = [p.row(model) for p in parameters] if rows is None else rows
-    for p, row in zip(parameters, rows, strict=True):
-        getattr(model, p.field)[row] = float(values[p.name])
+    fields = [getattr(model, p.field) for p in parameters] if fields is None else fields
+    for p, row, field in zip(parameters, rows, fields, strict=True):
+        if p.column is None:
+            field[row] = values[p.name]
+        else:
+            field[row, p.column] = values[p.name]
+        if p.field == "geom_size":  # the collision bounds the compiler derived from the size (a box: half-sizes)
+            half_sizes = model.geom_size[row]
+            model.geom_rbound[row] = float(np.linalg.norm(half_sizes))
+            model.geom_aabb[row, 3:] = half_sizes
     mujoco.mj_setConst(model, scratch)
 
 
@@ -112,17 +132,20 @@ class ModelPool:
         self.parameters = list(parameters)
         self.max_models = int(max_models)
         self._copies: list[mujoco.MjModel] = []
+        self._fields: list[list[np.ndarray]] = []
         self._scratch = mujoco.MjData(model)
         self._rows = [p.row(model) for p in self.parameters]  # looked up once: the copies share the layout
 
     def models(self, dynamics: str | dict[str, float], rng: np.random.Generator, n: int) -> list[mujoco.MjModel]:
         n_copies = min(n, self.max_models)
         while len(self._copies) < n_copies:
-            self._copies.append(copy.copy(self.template))  # an independent MjModel (mj_copyModel)
+            model_copy = copy.copy(self.template)  # an independent MjModel (mj_copyModel)
+            self._copies.append(model_copy)
+            self._fields.append([getattr(model_copy, p.field) for p in self.parameters])  # views, made once
         values = sample_parameters(dynamics, self.parameters, rng, n_copies)
-        for i, model_copy in enumerate(self._copies[:n_copies]):
+        for i, (model_copy, fields) in enumerate(zip(self._copies[:n_copies], self._fields, strict=False)):
             row_values = {name: v[i] for name, v in values.items()}
-            write_parameters(model_copy, self.parameters, row_values, self._scratch, self._rows)
+            write_parameters(model_copy, self.parameters, row_values, self._scratch, self._rows, fields)
         if n == n_copies:
             return self._copies[:n]
         return [self._copies[i] for i in rng.integers(0, n_copies, size=n)]

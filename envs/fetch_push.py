@@ -1,0 +1,279 @@
+"""FetchPushBlock from the MPQ paper: gymnasium-robotics' FetchPush (the Fetch arm pushes a block to a goal on a
+table) with a dense cost, 4 s episodes, the paper's 33 Q-features and a biased block (Table 1), and its batched
+``mujoco.rollout`` model.
+
+The physics, reset and control are gymnasium-robotics' own (``MujocoFetchPushEnv``, its ``push.xml``): the arm is
+driven through a mocap body welded to the gripper, and every env step sets the mocap to the gripper's current pose
+plus 0.05 x the action, then runs 20 physics steps of 2 ms; the gripper's fingers are blocked. Differences from
+``FetchPush-v4``: the action is the 3 position deltas (the blocked gripper's 4th action does nothing there), the
+episode lasts 100 steps (4 s, the paper's) instead of 50, the cost is the block-to-goal distance (the "dense"
+reward), and the model is compiled with sensors for the kinematics the planner needs (they do not change physics).
+"""
+
+from __future__ import annotations
+
+import os
+from typing import Any
+
+import gymnasium as gym
+import gymnasium_robotics.envs
+import mujoco
+import numpy as np
+from gymnasium import spaces
+from gymnasium_robotics.envs.fetch.push import MODEL_XML_PATH, MujocoFetchPushEnv
+from gymnasium_robotics.utils import mujoco_utils, rotations
+
+from mpq_envs.mujoco_model import STATE_SPEC, MujocoModel, get_state, set_state
+from mpq_envs.parameters import (
+    ModelPool,
+    Parameter,
+    check_resample,
+    parse_dynamics,
+    sample_parameters,
+    write_parameters,
+)
+
+PUSH_XML = os.path.join(os.path.dirname(gymnasium_robotics.envs.__file__), "assets", MODEL_XML_PATH)
+FRAME_SKIP = 20  # gymnasium-robotics' n_substeps: an env step is 0.04 s
+EPISODE_STEPS = 100  # 4 s, the paper's
+POSITION_GAIN = 0.05  # gymnasium-robotics: the mocap moves by at most 5 cm per step
+MOCAP_ROTATION = np.array([1.0, 0.0, 1.0, 0.0])  # gymnasium-robotics adds it to the gripper's quaternion every step
+SUCCESS_DISTANCE = 0.05
+GOAL_DIM = 3
+FINGER_JOINTS = ("robot0:r_gripper_finger_joint", "robot0:l_gripper_finger_joint")
+FEATURE_DIM = 33
+# A copy of the model (its meshes) takes about 8 MB: larger batches share these many fresh draws per call.
+MAX_MODEL_COPIES = 64
+
+# The planner's kinematics, read from sensors: (name, sensor type, object type, object).
+SENSORS = (
+    ("gripper_pos", mujoco.mjtSensor.mjSENS_FRAMEPOS, mujoco.mjtObj.mjOBJ_XBODY, "robot0:gripper_link"),
+    ("gripper_quat", mujoco.mjtSensor.mjSENS_FRAMEQUAT, mujoco.mjtObj.mjOBJ_XBODY, "robot0:gripper_link"),
+    ("grip_pos", mujoco.mjtSensor.mjSENS_FRAMEPOS, mujoco.mjtObj.mjOBJ_SITE, "robot0:grip"),
+    ("grip_vel", mujoco.mjtSensor.mjSENS_FRAMELINVEL, mujoco.mjtObj.mjOBJ_SITE, "robot0:grip"),
+    ("block_pos", mujoco.mjtSensor.mjSENS_FRAMEPOS, mujoco.mjtObj.mjOBJ_SITE, "object0"),
+    ("block_quat", mujoco.mjtSensor.mjSENS_FRAMEQUAT, mujoco.mjtObj.mjOBJ_SITE, "object0"),
+    ("block_vel", mujoco.mjtSensor.mjSENS_FRAMELINVEL, mujoco.mjtObj.mjOBJ_SITE, "object0"),
+    ("block_angvel", mujoco.mjtSensor.mjSENS_FRAMEANGVEL, mujoco.mjtObj.mjOBJ_SITE, "object0"),
+)
+SENSOR_SIZE = {mujoco.mjtSensor.mjSENS_FRAMEQUAT: 4}
+
+# Table 1: every block parameter uniform with mean 0.35 x true and range +-0.45 x true about it, i.e. from -0.10 to
+# 0.80 x true. Floors: 1 % of the true mass, inertia and size (a block must have them), zero friction.
+BIAS, SIGMA = 0.35, 0.45
+PARAMETERS = (
+    Parameter.scaled("block_mass", 2.0, BIAS, SIGMA, 0.02, "body_mass", ("body", "object0")),
+    Parameter.scaled("block_inertia", 8.33e-4, BIAS, SIGMA, 8.33e-6, "body_inertia", ("body", "object0")),
+    Parameter.scaled("block_sliding_friction", 1.0, BIAS, SIGMA, 0.0, "geom_friction", ("geom", "object0"), 0),
+    Parameter.scaled("block_torsional_friction", 0.005, BIAS, SIGMA, 0.0, "geom_friction", ("geom", "object0"), 1),
+    Parameter.scaled("block_rolling_friction", 1e-4, BIAS, SIGMA, 0.0, "geom_friction", ("geom", "object0"), 2),
+    Parameter.scaled("block_size", 0.025, BIAS, SIGMA, 2.5e-4, "geom_size", ("geom", "object0")),
+)
+
+
+def build_model() -> mujoco.MjModel:
+    """gymnasium-robotics' push.xml with the planner's sensors and its mocap weld reset (as its env setup does)."""
+    spec = mujoco.MjSpec.from_file(PUSH_XML)
+    for name, sensor_type, object_type, object_name in SENSORS:
+        spec.add_sensor(name=name, type=sensor_type, objtype=object_type, objname=object_name)
+    model = spec.compile()
+    mujoco_utils.reset_mocap_welds(model, mujoco.MjData(model))
+    return model
+
+
+class FetchLayout:
+    """Where things are in the state [full physics state, goal (3)] and in the sensordata."""
+
+    def __init__(self, model: mujoco.MjModel):
+        self.physics_dim = mujoco.mj_stateSize(model, STATE_SPEC)
+        qpos, qvel = 1, 1 + model.nq
+        self.fingers = np.array([qpos + model.jnt_qposadr[model.joint(n).id] for n in FINGER_JOINTS])
+        self.finger_vels = np.array([qvel + model.jnt_dofadr[model.joint(n).id] for n in FINGER_JOINTS])
+        self.block = qpos + model.jnt_qposadr[model.joint("object0:joint").id] + np.arange(3)  # free joint: position
+        self.goal = self.physics_dim + np.arange(GOAL_DIM)
+        self.sensor = {}
+        for name, *_ in SENSORS:
+            sensor = model.sensor(name)
+            self.sensor[name] = slice(int(sensor.adr[0]), int(sensor.adr[0] + sensor.dim[0]))
+        self.dt = FRAME_SKIP * model.opt.timestep
+
+    def distance(self, states: np.ndarray) -> np.ndarray:
+        """Block to goal distance, (...,)."""
+        return np.linalg.norm(states[..., self.goal] - states[..., self.block], axis=-1)
+
+    def features(self, states: np.ndarray, sensordata: np.ndarray) -> np.ndarray:
+        """The paper's 33 Q-features (its appendix), with gymnasium-robotics' quantities (velocities times the env
+        step, the block's velocity relative to the gripper): gripper position, block position, block - gripper,
+        finger positions (2), block Euler angles, block velocity, block angular velocity, finger velocities (2),
+        gripper velocity, d(gripper, block), goal - block, d(goal, block), goal. (..., 33)"""
+        grip = sensordata[..., self.sensor["grip_pos"]]
+        grip_vel = sensordata[..., self.sensor["grip_vel"]] * self.dt
+        block = sensordata[..., self.sensor["block_pos"]]
+        block_vel = sensordata[..., self.sensor["block_vel"]] * self.dt - grip_vel
+        block_angvel = sensordata[..., self.sensor["block_angvel"]] * self.dt
+        block_euler = rotations.quat2euler(sensordata[..., self.sensor["block_quat"]])
+        goal = states[..., self.goal]
+        to_block, to_goal = block - grip, goal - block
+        return np.concatenate(
+            [
+                grip,
+                block,
+                to_block,
+                states[..., self.fingers],
+                block_euler,
+                block_vel,
+                block_angvel,
+                states[..., self.finger_vels] * self.dt,
+                grip_vel,
+                np.linalg.norm(to_block, axis=-1, keepdims=True),
+                to_goal,
+                np.linalg.norm(to_goal, axis=-1, keepdims=True),
+                goal,
+            ],
+            axis=-1,
+        )
+
+
+def action_space() -> spaces.Box:
+    return spaces.Box(-1.0, 1.0, shape=(3,), dtype=np.float32)
+
+
+class FetchPushModel(MujocoModel):
+    """Batched FetchPushBlock: each env step sets the mocap from the gripper pose the previous step reached, so the
+    H env steps are H ``mujoco.rollout`` calls (each threaded over the batch); cost = block-to-goal distance; a block
+    parameter draw per rollout when ``dynamics="biased"``."""
+
+    control_spec = mujoco.mjtState.mjSTATE_MOCAP_POS.value | mujoco.mjtState.mjSTATE_MOCAP_QUAT.value
+
+    def __init__(self, dynamics: str | dict[str, float] = "biased", n_threads: int | None = None, seed: int | None = None):
+        model = build_model()
+        super().__init__(model, FRAME_SKIP, action_space(), FEATURE_DIM, n_threads, seed, extra_state_dim=GOAL_DIM)
+        self.dynamics = parse_dynamics(dynamics, PARAMETERS)
+        self.layout = FetchLayout(model)
+        self.pool = ModelPool(model, PARAMETERS, max_models=MAX_MODEL_COPIES)
+        if self.dynamics != "true":
+            values = sample_parameters(self.dynamics, PARAMETERS, self.rng, 1)
+            write_parameters(model, PARAMETERS, {k: v[0] for k, v in values.items()}, mujoco.MjData(model))
+
+    def models_for(self, n_rollouts: int):
+        return self.model if self.dynamics != "biased" else self.pool.models(self.dynamics, self.rng, n_rollouts)
+
+    def env_step_trajectory(self, states, actions):
+        n_rollouts, horizon = actions.shape[:2]
+        models = self.models_for(n_rollouts)  # one draw per rollout for all its steps
+        sensordata = self.sensors_at(states, models)  # (B, nsensordata) of s_0
+        next_states = np.empty((n_rollouts, horizon, self.physics_dim))
+        next_sensordata = np.empty((n_rollouts, horizon, self.model.nsensordata))
+        # One more physics step than the env step, for the sensors of the state it reaches.
+        controls = np.empty((n_rollouts, FRAME_SKIP + 1, 7))  # (B, physics steps, mocap pos + quat)
+        current = states
+        for t in range(horizon):
+            controls[:] = self.mocap_controls(sensordata, actions[:, t])[:, None]
+            physics_states, physics_sensordata = self.physics_rollout(current, controls, models)
+            next_states[:, t] = physics_states[:, FRAME_SKIP - 1]
+            next_states[:, t, self.layout.fingers] = 0.0  # gymnasium-robotics' step callback: fingers blocked
+            sensordata = next_sensordata[:, t] = physics_sensordata[:, FRAME_SKIP]
+            current = next_states[:, t]
+        return next_states, next_sensordata
+
+    def mocap_controls(self, sensordata: np.ndarray, actions: np.ndarray) -> np.ndarray:
+        """gymnasium-robotics' control: the mocap pose (B, 7) = the gripper's pose (from its sensors, (B, nsensordata))
+        + 0.05 x the actions (B, 3), its quaternion + [1, 0, 1, 0]."""
+        gripper_pos = sensordata[:, self.layout.sensor["gripper_pos"]]
+        gripper_quat = sensordata[:, self.layout.sensor["gripper_quat"]]
+        return np.concatenate([gripper_pos + POSITION_GAIN * actions, gripper_quat + MOCAP_ROTATION], axis=1)
+
+    def step_costs(self, next_states, next_sensordata, actions):
+        return self.layout.distance(next_states)
+
+    def features(self, states, sensordata):
+        return self.layout.features(states, sensordata)
+
+
+class _FetchPushWithSensors(MujocoFetchPushEnv):
+    """gymnasium-robotics' FetchPush on the model of :func:`build_model` (the same physics, with the sensors)."""
+
+    def _initialize_simulation(self):
+        self.model = build_model()
+        self.data = mujoco.MjData(self.model)
+        self._model_names = mujoco_utils.MujocoModelNames(self.model)
+        self.model.vis.global_.offwidth = self.width
+        self.model.vis.global_.offheight = self.height
+        self._env_setup(initial_qpos=self.initial_qpos)
+        self.initial_time = self.data.time
+        self.initial_qpos = np.copy(self.data.qpos)
+        self.initial_qvel = np.copy(self.data.qvel)
+
+
+class FetchPushBlockEnv(gym.Env):
+    """Push the block to the goal: cost = block-to-goal distance per step (reward = -cost).
+
+    Observations: ``"observation"`` the paper's 33 features, ``"state"`` MuJoCo's full physics state followed by the
+    goal (3). ``info["is_success"]``: the block within 5 cm of the goal (read at the last step: success at 4 s).
+    Block and goal are randomized every episode (gymnasium-robotics' ranges: 15 cm about the gripper).
+
+    :param dynamics: ``"true"`` (gymnasium-robotics' block, the default), ``"biased"`` (the block's mass, inertia,
+        friction and size drawn from Table 1's biased distribution at every reset) or a dict such as
+        ``{"block_mass": 1.0}``
+    :param resample: when ``"biased"`` parameters are drawn: ``"reset"`` or ``"step"`` (domain randomization)
+    :param render_mode: ``"rgb_array"`` or None
+    """
+
+    metadata = {"render_modes": ["rgb_array"], "render_fps": 25}
+
+    def __init__(self, dynamics: str | dict[str, float] = "true", resample: str = "reset", render_mode: str | None = None):
+        self.resample = check_resample(resample)
+        self.dynamics = parse_dynamics(dynamics, PARAMETERS)
+        self.render_mode = render_mode
+        self.fetch = _FetchPushWithSensors(reward_type="dense", render_mode=render_mode)
+        self.model, self.data = self.fetch.model, self.fetch.data
+        self._scratch = mujoco.MjData(self.model)  # mj_setConst's workspace
+        self.layout = FetchLayout(self.model)
+        self.action_space = action_space()
+        self.observation_space = spaces.Dict(
+            {
+                "observation": spaces.Box(-np.inf, np.inf, shape=(FEATURE_DIM,), dtype=np.float64),
+                "state": spaces.Box(-np.inf, np.inf, shape=(self.layout.physics_dim + GOAL_DIM,), dtype=np.float64),
+            }
+        )
+
+    def make_model(self, seed: int | None = None) -> FetchPushModel:
+        return FetchPushModel(self.dynamics, seed=seed)
+
+    def _state(self) -> np.ndarray:
+        return np.concatenate([get_state(self.model, self.data), self.fetch.goal])
+
+    def _obs(self) -> dict[str, np.ndarray]:
+        state = self._state()
+        return {"observation": self.layout.features(state, self.data.sensordata.copy()), "state": state}
+
+    def _info(self, state: np.ndarray) -> dict[str, bool]:
+        return {"is_success": bool(self.layout.distance(state) < SUCCESS_DISTANCE)}
+
+    def _draw_parameters(self) -> None:
+        values = sample_parameters(self.dynamics, PARAMETERS, self.np_random, 1)
+        write_parameters(self.model, PARAMETERS, {k: v[0] for k, v in values.items()}, self._scratch)
+
+    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
+        super().reset(seed=seed)
+        self._draw_parameters()
+        self.fetch.reset(seed=seed)
+        if options is not None and "state" in options:
+            state = np.asarray(options["state"], dtype=np.float64)
+            set_state(self.model, self.data, state[: self.layout.physics_dim])
+            self.fetch.goal = state[self.layout.physics_dim :].copy()
+        obs = self._obs()
+        return obs, self._info(obs["state"])
+
+    def step(self, action):
+        if self.resample == "step" and self.dynamics == "biased":
+            self._draw_parameters()
+        self.fetch.step(np.append(np.asarray(action, dtype=np.float64), 0.0))  # the blocked gripper's action
+        obs = self._obs()
+        return obs, -float(self.layout.distance(obs["state"])), False, False, self._info(obs["state"])
+
+    def render(self) -> np.ndarray | None:
+        return self.fetch.render() if self.render_mode == "rgb_array" else None
+
+    def close(self) -> None:
+        self.fetch.close()

@@ -1,0 +1,172 @@
+"""FetchPushBlock: the batched model is gymnasium-robotics' FetchPush, the paper's features, block parameters and
+ranges, cost and success."""
+
+import gymnasium as gym
+import mujoco
+import numpy as np
+import pytest
+from gymnasium.utils.env_checker import check_env
+
+import mpq_envs  # noqa: F401
+from mpq_envs.fetch_push import PARAMETERS, FetchPushBlockEnv, FetchPushModel
+from sb3_mpq import MPQ
+from sb3_mpq.defaults import planner_defaults
+
+ENV_ID = "MPQ/FetchPushBlock-v0"
+
+
+def scripted_push(env, seed: int, n_steps: int):
+    """Drive the gripper behind the block, then push it toward the goal; the start state, the actions (H, 3) and
+    the env's costs (H,) and features of s_{H-1}."""
+    obs, _ = env.reset(seed=seed)
+    start, actions, costs = obs["state"], [], []
+    for t in range(n_steps):
+        features = obs["observation"]
+        gripper, block, goal = features[0:3], features[3:6], features[30:33]
+        behind = block - 0.05 * (goal - block) / np.linalg.norm(goal - block)
+        action = np.clip(((behind if t < n_steps // 2 else goal) - gripper) / 0.05, -1, 1)
+        actions.append(action)
+        obs, reward, _, _, _ = env.step(action)
+        costs.append(-reward)
+    return start, np.array(actions), np.array(costs), features
+
+
+@pytest.mark.parametrize("n_threads", [1, 2])
+def test_model_reproduces_gymnasium_robotics_pushes(n_threads):
+    env = gym.make(ENV_ID)
+    runs = [scripted_push(env, seed, 40) for seed in range(3)]
+    starts, actions, costs, features = (np.array(x) for x in zip(*runs, strict=True))
+    model_costs, model_features = FetchPushModel("true", n_threads=n_threads).rollout(starts, actions)
+
+    assert (np.abs(costs[:, -1] - costs[:, 0]) > 0.05).all()  # every block was pushed: contact is exercised
+    # Before the gripper touches the block the model is the env to rounding; in contact the two agree to the
+    # constraint solver's tolerance (1e-8 per step, amplified by the pushes).
+    first_touch = np.argmax(np.abs(costs - costs[:, :1]) > 0, axis=1)
+    for row, t in enumerate(first_touch):
+        np.testing.assert_allclose(model_costs[row, :t], costs[row, :t], rtol=0, atol=1e-12)
+    np.testing.assert_allclose(model_costs, costs, rtol=0, atol=2e-5)
+    np.testing.assert_allclose(model_features, features, rtol=0, atol=2e-4)
+
+
+def test_observation_is_the_papers_33_features_and_gymnasium_robotics_state():
+    env = gym.make(ENV_ID)
+    obs, info = env.reset(seed=0)
+    assert obs["observation"].shape == (33,) and obs["state"].shape == (47,)  # time, qpos 22, qvel 21, goal 3
+    assert env.spec.max_episode_steps == 100 and env.unwrapped.fetch.dt == pytest.approx(0.04)  # 4 s episodes
+    for _ in range(5):
+        obs, reward, _, _, info = env.step(np.array([0.5, -0.3, 0.1]))
+    features = obs["observation"]
+    fetch = env.unwrapped.fetch._get_obs()
+    # gymnasium-robotics' 25 entries: ours swap its last two groups into the paper's order.
+    ours_in_gym_order = np.concatenate([features[:20], features[22:25], features[20:22]])
+    np.testing.assert_allclose(ours_in_gym_order, fetch["observation"], rtol=0, atol=1e-12)
+    block, goal = features[3:6], features[30:33]
+    np.testing.assert_array_equal(goal, fetch["desired_goal"])
+    np.testing.assert_allclose(features[26:29], goal - block)
+    assert features[29] == pytest.approx(np.linalg.norm(goal - block)) == pytest.approx(-reward)
+    assert features[25] == pytest.approx(np.linalg.norm(block - features[0:3]))
+    check_env(env.unwrapped, skip_render_check=True)
+
+
+def test_block_and_goal_are_randomized_and_success_is_within_5_cm():
+    env = FetchPushBlockEnv()
+    blocks, goals = [], []
+    for seed in range(4):
+        obs, info = env.reset(seed=seed)
+        blocks.append(obs["observation"][3:6])
+        goals.append(obs["observation"][30:33])
+    assert len({tuple(b.round(6)) for b in blocks}) == 4 and len({tuple(g.round(6)) for g in goals}) == 4
+    state = obs["state"].copy()
+    for offset, success in [(0.04, True), (0.06, False)]:
+        state[env.layout.goal] = state[env.layout.block] + np.array([offset, 0.0, 0.0])
+        obs, info = env.reset(options={"state": state})
+        assert info["is_success"] is success
+        obs, reward, _, _, info = env.step(np.zeros(3))
+        assert info["is_success"] is success and reward == pytest.approx(-offset, abs=1e-3)
+
+
+def test_biased_draws_follow_table_1():
+    model = FetchPushModel("biased", seed=0)
+    block_body, block_geom = model.model.body("object0").id, model.model.geom("object0").id
+    masses, sliding, sizes = [], [], []
+    for _ in range(8):  # 8 planning steps of 50 rollouts: the copies are reused with fresh draws
+        copies = model.models_for(50)
+        masses += [m.body_mass[block_body] for m in copies]
+        sliding += [m.geom_friction[block_geom, 0] for m in copies]
+        sizes += [m.geom_size[block_geom].copy() for m in copies]
+    masses, sliding, sizes = np.array(masses), np.array(sliding), np.array(sizes)
+    # Uniform with mean 0.35 x true, +-0.45 x true about it ([-0.1, 0.8] x true), clipped at the floors.
+    assert masses.min() == pytest.approx(0.02) and 1.4 < masses.max() <= 1.6
+    assert sliding.min() == 0.0 and 0.7 < sliding.max() <= 0.8
+    assert (sizes[:, 0] == sizes[:, 1]).all() and sizes.max() <= 0.8 * 0.025
+    assert 0.6 < np.mean(masses) < 0.8  # 2 kg x 0.35, lifted a little by the floor
+    assert {p.name for p in PARAMETERS} == {
+        "block_mass",
+        "block_inertia",
+        "block_sliding_friction",
+        "block_torsional_friction",
+        "block_rolling_friction",
+        "block_size",
+    }
+
+
+@pytest.mark.parametrize("parameter", ["block_mass", "block_inertia", "block_size"])
+def test_block_parameters_change_the_push(parameter):
+    env = gym.make(ENV_ID)
+    start, actions, _, _ = scripted_push(env, 1, 30)
+    block_costs = []
+    for value in (0.05, 0.8 * next(p.true for p in PARAMETERS if p.name == parameter)):
+        costs, _ = FetchPushModel({parameter: value}, n_threads=1).rollout(start[None], actions[None])
+        block_costs.append(costs[0])
+    assert np.abs(block_costs[0] - block_costs[1]).max() > 1e-3
+
+
+def test_domain_randomization_redraws_the_block_every_step():
+    env = FetchPushBlockEnv(dynamics="biased", resample="step")
+    env.reset(seed=0)
+    masses = set()
+    for _ in range(4):
+        env.step(np.zeros(3))
+        masses.add(float(env.model.body_mass[env.model.body("object0").id]))
+    assert len(masses) == 4
+
+
+def test_paper_defaults_and_mpq_learn_save_load(tmp_path):
+    defaults = planner_defaults(ENV_ID)
+    assert (defaults["horizon"], defaults["n_samples"], defaults["noise_cov"], defaults["temperature"]) == (10, 36, 3.0, 0.01)
+    kwargs = dict(horizon=2, n_samples=4, learning_starts=6, batch_size=4, n_target_iters=1)
+    model = MPQ("MlpPolicy", ENV_ID, seed=0, **kwargs).learn(10)
+    assert model.planner.model.dynamics == "biased" and model.replay_buffer.size() == 10
+    model.save(tmp_path / "mpq")
+    loaded = MPQ.load(tmp_path / "mpq", env=gym.make(ENV_ID))
+    obs, _ = gym.make(ENV_ID).reset(seed=0)
+    model.set_random_seed(1)
+    first, _ = model.predict(obs, episode_start=np.ones(1, dtype=bool))
+    loaded.set_random_seed(1)
+    second, _ = loaded.predict(obs, episode_start=np.ones(1, dtype=bool))
+    assert first.shape == (3,) and np.abs(first).max() <= 1.0
+    np.testing.assert_allclose(first, second, rtol=0, atol=1e-6)
+
+
+def test_mujoco_model_sensors_are_those_of_the_returned_states():
+    model = FetchPushModel("true", n_threads=1)
+    env = FetchPushBlockEnv()
+    obs, _ = env.reset(seed=0)
+    actions = np.full((1, 3, 3), 0.7)
+    next_states, next_sensordata = model.env_step_trajectory(obs["state"][None, :-3], actions)
+    data = mujoco.MjData(model.model)
+    for t in range(3):
+        mujoco.mj_setState(model.model, data, next_states[0, t], mujoco.mjtState.mjSTATE_FULLPHYSICS)
+        mujoco.mj_forward(model.model, data)
+        np.testing.assert_allclose(next_sensordata[0, t], data.sensordata, rtol=0, atol=1e-12)
+
+
+def test_block_friction_is_inert_under_mujocos_contact_rule():
+    """MuJoCo gives a contact the larger friction of its two geoms; the table and fingers have at least the block's
+    true friction, so Table 1's friction draws (at most 0.8 x true) change nothing (documented in fetch_push.py)."""
+    env = gym.make(ENV_ID)
+    start, actions, _, _ = scripted_push(env, 1, 30)
+    low = {name: 0.0 for name in ("block_sliding_friction", "block_torsional_friction", "block_rolling_friction")}
+    high = {"block_sliding_friction": 0.8, "block_torsional_friction": 0.004, "block_rolling_friction": 8e-5}
+    costs = [FetchPushModel(values, n_threads=1).rollout(start[None], actions[None])[0] for values in (low, high)]
+    np.testing.assert_array_equal(costs[0], costs[1])
