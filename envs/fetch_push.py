@@ -23,7 +23,7 @@ from gymnasium import spaces
 from gymnasium_robotics.envs.fetch.push import MODEL_XML_PATH, MujocoFetchPushEnv
 from gymnasium_robotics.utils import mujoco_utils, rotations
 
-from mpq_envs.mujoco_model import STATE_SPEC, MujocoModel, get_state, set_state
+from mpq_envs.mujoco_model import STATE_SPEC, MujocoModel, add_sensors, get_state, sensor_slices, set_state
 from mpq_envs.parameters import (
     ModelPool,
     Parameter,
@@ -56,7 +56,6 @@ SENSORS = (
     ("block_vel", mujoco.mjtSensor.mjSENS_FRAMELINVEL, mujoco.mjtObj.mjOBJ_SITE, "object0"),
     ("block_angvel", mujoco.mjtSensor.mjSENS_FRAMEANGVEL, mujoco.mjtObj.mjOBJ_SITE, "object0"),
 )
-SENSOR_SIZE = {mujoco.mjtSensor.mjSENS_FRAMEQUAT: 4}
 
 # Table 1: every block parameter uniform with mean 0.35 x true and range +-0.45 x true about it, i.e. from -0.10 to
 # 0.80 x true. Floors: 1 % of the true mass, inertia and size (a block must have them), zero friction.
@@ -74,8 +73,7 @@ PARAMETERS = (
 def build_model() -> mujoco.MjModel:
     """gymnasium-robotics' push.xml with the planner's sensors and its mocap weld reset (as its env setup does)."""
     spec = mujoco.MjSpec.from_file(PUSH_XML)
-    for name, sensor_type, object_type, object_name in SENSORS:
-        spec.add_sensor(name=name, type=sensor_type, objtype=object_type, objname=object_name)
+    add_sensors(spec, SENSORS)
     model = spec.compile()
     mujoco_utils.reset_mocap_welds(model, mujoco.MjData(model))
     return model
@@ -91,10 +89,7 @@ class FetchLayout:
         self.finger_vels = np.array([qvel + model.jnt_dofadr[model.joint(n).id] for n in FINGER_JOINTS])
         self.block = qpos + model.jnt_qposadr[model.joint("object0:joint").id] + np.arange(3)  # free joint: position
         self.goal = self.physics_dim + np.arange(GOAL_DIM)
-        self.sensor = {}
-        for name, *_ in SENSORS:
-            sensor = model.sensor(name)
-            self.sensor[name] = slice(int(sensor.adr[0]), int(sensor.adr[0] + sensor.dim[0]))
+        self.sensor = sensor_slices(model)
         self.dt = FRAME_SKIP * model.opt.timestep
 
     def distance(self, states: np.ndarray) -> np.ndarray:

@@ -29,6 +29,21 @@ def set_state(model: mujoco.MjModel, data: mujoco.MjData, state: np.ndarray) -> 
     mujoco.mj_forward(model, data)
 
 
+def add_sensors(spec: mujoco.MjSpec, sensors) -> None:
+    """Add sensors (name, mjtSensor, mjtObj, object name) to a spec: the kinematics a task's costs and features need."""
+    for name, sensor_type, object_type, object_name in sensors:
+        spec.add_sensor(name=name, type=sensor_type, objtype=object_type, objname=object_name)
+
+
+def sensor_slices(model: mujoco.MjModel) -> dict[str, slice]:
+    """Where each named sensor's values lie in ``sensordata``."""
+    slices = {}
+    for i in range(model.nsensor):
+        sensor = model.sensor(i)
+        slices[sensor.name] = slice(int(sensor.adr[0]), int(sensor.adr[0] + sensor.dim[0]))
+    return slices
+
+
 def default_thread_count() -> int:
     return len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 1
 

@@ -24,7 +24,8 @@ class Parameter:
     :param biased_range: (low, high) of the uniform biased distribution
     :param floor: physical lower bound; draws and explicit values below it are clipped to it
     :param field: the MjModel array that holds it, e.g. ``"body_mass"``
-    :param element: which row of that array: (element kind, name), e.g. ``("body", "ball")``
+    :param element: which row of that array: (element kind, name), e.g. ``("body", "ball")``, or (kind, names) for
+        one value shared by several rows; for ``dof_`` fields the kind is ``"joint"`` (its degree of freedom)
     :param column: which entry of the row (e.g. 0, the sliding friction of ``geom_friction``); None: all of them
     """
 
@@ -33,20 +34,23 @@ class Parameter:
     biased_range: tuple[float, float]
     floor: float
     field: str
-    element: tuple[str, str]
+    element: tuple[str, str | tuple[str, ...]]
     column: int | None = None
 
     @classmethod
     def scaled(
-        cls, name: str, true: float, bias: float, sigma: float, floor: float, field: str, element: tuple[str, str], column=None
+        cls, name: str, true: float, bias: float, sigma: float, floor: float, field: str, element: tuple, column=None
     ) -> Parameter:
         """The paper's Table 1 form for FetchPushBlock and FrankaDrawerOpen: uniform with mean ``bias * true`` and
         range ``[-sigma, sigma] * true`` about it."""
         return cls(name, true, (true * (bias - sigma), true * (bias + sigma)), floor, field, element, column)
 
-    def row(self, model: mujoco.MjModel) -> int:
-        kind, element_name = self.element
-        return getattr(model, kind)(element_name).id
+    def row(self, model: mujoco.MjModel) -> int | np.ndarray:
+        kind, names = self.element
+        ids = np.array([getattr(model, kind)(name).id for name in ((names,) if isinstance(names, str) else names)])
+        if self.field.startswith("dof_"):
+            ids = model.jnt_dofadr[ids]
+        return int(ids[0]) if isinstance(names, str) else ids
 
 
 def check_dynamics(dynamics: str | dict[str, float], names: Sequence[str]) -> str | dict[str, float]:

@@ -1,0 +1,327 @@
+"""FrankaDrawerOpen from the MPQ paper: a velocity-controlled 7-DOF Franka Panda opens a cabinet drawer; randomized
+damping and frictionloss of the robot and drawer joints (Table 1); and its batched ``mujoco.rollout`` model.
+
+The arm is gymnasium-robotics' Panda (its Franka Kitchen assets: meshes, inertias, the collision geoms); the cabinet,
+the drawer on a slide joint and its bar handle are ours. Velocity control: the 7 actions are joint velocity targets
+(rad/s, within +-1) tracked by MuJoCo velocity servos (the Panda's force limits, 87 and 12 Nm), with the arm's
+gravity compensated (``gravcomp``), as a torque-controlled Panda in velocity mode does; the fingers are held open so
+the handle fits between them. Physics at 250 Hz, 10 physics steps per env step of 0.04 s, 100 steps (4 s, the
+paper's). The arm starts in a random configuration about a pose facing the drawer every episode.
+
+Cost (Table 3): ``d(ee, handle) + 0.08 d_ang(ee, handle) - 1 + d_drawer / d_max``, read with ``d_drawer`` the
+drawer's remaining distance to its target opening (0.15 m) and ``d_max`` that target, so the last term falls from
+0 (closed) to -1 (open at the target). ``d_ang`` is the angle between the end effector's frame and the grasp frame
+at the handle. Success: the drawer within 1 cm of the target opening at the episode's end.
+"""
+
+from __future__ import annotations
+
+import os
+from typing import Any
+
+import gymnasium as gym
+import gymnasium_robotics.envs
+import mujoco
+import numpy as np
+from gymnasium import spaces
+
+from mpq_envs.mujoco_model import STATE_SPEC, MujocoModel, add_sensors, get_state, sensor_slices, set_state
+from mpq_envs.parameters import (
+    ModelPool,
+    Parameter,
+    check_resample,
+    parse_dynamics,
+    sample_parameters,
+    write_parameters,
+)
+
+FRANKA_ASSETS = os.path.join(os.path.dirname(gymnasium_robotics.envs.__file__), "assets", "kitchen_franka", "franka_assets")
+FRAME_SKIP = 10
+ARM_JOINTS = tuple(f"robot:panda0_joint{i}" for i in range(1, 8))
+FINGER_JOINTS = ("robot:panda0_finger_joint1", "robot:panda0_finger_joint2")
+# The pose the arm starts about: the hand points at the handle (+x) with its fingers opening vertically.
+NOMINAL_ARM = np.array([0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 1.571])
+START_NOISE = 0.15  # rad, uniform, per joint
+TARGET_OPENING = 0.15  # m: d_max
+SUCCESS_TOLERANCE = 0.01
+ANGLE_WEIGHT = 0.08
+MAX_JOINT_SPEED = 1.0  # rad/s
+FEATURE_DIM = 39
+MAX_MODEL_COPIES = 256  # about 0.7 MB each
+
+XML = f"""
+<mujoco model="franka drawer open">
+  <include file="{FRANKA_ASSETS}/assets.xml"/>
+  <compiler angle="radian" meshdir="{FRANKA_ASSETS}/meshes"/>
+  <option timestep="0.004" integrator="implicitfast"/>
+  <worldbody>
+    <light pos="0 0 3" dir="0 0 -1"/>
+    <geom name="floor" type="plane" size="2 2 .1"/>
+    <body name="robot" pos="0 0 0">
+      <include file="{FRANKA_ASSETS}/chain.xml"/>
+    </body>
+    <body name="cabinet" pos="0.82 0 0.785">
+      <geom name="cabinet_bottom" type="box" size="0.2 0.25 0.01" pos="0 0 -0.1"/>
+      <geom name="cabinet_top" type="box" size="0.2 0.25 0.01" pos="0 0 0.1"/>
+      <geom name="cabinet_left" type="box" size="0.2 0.01 0.1" pos="0 0.25 0"/>
+      <geom name="cabinet_right" type="box" size="0.2 0.01 0.1" pos="0 -0.25 0"/>
+      <geom name="cabinet_back" type="box" size="0.01 0.25 0.1" pos="0.2 0 0"/>
+      <body name="drawer">
+        <joint name="drawer" type="slide" axis="-1 0 0" range="0 0.3" damping="0.1" frictionloss="0.1"/>
+        <geom name="drawer_front" type="box" size="0.01 0.23 0.085" pos="-0.2 0 0" mass="1"/>
+        <geom name="drawer_floor" type="box" size="0.18 0.23 0.005" pos="-0.01 0 -0.08" mass="0.5"/>
+        <geom name="handle" type="capsule" fromto="-0.26 -0.08 0 -0.26 0.08 0" size="0.01" mass="0.1"/>
+        <geom name="handle_left" type="capsule" fromto="-0.21 -0.08 0 -0.26 -0.08 0" size="0.008" mass="0.05"/>
+        <geom name="handle_right" type="capsule" fromto="-0.21 0.08 0 -0.26 0.08 0" size="0.008" mass="0.05"/>
+        <site name="handle" pos="-0.26 0 0" xyaxes="0 -1 0 0 0 -1" size="0.01"/>
+      </body>
+    </body>
+  </worldbody>
+</mujoco>
+"""
+
+SENSORS = tuple(
+    (f"{prefix}_{quantity}", sensor_type, mujoco.mjtObj.mjOBJ_SITE, site)
+    for prefix, site in (("ee", "end_effector"), ("handle", "handle"))
+    for quantity, sensor_type in (
+        ("pos", mujoco.mjtSensor.mjSENS_FRAMEPOS),
+        ("quat", mujoco.mjtSensor.mjSENS_FRAMEQUAT),
+        ("vel", mujoco.mjtSensor.mjSENS_FRAMELINVEL),
+        ("angvel", mujoco.mjtSensor.mjSENS_FRAMEANGVEL),
+    )
+)
+
+# Table 1: damping and frictionloss of the 7 arm joints and the drawer's, one draw each, uniform with mean
+# 0.1 x true and range +-10 x true about it (-0.99 to 1.01), clipped at the floor 0.
+JOINTS = (*ARM_JOINTS, "drawer")
+PARAMETERS = (
+    Parameter.scaled("damping", 0.1, 0.1, 10.0, 0.0, "dof_damping", ("joint", JOINTS)),
+    Parameter.scaled("frictionloss", 0.1, 0.1, 10.0, 0.0, "dof_frictionloss", ("joint", JOINTS)),
+)
+
+
+def build_model() -> mujoco.MjModel:
+    """The Panda and the drawer cabinet, with velocity servos, open fingers, gravity compensation and the sensors;
+    without the Panda's visual meshes (renders show its collision meshes)."""
+    spec = mujoco.MjSpec.from_string(XML)
+    # The visual meshes (massless, contact-free) are 97 % of the model: a copy per rollout would take 23 MB, 0.7 without.
+    for geom in [g for g in spec.geoms if g.contype == 0 and g.conaffinity == 0]:
+        spec.delete(geom)
+    for mesh in [m for m in spec.meshes if m.name.endswith("_viz")]:
+        spec.delete(mesh)
+    for body in spec.bodies:
+        if body.name.startswith("panda0_"):
+            body.gravcomp = 1.0
+    for joint_name, (kv, force) in zip(ARM_JOINTS, [(80.0, 87.0)] * 4 + [(12.0, 12.0)] * 3, strict=True):
+        actuator = spec.add_actuator(name=joint_name.split(":")[1], target=joint_name)
+        actuator.trntype = mujoco.mjtTrn.mjTRN_JOINT
+        actuator.set_to_velocity(kv=kv)
+        actuator.ctrlrange, actuator.ctrllimited = [-MAX_JOINT_SPEED, MAX_JOINT_SPEED], True
+        actuator.forcerange, actuator.forcelimited = [-force, force], True
+    for joint_name in FINGER_JOINTS:
+        actuator = spec.add_actuator(name=joint_name.split(":")[1], target=joint_name)
+        actuator.trntype = mujoco.mjtTrn.mjTRN_JOINT
+        actuator.set_to_position(kp=500.0)
+        actuator.ctrlrange, actuator.ctrllimited = [0.0, 0.04], True
+    add_sensors(spec, SENSORS)
+    model = spec.compile()
+    # The paper's true damping and frictionloss of the arm and drawer joints (the assets: damping 100 and 10).
+    values = {p.name: p.true for p in PARAMETERS}
+    write_parameters(model, PARAMETERS, values, mujoco.MjData(model))
+    return model
+
+
+class FrankaLayout:
+    """Indices of the full physics state [time, qpos (7 arm, 2 fingers, drawer), qvel (same)] and the sensors."""
+
+    def __init__(self, model: mujoco.MjModel):
+        self.physics_dim = mujoco.mj_stateSize(model, STATE_SPEC)
+        qpos, qvel = 1, 1 + model.nq
+        self.arm = np.array([qpos + model.jnt_qposadr[model.joint(n).id] for n in ARM_JOINTS])
+        self.drawer = qpos + model.jnt_qposadr[model.joint("drawer").id]
+        self.drawer_vel = qvel + model.jnt_dofadr[model.joint("drawer").id]
+        self.sensor = sensor_slices(model)
+
+    def remaining(self, states: np.ndarray) -> np.ndarray:
+        """The drawer's distance to its target opening, (...,)."""
+        return np.abs(TARGET_OPENING - states[..., self.drawer])
+
+    def angle(self, sensordata: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The rotation from the end effector's frame to the handle's grasp frame: quaternion (..., 4), angle (...,)."""
+        w0, x0, y0, z0 = np.moveaxis(sensordata[..., self.sensor["ee_quat"]], -1, 0)
+        w1, x1, y1, z1 = np.moveaxis(sensordata[..., self.sensor["handle_quat"]], -1, 0)
+        x0, y0, z0 = -x0, -y0, -z0  # the ee quaternion's conjugate, times the handle's
+        relative = np.stack(
+            [
+                w0 * w1 - x0 * x1 - y0 * y1 - z0 * z1,
+                w0 * x1 + x0 * w1 + y0 * z1 - z0 * y1,
+                w0 * y1 + y0 * w1 + z0 * x1 - x0 * z1,
+                w0 * z1 + z0 * w1 + x0 * y1 - y0 * x1,
+            ],
+            axis=-1,
+        )
+        return relative, 2.0 * np.arccos(np.clip(np.abs(relative[..., 0]), 0.0, 1.0))
+
+    def costs(self, states: np.ndarray, sensordata: np.ndarray) -> np.ndarray:
+        distance = np.linalg.norm(sensordata[..., self.sensor["handle_pos"]] - sensordata[..., self.sensor["ee_pos"]], axis=-1)
+        _, angle = self.angle(sensordata)
+        return distance + ANGLE_WEIGHT * angle - 1.0 + self.remaining(states) / TARGET_OPENING
+
+    def features(self, states: np.ndarray, sensordata: np.ndarray) -> np.ndarray:
+        """39 Q-features after the paper's list: ee and handle positions, handle - ee, ee and handle velocities
+        (linear and angular, 6 each), ee and handle quaternions, the drawer (opening, its speed, the remaining
+        distance to the target and its fraction of the target), d(ee, handle), the relative quaternion and angle."""
+        sensor = {name: sensordata[..., where] for name, where in self.sensor.items()}
+        offset = sensor["handle_pos"] - sensor["ee_pos"]
+        relative, angle = self.angle(sensordata)
+        opening, remaining = states[..., self.drawer], self.remaining(states)
+        drawer = np.stack([opening, states[..., self.drawer_vel], remaining, remaining / TARGET_OPENING], axis=-1)
+        return np.concatenate(
+            [
+                sensor["ee_pos"],
+                sensor["handle_pos"],
+                offset,
+                sensor["ee_vel"],
+                sensor["ee_angvel"],
+                sensor["handle_vel"],
+                sensor["handle_angvel"],
+                sensor["ee_quat"],
+                sensor["handle_quat"],
+                drawer,
+                np.linalg.norm(offset, axis=-1, keepdims=True),
+                relative,
+                angle[..., None],
+            ],
+            axis=-1,
+        )
+
+
+def action_space() -> spaces.Box:
+    return spaces.Box(-MAX_JOINT_SPEED, MAX_JOINT_SPEED, shape=(len(ARM_JOINTS),), dtype=np.float32)
+
+
+def joint_controls(actions: np.ndarray) -> np.ndarray:
+    """MuJoCo ctrl (..., 9) for arm velocity targets (..., 7): the fingers' position servos held open."""
+    fingers = np.full((*actions.shape[:-1], len(FINGER_JOINTS)), 0.04)
+    return np.concatenate([actions, fingers], axis=-1)
+
+
+class FrankaDrawerModel(MujocoModel):
+    """Batched FrankaDrawerOpen, open loop in one ``mujoco.rollout`` call; a damping and frictionloss draw per
+    rollout when ``dynamics="biased"``."""
+
+    def __init__(self, dynamics: str | dict[str, float] = "biased", n_threads: int | None = None, seed: int | None = None):
+        model = build_model()
+        super().__init__(model, FRAME_SKIP, action_space(), FEATURE_DIM, n_threads, seed)
+        self.dynamics = parse_dynamics(dynamics, PARAMETERS)
+        self.layout = FrankaLayout(model)
+        self.pool = ModelPool(model, PARAMETERS, max_models=MAX_MODEL_COPIES)
+        if self.dynamics != "true":
+            values = sample_parameters(self.dynamics, PARAMETERS, self.rng, 1)
+            write_parameters(model, PARAMETERS, {k: v[0] for k, v in values.items()}, mujoco.MjData(model))
+
+    def models_for(self, n_rollouts: int):
+        return self.model if self.dynamics != "biased" else self.pool.models(self.dynamics, self.rng, n_rollouts)
+
+    def controls(self, actions):
+        return joint_controls(actions)
+
+    def step_costs(self, next_states, next_sensordata, actions):
+        return self.layout.costs(next_states, next_sensordata)
+
+    def features(self, states, sensordata):
+        return self.layout.features(states, sensordata)
+
+
+class FrankaDrawerOpenEnv(gym.Env):
+    """Open the drawer to 0.15 m: the paper's dense cost per step (reward = -cost).
+
+    Observations: ``"observation"`` the 39 features, ``"state"`` MuJoCo's full physics state.
+    ``info["is_success"]``: the drawer within 1 cm of the target opening (read at the last step).
+
+    :param dynamics: ``"true"`` (damping and frictionloss 0.1, the default), ``"biased"`` (both drawn from Table 1's
+        distribution at every reset) or a dict such as ``{"damping": 0.5}``
+    :param resample: when ``"biased"`` parameters are drawn: ``"reset"`` or ``"step"`` (domain randomization)
+    :param render_mode: ``"rgb_array"`` or None
+    """
+
+    metadata = {"render_modes": ["rgb_array"], "render_fps": 25}
+
+    def __init__(self, dynamics: str | dict[str, float] = "true", resample: str = "reset", render_mode: str | None = None):
+        self.resample = check_resample(resample)
+        self.dynamics = parse_dynamics(dynamics, PARAMETERS)
+        self.render_mode = render_mode
+        self.model = build_model()
+        self.data = mujoco.MjData(self.model)
+        self._scratch = mujoco.MjData(self.model)
+        self.layout = FrankaLayout(self.model)
+        self.action_space = action_space()
+        self._cabinet_body = self.model.body("cabinet").id
+        self.observation_space = spaces.Dict(
+            {
+                "observation": spaces.Box(-np.inf, np.inf, shape=(FEATURE_DIM,), dtype=np.float64),
+                "state": spaces.Box(-np.inf, np.inf, shape=(self.layout.physics_dim,), dtype=np.float64),
+            }
+        )
+        self._renderer: mujoco.Renderer | None = None
+
+    def make_model(self, seed: int | None = None) -> FrankaDrawerModel:
+        return FrankaDrawerModel(self.dynamics, seed=seed)
+
+    def _obs(self) -> dict[str, np.ndarray]:
+        state = get_state(self.model, self.data)
+        return {"observation": self.layout.features(state, self.data.sensordata.copy()), "state": state}
+
+    def _info(self, state: np.ndarray) -> dict[str, bool]:
+        return {"is_success": bool(self.layout.remaining(state) < SUCCESS_TOLERANCE)}
+
+    def _draw_parameters(self) -> None:
+        values = sample_parameters(self.dynamics, PARAMETERS, self.np_random, 1)
+        write_parameters(self.model, PARAMETERS, {k: v[0] for k, v in values.items()}, self._scratch)
+
+    def _touches_cabinet(self) -> bool:
+        bodies = self.model.geom_bodyid[self.data.contact.geom[: self.data.ncon]]  # (ncon, 2)
+        root = self.model.body_rootid[bodies]
+        return bool(np.any(root == self.model.body_rootid[self._cabinet_body]))
+
+    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
+        super().reset(seed=seed)
+        self._draw_parameters()
+        mujoco.mj_resetData(self.model, self.data)
+        self.data.ctrl[:] = joint_controls(np.zeros(len(ARM_JOINTS)))
+        if options is not None and "state" in options:
+            set_state(self.model, self.data, options["state"])
+        else:
+            while True:  # a random arm configuration about the nominal pose, clear of the cabinet
+                self.data.qpos[self.layout.arm - 1] = NOMINAL_ARM + self.np_random.uniform(-START_NOISE, START_NOISE, 7)
+                self.data.qpos[[self.model.jnt_qposadr[self.model.joint(n).id] for n in FINGER_JOINTS]] = 0.04
+                mujoco.mj_forward(self.model, self.data)
+                if not self._touches_cabinet():
+                    break
+        obs = self._obs()
+        return obs, self._info(obs["state"])
+
+    def step(self, action):
+        if self.resample == "step" and self.dynamics == "biased":
+            self._draw_parameters()
+        self.data.ctrl[:] = joint_controls(np.asarray(action, dtype=np.float64))
+        mujoco.mj_step(self.model, self.data, nstep=FRAME_SKIP)
+        mujoco.mj_forward(self.model, self.data)  # the sensors of the state reached
+        obs = self._obs()
+        cost = float(self.layout.costs(obs["state"], self.data.sensordata))
+        return obs, -cost, False, False, self._info(obs["state"])
+
+    def render(self) -> np.ndarray | None:
+        if self.render_mode != "rgb_array":
+            return None
+        if self._renderer is None:
+            self._renderer = mujoco.Renderer(self.model, 240, 320)
+            self._scene_option = mujoco.MjvOption()
+            self._scene_option.geomgroup[3] = 1  # the Panda's collision meshes
+        self._renderer.update_scene(self.data, scene_option=self._scene_option)
+        return self._renderer.render()
+
+    def close(self) -> None:
+        if self._renderer is not None:
+            self._renderer.close()
+            self._renderer = None
