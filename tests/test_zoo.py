@@ -92,3 +92,61 @@ def test_zoo_logs_success_rates_and_plots_curves(tmp_path):
     curve = read_run(find_runs(tmp_path, "mpq", bic)[0])
     assert curve.episodes.tolist() == [1, 2] and curve.success is not None and np.all(np.diff(curve.wall_s) > 0)
     np.testing.assert_allclose(curve.cost, -evaluations["results"].mean(axis=1))
+
+
+def config_entries():
+    import yaml
+
+    for config in sorted((Path(__file__).resolve().parents[1] / "zoo_hyperparams").glob("*.yml")):
+        for env_id in yaml.safe_load(config.read_text()):
+            yield config.stem, env_id
+
+
+@pytest.mark.parametrize("config, env_id", list(config_entries()))
+def test_every_zoo_config_builds_its_algorithm(config, env_id):
+    """Every entry of zoo_hyperparams/ names real constructor arguments, wrappers and env kwargs."""
+    import gymnasium as gym
+    import yaml
+    from rl_zoo3.utils import ALGOS, get_wrapper_class
+
+    import mpq_envs  # noqa: F401
+    from sb3_mpq.zoo import register_algorithms
+
+    register_algorithms()
+    hyperparams = dict(
+        yaml.safe_load((Path(__file__).resolve().parents[1] / "zoo_hyperparams" / f"{config}.yml").read_text())[env_id]
+    )
+    assert hyperparams.pop("n_timesteps") > 0
+    wrapper = get_wrapper_class({"env_wrapper": hyperparams.pop("env_wrapper", None)})
+    env = gym.make(env_id, **hyperparams.pop("env_kwargs", {}))
+    env = wrapper(env) if wrapper else env
+    if isinstance(hyperparams.get("train_freq"), list):
+        hyperparams["train_freq"] = tuple(hyperparams["train_freq"])
+    model = ALGOS[config.removesuffix("_dr")](env=env, seed=0, **hyperparams)
+    assert model.action_space == env.action_space
+    if config == "mpq_dr":  # domain randomization: the training env redraws its biased parameters every step
+        assert env.unwrapped.dynamics == "biased" and env.unwrapped.resample == "step"
+
+
+def test_zoo_dr_config_trains_on_randomized_dynamics_and_evaluates_on_the_true_system(tmp_path, monkeypatch):
+    from rl_zoo3.exp_manager import ExperimentManager
+
+    from sb3_mpq import zoo
+
+    made = []
+    create_envs = ExperimentManager.create_envs
+
+    def recording_create_envs(self, n_envs, eval_env=False, no_log=False):
+        envs = create_envs(self, n_envs, eval_env=eval_env, no_log=no_log)
+        made.append((eval_env, envs.get_attr("dynamics")[0], envs.get_attr("resample")[0]))
+        return envs
+
+    monkeypatch.setattr(ExperimentManager, "create_envs", recording_create_envs)
+    dr_config = str(Path(__file__).resolve().parents[1] / "zoo_hyperparams" / "mpq_dr.yml")
+    zoo.main(
+        ["train", "--algo", "mpq", "--env", ENV_ID, "-f", str(tmp_path), "--seed", "0", "-n", "200", "-conf", dr_config,
+         "--eval-freq", "100", "--eval-episodes", "1", "-params", *SMALL_PARAMS["mpq"]]
+    )  # fmt: skip
+    assert (False, "biased", "step") in made  # training: a fresh parameter draw every step
+    assert (True, "true", "reset") in made  # evaluation: the true system
+    assert np.load(tmp_path / "mpq" / RUN_FOLDER / "evaluations.npz")["timesteps"].tolist() == [100, 200]

@@ -8,3 +8,31 @@ MPQ/PendulumSwingup-v0:
     - gymnasium.wrappers.FilterObservation:
         filter_keys: [observation]
     - gymnasium.wrappers.FlattenObservation
+
+# The MuJoCo tasks: SAC sees the same Q-features as MPQ (12, 33 and 39 entries), the same episode budgets.
+MPQ/BallInCupSparse-v0:
+  n_timesteps: 70000
+  policy: MlpPolicy
+  learning_starts: 1000
+  env_wrapper:
+    - gymnasium.wrappers.FilterObservation:
+        filter_keys: [observation]
+    - gymnasium.wrappers.FlattenObservation
+
+MPQ/FetchPushBlock-v0:
+  n_timesteps: 10000
+  policy: MlpPolicy
+  learning_starts: 1000
+  env_wrapper:
+    - gymnasium.wrappers.FilterObservation:
+        filter_keys: [observation]
+    - gymnasium.wrappers.FlattenObservation
+
+MPQ/FrankaDrawerOpen-v0:
+  n_timesteps: 20000
+  policy: MlpPolicy
+  learning_starts: 1000
+  env_wrapper:
+    - gymnasium.wrappers.FilterObservation:
+        filter_keys: [observation]
+    - gymnasium.wrappers.FlattenObservation
