@@ -1,0 +1,289 @@
+"""The paper's experiments at a scale of your choosing: Fig. 2 (training curves), Table 2 (MPQ-REAL vs MPQ-DR) and
+Fig. 3 (the horizon ablation), on any of the MPQ tasks.
+
+Every agent plans on the task's biased model (Table 1) unless it says ``true``; every learning agent trains on the
+real system (true parameters), except MPQ-DR, which learns from an env whose biased parameters are redrawn at every
+step and is then tested on the real system. Training follows the paper's Algorithm 1: after every episode,
+``--minibatches`` gradient steps on minibatches of ``--batch-size``. Agents are evaluated every ``--eval-every``
+episodes on the same ``--eval-episodes`` seeded start states (seeds 1000, ...) and, at the end, on
+``--test-episodes`` other ones (seeds 2000, ...): success rate (``info["is_success"]`` at the episode's end) and
+mean episode cost.
+
+    python examples/paper_experiments.py fig2 --env MPQ/BallInCupSparse-v0 --episodes 30 --seeds 0 1
+    python examples/paper_experiments.py table2 --env MPQ/BallInCupSparse-v0 --horizons 4 1 --episodes 30
+    python examples/paper_experiments.py fig3 --env MPQ/BallInCupSparse-v0 --horizons 1 2 4 8 --episodes 30
+
+Agents (``--agents`` for fig2): ``mpq`` (the paper's H for the task), ``mppi`` (same H), ``mppi_long`` (H =
+``--long-horizon``), ``mppi_long_true`` (H = ``--long-horizon``, true dynamics), ``softq`` (H = 1, target network),
+``sac`` (SB3, observing the Q-features). Runs are resumable: each (agent, seed) is saved under ``--out`` when done
+and checkpointed (model, replay buffer, curve) every ``--checkpoint-every`` episodes; a rerun of the same command
+skips finished runs and continues interrupted ones. Writes ``results.json`` and ``<experiment>.png`` to ``--out``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import platform
+import time
+from pathlib import Path
+from typing import Any
+
+import gymnasium as gym
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+from gymnasium.wrappers import FilterObservation, FlattenObservation  # noqa: E402
+from stable_baselines3 import SAC  # noqa: E402
+from stable_baselines3.common.callbacks import BaseCallback  # noqa: E402
+
+import mpq_envs  # noqa: E402, F401
+from sb3_mpq import MPPI, MPQ, SoftQ  # noqa: E402
+from sb3_mpq.defaults import planner_defaults  # noqa: E402
+from sb3_mpq.evaluation import evaluate_episodes  # noqa: E402
+
+EVAL_SEED, TEST_SEED = 1000, 2000
+
+
+def features_only(env: gym.Env) -> gym.Env:
+    """What SAC observes: the Q-features, not the simulator state."""
+    return FlattenObservation(FilterObservation(env, ["observation"]))
+
+
+class Curve(BaseCallback):
+    """Evaluates every ``eval_every`` episodes on fixed start states and checkpoints; the curve holds
+    (episodes, success rate, mean cost, training wall-clock seconds)."""
+
+    def __init__(self, run: Run, curve: list, wall_s: float):
+        super().__init__()
+        self.run, self.curve, self.wall_offset = run, curve, wall_s
+        self.start = time.perf_counter()
+
+    def wall_s(self) -> float:
+        return self.wall_offset + time.perf_counter() - self.start
+
+    def evaluate(self) -> None:
+        episodes = self.num_timesteps // self.run.episode_steps
+        if self.curve and self.curve[-1][0] == episodes:
+            return
+        successes, costs = self.run.evaluate(self.model, self.run.eval_seeds)
+        self.curve.append((episodes, float(successes.mean()), float(costs.mean()), self.wall_s()))
+        print(f"  {self.run.name}: episode {episodes}: success {successes.mean():.2f}, cost {costs.mean():.2f}", flush=True)
+
+    def _on_training_start(self) -> None:
+        self.start = time.perf_counter()
+        self.evaluate()
+
+    def _on_step(self) -> bool:
+        episodes = self.num_timesteps // self.run.episode_steps
+        if self.num_timesteps % self.run.episode_steps == 0:
+            if episodes % self.run.args.eval_every == 0:
+                self.evaluate()
+            if episodes % self.run.args.checkpoint_every == 0:
+                self.run.checkpoint(self.model, self.curve, self.wall_s())
+        return True
+
+
+class Run:
+    """One agent and seed: build, train (resuming a checkpoint), evaluate, save."""
+
+    def __init__(self, args: argparse.Namespace, agent: str, horizon: int | None, seed: int):
+        self.args, self.agent, self.horizon, self.seed = args, agent, horizon, seed
+        self.name = f"{agent}" + ("" if horizon is None else f"_h{horizon}") + f"_seed{seed}"
+        self.episode_steps = gym.spec(args.env).max_episode_steps
+        self.eval_seeds = range(EVAL_SEED, EVAL_SEED + args.eval_episodes)
+        self.test_seeds = range(TEST_SEED, TEST_SEED + args.test_episodes)
+        self.result_path = args.out / "runs" / f"{self.name}.json"
+        self.checkpoint_dir = args.out / "checkpoints" / self.name
+        self.true_env = gym.make(args.env)
+
+    def evaluate(self, agent: Any, seeds) -> tuple[np.ndarray, np.ndarray]:
+        env = features_only(self.true_env) if self.agent == "sac" else self.true_env
+        costs, successes = evaluate_episodes(agent, env, seeds)
+        return successes, costs
+
+    def planner_kwargs(self) -> dict[str, Any]:
+        kwargs: dict[str, Any] = {} if self.horizon is None else {"horizon": self.horizon}
+        if self.agent.endswith("_true"):
+            kwargs["model_env_kwargs"] = {"dynamics": "true"}
+        if self.args.n_target_iters is not None and self.agent in ("mpq", "mpq_dr", "softq"):
+            kwargs["n_target_iters"] = self.args.n_target_iters
+        return kwargs
+
+    def build(self):
+        args = self.args
+        schedule = dict(
+            train_freq=(1, "episode"),
+            gradient_steps=args.minibatches,
+            batch_size=args.batch_size,
+            learning_starts=self.episode_steps,
+            seed=self.seed,
+        )
+        if self.agent == "sac":
+            return SAC("MlpPolicy", features_only(gym.make(args.env)), seed=self.seed, learning_starts=self.episode_steps)
+        if self.agent in ("mpq", "mpq_dr"):
+            env = gym.make(args.env, dynamics="biased", resample="step") if self.agent == "mpq_dr" else gym.make(args.env)
+            # The model env is named: MPQ-DR's training env is not the real system it is tested on.
+            return MPQ("MlpPolicy", env, model_env=args.env, **schedule, **self.planner_kwargs())
+        if self.agent == "softq":
+            return SoftQ("MlpPolicy", args.env, **schedule, **self.planner_kwargs())
+        return MPPI("MlpPolicy", args.env, seed=self.seed, **self.planner_kwargs())
+
+    def checkpoint(self, model, curve: list, wall_s: float) -> None:
+        self.checkpoint_dir.mkdir(parents=True, exist_ok=True)
+        model.save(self.checkpoint_dir / "model")
+        if hasattr(model, "replay_buffer"):
+            model.save_replay_buffer(self.checkpoint_dir / "replay_buffer")
+        (self.checkpoint_dir / "curve.json").write_text(json.dumps({"curve": curve, "wall_s": wall_s}))
+
+    def resume(self):
+        """The checkpointed model and curve, or a new model."""
+        if not (self.checkpoint_dir / "curve.json").is_file():
+            return self.build(), [], 0.0
+        saved = json.loads((self.checkpoint_dir / "curve.json").read_text())
+        model_class = {"sac": SAC, "mpq": MPQ, "mpq_dr": MPQ, "softq": SoftQ}[self.agent]
+        env = self.build().get_env()
+        model = model_class.load(self.checkpoint_dir / "model", env=env)
+        model.load_replay_buffer(self.checkpoint_dir / "replay_buffer")
+        print(f"  {self.name}: resuming at {model.num_timesteps} steps", flush=True)
+        return model, [tuple(point) for point in saved["curve"]], saved["wall_s"]
+
+    def run(self) -> dict[str, Any]:
+        if self.result_path.is_file():
+            return json.loads(self.result_path.read_text())
+        print(f"{self.name}", flush=True)
+        if self.agent.startswith("mppi"):  # nothing learned: one evaluation
+            start = time.perf_counter()
+            model = self.build()
+            successes, costs = self.evaluate(model, self.test_seeds)
+            curve = []
+        else:
+            model, curve, wall_s = self.resume()
+            callback = Curve(self, curve, wall_s)
+            total = self.args.episodes * self.episode_steps
+            model.learn(total - model.num_timesteps, callback=callback, reset_num_timesteps=False, progress_bar=True)
+            callback.evaluate()
+            start = time.perf_counter() - callback.wall_s()
+            successes, costs = self.evaluate(model, self.test_seeds)
+        result = {
+            "agent": self.agent,
+            "horizon": self.horizon if self.horizon is not None else getattr(model, "horizon", None),
+            "seed": self.seed,
+            "curve": curve,
+            "test_success": float(successes.mean()),
+            "test_cost": float(costs.mean()),
+            "wall_s": time.perf_counter() - start,
+        }
+        self.result_path.parent.mkdir(parents=True, exist_ok=True)
+        self.result_path.write_text(json.dumps(result))
+        print(f"  {self.name}: test success {result['test_success']:.2f}, cost {result['test_cost']:.2f}", flush=True)
+        return result
+
+
+def runs_of(args: argparse.Namespace) -> list[tuple[str, int | None]]:
+    """(agent, horizon) pairs of the experiment."""
+    if args.experiment == "table2":
+        return [(agent, h) for h in args.horizons for agent in ("mpq", "mpq_dr")]
+    if args.experiment == "fig3":
+        return [(agent, h) for h in args.horizons for agent in ("mpq", "mppi")]
+    long_horizon = {"mppi_long": args.long_horizon, "mppi_long_true": args.long_horizon}
+    return [(agent, long_horizon.get(agent)) for agent in args.agents]
+
+
+def summarize(results: list[dict], args: argparse.Namespace) -> dict[str, dict[str, Any]]:
+    summary: dict[str, dict[str, Any]] = {}
+    for result in results:
+        label = f"{result['agent']} H={result['horizon']}"
+        entry = summary.setdefault(label, {"success": [], "cost": [], "wall_s": []})
+        entry["success"].append(result["test_success"])
+        entry["cost"].append(result["test_cost"])
+        entry["wall_s"].append(result["wall_s"])
+    print(f"\n{args.env}, {args.episodes} training episodes, {args.test_episodes} test episodes, seeds {args.seeds}:")
+    print(f"  {'agent':<24} {'success (mean, min-max)':<28} {'cost':<10} wall-clock s")
+    for label, entry in summary.items():
+        success = np.array(entry["success"])
+        print(
+            f"  {label:<24} {success.mean():.2f} ({success.min():.2f}-{success.max():.2f}){'':<13} "
+            f"{np.mean(entry['cost']):<10.2f} {np.mean(entry['wall_s']):.0f}"
+        )
+    return summary
+
+
+def plot(results: list[dict], summary: dict, args: argparse.Namespace) -> Path:
+    path = args.out / f"{args.experiment}.png"
+    if args.experiment == "fig3":
+        fig, ax = plt.subplots(figsize=(6, 4))
+        for agent in ("mpq", "mppi"):
+            horizons = sorted(args.horizons)
+            means = [
+                np.mean([r["test_success"] for r in results if r["agent"] == agent and r["horizon"] == h]) for h in horizons
+            ]
+            ax.plot(horizons, means, marker="o", label=agent.upper())
+        ax.set_xscale("log", base=2)
+        ax.set_xlabel("horizon H")
+        ax.set_ylabel(f"test success, {args.test_episodes} episodes")
+        ax.legend()
+    else:
+        fig, (ax_success, ax_cost) = plt.subplots(1, 2, figsize=(11, 4))
+        for label in summary:
+            agent, horizon = label.split(" H=")
+            curves = [np.array(r["curve"]) for r in results if r["agent"] == agent and str(r["horizon"]) == horizon]
+            curves = [c for c in curves if len(c)]
+            if curves:
+                n = min(len(c) for c in curves)
+                stacked = np.stack([c[:n] for c in curves])  # (seeds, points, 4)
+                for ax, column in ((ax_success, 1), (ax_cost, 2)):
+                    mean = stacked[:, :, column].mean(0)
+                    ax.plot(stacked[0, :, 0], mean, marker="o", label=label)
+                    ax.fill_between(stacked[0, :, 0], stacked[:, :, column].min(0), stacked[:, :, column].max(0), alpha=0.2)
+            else:  # MPPI: no training, its test result as a line
+                ax_success.axhline(
+                    np.mean(summary[label]["success"]), ls="--", label=label, color="gray" if "true" in label else None
+                )
+                ax_cost.axhline(np.mean(summary[label]["cost"]), ls="--", color="gray" if "true" in label else None)
+        ax_success.set_ylabel(f"success rate, {args.eval_episodes} fixed starts")
+        ax_cost.set_ylabel("mean episode cost")
+        for ax in (ax_success, ax_cost):
+            ax.set_xlabel("training episodes")
+        ax_success.legend(fontsize=7)
+    fig.suptitle(f"{args.experiment}: {args.env}, biased model, seeds {args.seeds} (mean, min-max)")
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    return path
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("experiment", choices=["fig2", "table2", "fig3"])
+    parser.add_argument("--env", default="MPQ/BallInCupSparse-v0")
+    parser.add_argument("--seeds", type=int, nargs="+", default=[0, 1])
+    parser.add_argument("--episodes", type=int, default=30, help="training episodes")
+    parser.add_argument("--agents", nargs="+", default=["mpq", "mppi", "mppi_long", "mppi_long_true", "softq", "sac"])
+    parser.add_argument("--horizons", type=int, nargs="+", default=None, help="table2 / fig3 (default: the paper's H, 1)")
+    parser.add_argument("--long-horizon", type=int, default=64)
+    parser.add_argument("--minibatches", type=int, default=20, help="gradient steps after every episode (M)")
+    parser.add_argument("--batch-size", type=int, default=64, help="minibatch size (K)")
+    parser.add_argument("--n-target-iters", type=int, default=None, help="default: the paper's for the task")
+    parser.add_argument("--eval-every", type=int, default=5)
+    parser.add_argument("--eval-episodes", type=int, default=10)
+    parser.add_argument("--test-episodes", type=int, default=20)
+    parser.add_argument("--checkpoint-every", type=int, default=5)
+    parser.add_argument("--out", type=Path, default=None, help="default: runs/<experiment>_<task>")
+    args = parser.parse_args()
+    args.horizons = args.horizons or [planner_defaults(args.env)["horizon"], 1]
+    args.out = args.out or Path("runs") / f"{args.experiment}_{args.env.split('/')[-1].split('-')[0]}"
+    args.out.mkdir(parents=True, exist_ok=True)
+
+    results = [Run(args, agent, horizon, seed).run() for agent, horizon in runs_of(args) for seed in args.seeds]
+    summary = summarize(results, args)
+    path = plot(results, summary, args)
+    machine = f"{platform.machine()}, {platform.python_version()}"
+    (args.out / "results.json").write_text(json.dumps({"args": vars(args) | {"out": str(args.out)}, "machine": machine,
+                                                        "summary": summary, "runs": results}, indent=2))  # fmt: skip
+    print(f"Wrote {args.out / 'results.json'} and {path}")
+
+
+if __name__ == "__main__":
+    main()
