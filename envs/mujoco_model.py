@@ -98,7 +98,8 @@ class MujocoModel:
         self.rng = np.random.default_rng(seed)
         self._datas: list[mujoco.MjData] = []
         self._pool: rollout.Rollout | None = None
-        self._outputs: dict[tuple[int, int], tuple[np.ndarray, np.ndarray | None]] = {}
+        self._outputs: dict[tuple[int, int], tuple[np.ndarray, np.ndarray]] = {}
+        self._checked_shapes: set[tuple[int, ...]] = set()
 
     # What a task defines -----------------------------------------------------------------------------------------
 
@@ -131,11 +132,11 @@ class MujocoModel:
             self._datas = [mujoco.MjData(self.model) for _ in range(max(1, self.n_threads))]
             self._pool = rollout.Rollout(nthread=self.n_threads if self.n_threads > 1 else 0)
 
-    def _output_arrays(self, n_rollouts: int, n_physics_steps: int) -> tuple[np.ndarray, np.ndarray | None]:
+    def _output_arrays(self, n_rollouts: int, n_physics_steps: int) -> tuple[np.ndarray, np.ndarray]:
         key = (n_rollouts, n_physics_steps)
         if key not in self._outputs:
             states = np.empty((n_rollouts, n_physics_steps, self.physics_dim))
-            sensordata = np.empty((n_rollouts, n_physics_steps, self.model.nsensordata)) if self.model.nsensordata else None
+            sensordata = np.empty((n_rollouts, n_physics_steps, self.model.nsensordata))
             self._outputs = {key: (states, sensordata)}  # one batch shape at a time: acting and targets alternate rarely
         return self._outputs[key]
 
@@ -148,17 +149,26 @@ class MujocoModel:
         state). The output arrays are reused by the next call of the same shape."""
         self._ensure_pool()
         assert self._pool is not None
-        out_states, out_sensordata = self._output_arrays(len(states), controls.shape[1])
+        n_rollouts, n_physics_steps = controls.shape[:2]
+        models = self.models_for(n_rollouts) if models is None else models
+        if isinstance(models, mujoco.MjModel):
+            models = [models] * n_rollouts
+        out_states, out_sensordata = self._output_arrays(n_rollouts, n_physics_steps)
+        # mujoco.rollout's argument checks cost about 0.3 ms a call (two mj_stateSize per model): done once per shape.
+        shape = (n_rollouts, n_physics_steps, controls.shape[2], states.shape[1])
         self._pool.rollout(
-            self.models_for(len(states)) if models is None else models,
+            models,
             self._datas,
             np.ascontiguousarray(states, dtype=np.float64),
             np.ascontiguousarray(controls, dtype=np.float64),
             control_spec=self.control_spec,
+            skip_checks=shape in self._checked_shapes,
+            nstep=n_physics_steps,
             state=out_states,
             sensordata=out_sensordata,
         )
-        return out_states, out_sensordata
+        self._checked_shapes.add(shape)
+        return out_states, (out_sensordata if self.model.nsensordata else None)
 
     def env_step_trajectory(self, states: np.ndarray, actions: np.ndarray) -> tuple[np.ndarray, np.ndarray | None]:
         """Physics states (B, physics_dim), actions (B, H, A) -> the physics states s_1 .. s_H reached after each env
@@ -222,5 +232,5 @@ class MujocoModel:
     def __getstate__(self) -> dict:
         # MjData and the thread pool are rebuilt where the model is used (after a copy or in a worker process).
         state = self.__dict__.copy()
-        state.update(_datas=[], _pool=None, _outputs={})
+        state.update(_datas=[], _pool=None, _outputs={}, _checked_shapes=set())
         return state

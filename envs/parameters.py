@@ -100,22 +100,24 @@ def sample_parameters(
 def write_parameters(
     model: mujoco.MjModel,
     parameters: Sequence[Parameter],
-    values: dict[str, float],
+    values: dict[str, float] | Sequence[float],
     scratch: mujoco.MjData,
-    rows: Sequence[int] | None = None,
+    rows: Sequence[int | np.ndarray] | None = None,
     fields: Sequence[np.ndarray] | None = None,
 ) -> None:
-    """Write the values (at ``rows``, each parameter's row, looked up when not given; ``fields``: the model's arrays
-    of the parameters, cached by callers that write often), then recompute the model's derived constants: MuJoCo
-    precomputes the mass matrix of "simple" bodies (``dof_M0``), so a new mass or inertia has no effect on it
-    without ``mj_setConst``."""
+    """Write the values (by name, or in the order of ``parameters``) at ``rows`` (each parameter's row, looked up
+    when not given; ``fields``: the model's arrays of the parameters, cached by callers that write often), then
+    recompute the model's derived constants: MuJoCo precomputes the mass matrix of "simple" bodies (``dof_M0``), so
+    a new mass or inertia has no effect on it without ``mj_setConst``."""
+    if isinstance(values, dict):
+        values = [values[p.name] for p in parameters]
     rows = [p.row(model) for p in parameters] if rows is None else rows
     fields = [getattr(model, p.field) for p in parameters] if fields is None else fields
-    for p, row, field in zip(parameters, rows, fields, strict=True):
+    for p, value, row, field in zip(parameters, values, rows, fields, strict=True):
         if p.column is None:
-            field[row] = values[p.name]
+            field[row] = value
         else:
-            field[row, p.column] = values[p.name]
+            field[row, p.column] = value
         if p.field == "geom_size":  # the collision bounds the compiler derived from the size (a box: half-sizes)
             half_sizes = model.geom_size[row]
             model.geom_rbound[row] = float(np.linalg.norm(half_sizes))
@@ -147,8 +149,8 @@ class ModelPool:
             self._copies.append(model_copy)
             self._fields.append([getattr(model_copy, p.field) for p in self.parameters])  # views, made once
         values = sample_parameters(dynamics, self.parameters, rng, n_copies)
-        for i, (model_copy, fields) in enumerate(zip(self._copies[:n_copies], self._fields, strict=False)):
-            row_values = {name: v[i] for name, v in values.items()}
+        table = np.stack([values[p.name] for p in self.parameters], axis=1).tolist()  # (n_copies, n_parameters)
+        for model_copy, fields, row_values in zip(self._copies, self._fields, table, strict=False):
             write_parameters(model_copy, self.parameters, row_values, self._scratch, self._rows, fields)
         if n == n_copies:
             return self._copies[:n]
