@@ -18,14 +18,7 @@ import numpy as np
 from gymnasium import spaces
 
 from mpq_envs.mujoco_model import MujocoModel, get_state, set_state
-from mpq_envs.parameters import (
-    ModelPool,
-    Parameter,
-    check_resample,
-    parse_dynamics,
-    sample_parameters,
-    write_parameters,
-)
+from mpq_envs.parameters import EnvDynamics, Parameter
 
 FRAME_SKIP = 2  # physics steps of 0.01 s per env step of 0.02 s
 CUP_HEIGHT = 0.6  # world z of the cup body at cup_z = 0
@@ -140,16 +133,8 @@ class BallInCupModel(MujocoModel):
 
     def __init__(self, dynamics: str | dict[str, float] = "biased", n_threads: int | None = None, seed: int | None = None):
         model = build_model()
-        super().__init__(model, FRAME_SKIP, action_space(), feature_dim=12, n_threads=n_threads, seed=seed)
-        self.dynamics = parse_dynamics(dynamics, PARAMETERS)
+        super().__init__(model, FRAME_SKIP, action_space(), 12, n_threads, seed, parameters=PARAMETERS, dynamics=dynamics)
         self.layout = StateLayout(model)
-        self.pool = ModelPool(model, PARAMETERS)
-        if self.dynamics != "true":
-            values = sample_parameters(self.dynamics, PARAMETERS, self.rng, 1)
-            write_parameters(model, PARAMETERS, {k: v[0] for k, v in values.items()}, mujoco.MjData(model))
-
-    def models_for(self, n_rollouts: int):
-        return self.model if self.dynamics != "biased" else self.pool.models(self.dynamics, self.rng, n_rollouts)
 
     def step_costs(self, next_states, next_sensordata, actions):
         return (~self.layout.in_cup(next_states)).astype(np.float64)
@@ -177,12 +162,11 @@ class BallInCupSparseEnv(gym.Env):
     metadata = {"render_modes": ["rgb_array"], "render_fps": 50}
 
     def __init__(self, dynamics: str | dict[str, float] = "true", render_mode: str | None = None, resample: str = "reset"):
-        self.resample = check_resample(resample)
-        self.dynamics = parse_dynamics(dynamics, PARAMETERS)
         self.render_mode = render_mode
         self.model = build_model()
         self.data = mujoco.MjData(self.model)
-        self._scratch = mujoco.MjData(self.model)  # mj_setConst's workspace: it must not clobber self.data
+        self.parameters = EnvDynamics(self.model, PARAMETERS, dynamics, resample)
+        self.dynamics, self.resample = self.parameters.dynamics, self.parameters.resample
         self.layout = StateLayout(self.model)
         self.action_space = action_space()
         state_dim = len(get_state(self.model, self.data))
@@ -203,7 +187,7 @@ class BallInCupSparseEnv(gym.Env):
 
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
         super().reset(seed=seed)
-        self._draw_parameters()
+        self.parameters.draw(self.np_random)
         mujoco.mj_resetData(self.model, self.data)
         if options is not None and "state" in options:
             set_state(self.model, self.data, options["state"])
@@ -216,13 +200,8 @@ class BallInCupSparseEnv(gym.Env):
                     break
         return self._obs(), {"is_success": bool(self.layout.in_cup(get_state(self.model, self.data)))}
 
-    def _draw_parameters(self) -> None:
-        values = sample_parameters(self.dynamics, PARAMETERS, self.np_random, 1)
-        write_parameters(self.model, PARAMETERS, {k: v[0] for k, v in values.items()}, self._scratch)
-
     def step(self, action):
-        if self.resample == "step" and self.dynamics == "biased":  # fixed dynamics have nothing to redraw
-            self._draw_parameters()
+        self.parameters.before_step(self.np_random)
         self.data.ctrl[:] = np.asarray(action, dtype=np.float64)
         mujoco.mj_step(self.model, self.data, nstep=FRAME_SKIP)
         obs = self._obs()

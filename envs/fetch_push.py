@@ -24,14 +24,7 @@ from gymnasium_robotics.envs.fetch.push import MODEL_XML_PATH, MujocoFetchPushEn
 from gymnasium_robotics.utils import mujoco_utils, rotations
 
 from mpq_envs.mujoco_model import STATE_SPEC, MujocoModel, add_sensors, get_state, sensor_slices, set_state
-from mpq_envs.parameters import (
-    ModelPool,
-    Parameter,
-    check_resample,
-    parse_dynamics,
-    sample_parameters,
-    write_parameters,
-)
+from mpq_envs.parameters import EnvDynamics, Parameter
 
 PUSH_XML = os.path.join(os.path.dirname(gymnasium_robotics.envs.__file__), "assets", MODEL_XML_PATH)
 FRAME_SKIP = 20  # gymnasium-robotics' n_substeps: an env step is 0.04 s
@@ -142,16 +135,10 @@ class FetchPushModel(MujocoModel):
 
     def __init__(self, dynamics: str | dict[str, float] = "biased", n_threads: int | None = None, seed: int | None = None):
         model = build_model()
-        super().__init__(model, FRAME_SKIP, action_space(), FEATURE_DIM, n_threads, seed, extra_state_dim=GOAL_DIM)
-        self.dynamics = parse_dynamics(dynamics, PARAMETERS)
+        super().__init__(
+            model, FRAME_SKIP, action_space(), FEATURE_DIM, n_threads, seed, GOAL_DIM, PARAMETERS, dynamics, MAX_MODEL_COPIES
+        )
         self.layout = FetchLayout(model)
-        self.pool = ModelPool(model, PARAMETERS, max_models=MAX_MODEL_COPIES)
-        if self.dynamics != "true":
-            values = sample_parameters(self.dynamics, PARAMETERS, self.rng, 1)
-            write_parameters(model, PARAMETERS, {k: v[0] for k, v in values.items()}, mujoco.MjData(model))
-
-    def models_for(self, n_rollouts: int):
-        return self.model if self.dynamics != "biased" else self.pool.models(self.dynamics, self.rng, n_rollouts)
 
     def env_step_trajectory(self, states, actions):
         n_rollouts, horizon = actions.shape[:2]
@@ -217,12 +204,11 @@ class FetchPushBlockEnv(gym.Env):
     metadata = {"render_modes": ["rgb_array"], "render_fps": 25}
 
     def __init__(self, dynamics: str | dict[str, float] = "true", resample: str = "reset", render_mode: str | None = None):
-        self.resample = check_resample(resample)
-        self.dynamics = parse_dynamics(dynamics, PARAMETERS)
         self.render_mode = render_mode
         self.fetch = _FetchPushWithSensors(reward_type="dense", render_mode=render_mode)
         self.model, self.data = self.fetch.model, self.fetch.data
-        self._scratch = mujoco.MjData(self.model)  # mj_setConst's workspace
+        self.parameters = EnvDynamics(self.model, PARAMETERS, dynamics, resample)
+        self.dynamics, self.resample = self.parameters.dynamics, self.parameters.resample
         self.layout = FetchLayout(self.model)
         self.action_space = action_space()
         self.observation_space = spaces.Dict(
@@ -245,13 +231,9 @@ class FetchPushBlockEnv(gym.Env):
     def _info(self, state: np.ndarray) -> dict[str, bool]:
         return {"is_success": bool(self.layout.distance(state) < SUCCESS_DISTANCE)}
 
-    def _draw_parameters(self) -> None:
-        values = sample_parameters(self.dynamics, PARAMETERS, self.np_random, 1)
-        write_parameters(self.model, PARAMETERS, {k: v[0] for k, v in values.items()}, self._scratch)
-
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
         super().reset(seed=seed)
-        self._draw_parameters()
+        self.parameters.draw(self.np_random)
         self.fetch.reset(seed=seed)
         if options is not None and "state" in options:
             state = np.asarray(options["state"], dtype=np.float64)
@@ -261,8 +243,7 @@ class FetchPushBlockEnv(gym.Env):
         return obs, self._info(obs["state"])
 
     def step(self, action):
-        if self.resample == "step" and self.dynamics == "biased":
-            self._draw_parameters()
+        self.parameters.before_step(self.np_random)
         self.fetch.step(np.append(np.asarray(action, dtype=np.float64), 0.0))  # the blocked gripper's action
         obs = self._obs()
         return obs, -float(self.layout.distance(obs["state"])), False, False, self._info(obs["state"])

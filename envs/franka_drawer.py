@@ -26,14 +26,7 @@ import numpy as np
 from gymnasium import spaces
 
 from mpq_envs.mujoco_model import STATE_SPEC, MujocoModel, add_sensors, get_state, sensor_slices, set_state
-from mpq_envs.parameters import (
-    ModelPool,
-    Parameter,
-    check_resample,
-    parse_dynamics,
-    sample_parameters,
-    write_parameters,
-)
+from mpq_envs.parameters import EnvDynamics, Parameter, write_parameters
 
 FRANKA_ASSETS = os.path.join(os.path.dirname(gymnasium_robotics.envs.__file__), "assets", "kitchen_franka", "franka_assets")
 FRAME_SKIP = 10
@@ -212,16 +205,10 @@ class FrankaDrawerModel(MujocoModel):
 
     def __init__(self, dynamics: str | dict[str, float] = "biased", n_threads: int | None = None, seed: int | None = None):
         model = build_model()
-        super().__init__(model, FRAME_SKIP, action_space(), FEATURE_DIM, n_threads, seed)
-        self.dynamics = parse_dynamics(dynamics, PARAMETERS)
+        super().__init__(
+            model, FRAME_SKIP, action_space(), FEATURE_DIM, n_threads, seed, 0, PARAMETERS, dynamics, MAX_MODEL_COPIES
+        )
         self.layout = FrankaLayout(model)
-        self.pool = ModelPool(model, PARAMETERS, max_models=MAX_MODEL_COPIES)
-        if self.dynamics != "true":
-            values = sample_parameters(self.dynamics, PARAMETERS, self.rng, 1)
-            write_parameters(model, PARAMETERS, {k: v[0] for k, v in values.items()}, mujoco.MjData(model))
-
-    def models_for(self, n_rollouts: int):
-        return self.model if self.dynamics != "biased" else self.pool.models(self.dynamics, self.rng, n_rollouts)
 
     def controls(self, actions):
         return joint_controls(actions)
@@ -248,12 +235,11 @@ class FrankaDrawerOpenEnv(gym.Env):
     metadata = {"render_modes": ["rgb_array"], "render_fps": 25}
 
     def __init__(self, dynamics: str | dict[str, float] = "true", resample: str = "reset", render_mode: str | None = None):
-        self.resample = check_resample(resample)
-        self.dynamics = parse_dynamics(dynamics, PARAMETERS)
         self.render_mode = render_mode
         self.model = build_model()
         self.data = mujoco.MjData(self.model)
-        self._scratch = mujoco.MjData(self.model)
+        self.parameters = EnvDynamics(self.model, PARAMETERS, dynamics, resample)
+        self.dynamics, self.resample = self.parameters.dynamics, self.parameters.resample
         self.layout = FrankaLayout(self.model)
         self.action_space = action_space()
         self._cabinet_body = self.model.body("cabinet").id
@@ -275,10 +261,6 @@ class FrankaDrawerOpenEnv(gym.Env):
     def _info(self, state: np.ndarray) -> dict[str, bool]:
         return {"is_success": bool(self.layout.remaining(state) < SUCCESS_TOLERANCE)}
 
-    def _draw_parameters(self) -> None:
-        values = sample_parameters(self.dynamics, PARAMETERS, self.np_random, 1)
-        write_parameters(self.model, PARAMETERS, {k: v[0] for k, v in values.items()}, self._scratch)
-
     def _touches_cabinet(self) -> bool:
         bodies = self.model.geom_bodyid[self.data.contact.geom[: self.data.ncon]]  # (ncon, 2)
         root = self.model.body_rootid[bodies]
@@ -286,7 +268,7 @@ class FrankaDrawerOpenEnv(gym.Env):
 
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
         super().reset(seed=seed)
-        self._draw_parameters()
+        self.parameters.draw(self.np_random)
         mujoco.mj_resetData(self.model, self.data)
         self.data.ctrl[:] = joint_controls(np.zeros(len(ARM_JOINTS)))
         if options is not None and "state" in options:
@@ -302,8 +284,7 @@ class FrankaDrawerOpenEnv(gym.Env):
         return obs, self._info(obs["state"])
 
     def step(self, action):
-        if self.resample == "step" and self.dynamics == "biased":
-            self._draw_parameters()
+        self.parameters.before_step(self.np_random)
         self.data.ctrl[:] = joint_controls(np.asarray(action, dtype=np.float64))
         mujoco.mj_step(self.model, self.data, nstep=FRAME_SKIP)
         mujoco.mj_forward(self.model, self.data)  # the sensors of the state reached

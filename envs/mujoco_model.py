@@ -8,11 +8,14 @@ qpos, qvel, act, mocap, ...), the same vector the env returns as ``observation["
 from __future__ import annotations
 
 import os
+from collections.abc import Sequence
 
 import mujoco
 import numpy as np
 from gymnasium import spaces
 from mujoco import rollout
+
+from mpq_envs.parameters import ModelPool, Parameter, parse_dynamics, sample_parameters, write_parameters
 
 STATE_SPEC = mujoco.mjtState.mjSTATE_FULLPHYSICS
 
@@ -71,6 +74,9 @@ class MujocoModel:
     :param feature_dim: size of the Q-features
     :param n_threads: rollout threads (None: the cores this process may use); one MjData each
     :param seed: seed of parameter draws (used by subclasses through ``self.rng``)
+    :param parameters: the task's dynamics parameters (:mod:`mpq_envs.parameters`)
+    :param dynamics: ``"true"``, ``"biased"`` (a fresh draw for every rollout of every call) or explicit values
+    :param max_model_copies: MjModel copies kept for per-rollout draws (larger batches share the call's draws)
     :param extra_state_dim: entries the task appends to the physics state that the physics does not change (a goal):
         the state is then [full physics state, extra], and costs and features see the extra entries unchanged
     """
@@ -84,6 +90,9 @@ class MujocoModel:
         n_threads: int | None = None,
         seed: int | None = None,
         extra_state_dim: int = 0,
+        parameters: Sequence[Parameter] = (),
+        dynamics: str | dict[str, float] = "true",
+        max_model_copies: int = 512,
     ):
         if frame_skip < 1:
             raise ValueError(f"frame_skip must be >= 1, got {frame_skip}")
@@ -96,6 +105,11 @@ class MujocoModel:
         self.state_dim = self.physics_dim + self.extra_state_dim
         self.n_threads = default_thread_count() if n_threads is None else int(n_threads)
         self.rng = np.random.default_rng(seed)
+        self.dynamics = parse_dynamics(dynamics, parameters)
+        self.pool = ModelPool(model, parameters, max_models=max_model_copies)
+        if self.dynamics != "true":  # explicit values (and a first draw for "biased"): in the shared model
+            values = sample_parameters(self.dynamics, parameters, self.rng, 1)
+            write_parameters(model, parameters, {k: v[0] for k, v in values.items()}, mujoco.MjData(model))
         self._datas: list[mujoco.MjData] = []
         self._pool: rollout.Rollout | None = None
         self._outputs: dict[tuple[int, int], tuple[np.ndarray, np.ndarray]] = {}
@@ -119,8 +133,8 @@ class MujocoModel:
     control_spec: int = mujoco.mjtState.mjSTATE_CTRL.value
 
     def models_for(self, n_rollouts: int) -> mujoco.MjModel | list[mujoco.MjModel]:
-        """The model of each rollout: one shared model here; subclasses draw parameters per rollout."""
-        return self.model
+        """The model of each rollout: the shared model, or under ``"biased"`` dynamics a fresh draw per rollout."""
+        return self.model if self.dynamics != "biased" else self.pool.models(self.dynamics, self.rng, n_rollouts)
 
     # The batched rollout -----------------------------------------------------------------------------------------
 

@@ -155,3 +155,30 @@ class ModelPool:
         if n == n_copies:
             return self._copies[:n]
         return [self._copies[i] for i in rng.integers(0, n_copies, size=n)]
+
+
+class EnvDynamics:
+    """A real env's side of its task's parameters: ``dynamics`` and ``resample`` checked, values written into the
+    env's MjModel at every reset (:meth:`draw`) and, under domain randomization (``"biased"`` with
+    ``resample="step"``), before every step (:meth:`before_step`)."""
+
+    def __init__(
+        self,
+        model: mujoco.MjModel,
+        parameters: Sequence[Parameter],
+        dynamics: str | dict[str, float],
+        resample: str = "reset",
+    ):
+        self.resample = check_resample(resample)
+        self.dynamics = parse_dynamics(dynamics, parameters)
+        self.model, self.parameters = model, list(parameters)
+        self._scratch = mujoco.MjData(model)  # mj_setConst's workspace: it must not clobber the env's data
+        self._rows = [p.row(model) for p in self.parameters]
+
+    def draw(self, rng: np.random.Generator) -> None:
+        values = sample_parameters(self.dynamics, self.parameters, rng, 1)
+        write_parameters(self.model, self.parameters, [values[p.name][0] for p in self.parameters], self._scratch, self._rows)
+
+    def before_step(self, rng: np.random.Generator) -> None:
+        if self.resample == "step" and self.dynamics == "biased":  # fixed dynamics have nothing to redraw
+            self.draw(rng)
