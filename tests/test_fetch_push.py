@@ -6,6 +6,7 @@ import mujoco
 import numpy as np
 import pytest
 from gymnasium.utils.env_checker import check_env
+from task_checks import assert_load_plans_the_same
 
 import mpq_envs  # noqa: F401
 from mpq_envs.fetch_push import PARAMETERS, FetchPushBlockEnv, FetchPushModel
@@ -137,15 +138,7 @@ def test_paper_defaults_and_mpq_learn_save_load(tmp_path):
     kwargs = dict(horizon=2, n_samples=4, learning_starts=6, batch_size=4, n_target_iters=1)
     model = MPQ("MlpPolicy", ENV_ID, seed=0, **kwargs).learn(10)
     assert model.planner.model.dynamics == "biased" and model.replay_buffer.size() == 10
-    model.save(tmp_path / "mpq")
-    loaded = MPQ.load(tmp_path / "mpq", env=gym.make(ENV_ID))
-    obs, _ = gym.make(ENV_ID).reset(seed=0)
-    model.set_random_seed(1)
-    first, _ = model.predict(obs, episode_start=np.ones(1, dtype=bool))
-    loaded.set_random_seed(1)
-    second, _ = loaded.predict(obs, episode_start=np.ones(1, dtype=bool))
-    assert first.shape == (3,) and np.abs(first).max() <= 1.0
-    np.testing.assert_allclose(first, second, rtol=0, atol=1e-6)
+    assert_load_plans_the_same(model, ENV_ID, tmp_path / "mpq")
 
 
 def test_mujoco_model_sensors_are_those_of_the_returned_states():
