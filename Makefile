@@ -27,6 +27,7 @@ bench: $(STAMP)
 	$(PY) benchmarks/bench_mujoco.py --repeats 20
 	$(PY) benchmarks/bench_mujoco.py --repeats 10 --states 64
 	$(PY) benchmarks/bench_mujoco.py --env MPQ/BallInCupSparse-v0 --samples 36 --horizon 4 --repeats 20
+	$(PY) benchmarks/bench_mujoco.py --env MPQ/BallInCupSparse-v0 --samples 36 --horizon 4 --repeats 20 --dynamics true
 	$(PY) benchmarks/bench_mujoco.py --env MPQ/BallInCupSparse-v0 --samples 36 --horizon 4 --states 64 --repeats 10
 	$(PY) benchmarks/bench_mujoco.py --env MPQ/FetchPushBlock-v0 --samples 36 --horizon 10 --repeats 5
 	$(PY) benchmarks/bench_mujoco.py --env MPQ/FetchPushBlock-v0 --samples 36 --horizon 10 --states 64 --repeats 1

@@ -63,9 +63,9 @@ class ForwardProgressModel(MujocoModel):
         return states[:, 2 : 1 + self.nq + self.nv]
 
 
-def bench(env_id: str, n_states: int, n_samples: int, horizon: int, n_threads: int, repeats: int) -> dict:
-    # An mpq_envs task plans on its biased model (a parameter draw per rollout), as MPQ does.
-    env = gym.make(env_id, **({"dynamics": "biased"} if env_id.startswith("MPQ/") else {}))
+def bench(env_id: str, n_states: int, n_samples: int, horizon: int, n_threads: int, repeats: int, dynamics: str) -> dict:
+    # An mpq_envs task plans on its model with these dynamics ("biased": a parameter draw per rollout, as MPQ does).
+    env = gym.make(env_id, **({"dynamics": dynamics} if env_id.startswith("MPQ/") else {}))
     env.reset(seed=0)
     is_task = hasattr(env.unwrapped, "make_model")  # an mpq_envs task: its own model (biased: a draw per rollout)
     model = env.unwrapped.make_model(seed=0) if is_task else ForwardProgressModel(env, n_threads)
@@ -130,13 +130,15 @@ def main() -> None:
     parser.add_argument("--samples", type=int, default=36)
     parser.add_argument("--horizon", type=int, default=10)
     parser.add_argument("--repeats", type=int, default=20)
+    parser.add_argument("--dynamics", default="biased", help="mpq_envs tasks: the model's dynamics (true: no draws)")
     args = parser.parse_args()
     torch.set_num_threads(1)
     rows = [
-        bench(args.env, args.states, args.samples, args.horizon, threads, args.repeats)
+        bench(args.env, args.states, args.samples, args.horizon, threads, args.repeats, args.dynamics)
         for threads in sorted({1, default_thread_count()})
     ]
-    print(f"{args.env}: E={args.states} states x N={args.samples} samples x H={args.horizon} env steps, {platform.machine()}")
+    batch = f"E={args.states} states x N={args.samples} samples x H={args.horizon} env steps"
+    print(f"{args.env} ({args.dynamics}): {batch}, {platform.machine()}")
     for row in rows:
         fallback = row["clone_and_step_steps_per_s"]
         print(
