@@ -6,6 +6,7 @@ from __future__ import annotations
 import signal
 import subprocess
 import sys
+import threading
 import warnings
 from pathlib import Path
 
@@ -293,16 +294,30 @@ def test_nan_q_network_does_not_poison_the_plan():
 # 7. Interrupts
 
 
+def default_sigint() -> None:
+    """In the child: Ctrl-C's default action, also when this test runs where SIGINT is ignored (a background job of a
+    non-interactive shell: Python then installs no KeyboardInterrupt handler, and the child would never stop)."""
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 @pytest.mark.parametrize("model_class", [MPQ, MPPI])
 def test_ctrl_c_during_learn_leaves_a_loadable_model(tmp_path, model_class):
     path = str(tmp_path / "interrupted.zip")
-    process = subprocess.Popen([*FRESH_PROCESS, "interrupt", model_class.__name__, path], stdout=subprocess.PIPE, text=True)
+    process = subprocess.Popen(
+        [*FRESH_PROCESS, "interrupt", model_class.__name__, path],
+        stdout=subprocess.PIPE,
+        text=True,
+        preexec_fn=default_sigint,
+    )
+    watchdog = threading.Timer(300, process.kill)  # a child that never answers ends the readlines below (EOF)
+    watchdog.start()
     try:
         assert process.stdout.readline().strip() == "training"
         process.send_signal(signal.SIGINT)
         saved = process.stdout.readline().strip()
         assert process.wait(timeout=120) == 0
     finally:
+        watchdog.cancel()
         process.kill()
     timesteps = int(saved.removeprefix("saved at "))
     assert timesteps >= 150

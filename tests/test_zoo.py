@@ -58,7 +58,11 @@ def test_zoo_train_checkpoints_and_enjoy(tmp_path, algo):
 
 
 def test_ctrl_c_during_zoo_training_saves_the_model(tmp_path):
-    process = subprocess.Popen(zoo_train("mpq", tmp_path, "-n", "100000", "--save-freq", "100"))
+    # SIGINT's default action in the child, also where this test runs with SIGINT ignored (a background job).
+    process = subprocess.Popen(
+        zoo_train("mpq", tmp_path, "-n", "100000", "--save-freq", "100"),
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
+    )
     run = tmp_path / "mpq" / RUN_FOLDER
     try:
         deadline = time.time() + 240
