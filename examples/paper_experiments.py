@@ -227,8 +227,9 @@ def plot(results: list[dict], summary: dict, args: argparse.Namespace) -> Path:
         ax.legend()
     else:
         fig, (ax_success, ax_cost) = plt.subplots(1, 2, figsize=(11, 4))
-        for label in summary:
+        for index, label in enumerate(summary):
             agent, horizon = label.split(" H=")
+            color = f"C{index}"  # one color per agent, in both panels
             curves = [np.array(r["curve"]) for r in results if r["agent"] == agent and str(r["horizon"]) == horizon]
             curves = [c for c in curves if len(c)]
             if curves:
@@ -236,13 +237,12 @@ def plot(results: list[dict], summary: dict, args: argparse.Namespace) -> Path:
                 stacked = np.stack([c[:n] for c in curves])  # (seeds, points, 4)
                 for ax, column in ((ax_success, 1), (ax_cost, 2)):
                     mean = stacked[:, :, column].mean(0)
-                    ax.plot(stacked[0, :, 0], mean, marker="o", label=label)
-                    ax.fill_between(stacked[0, :, 0], stacked[:, :, column].min(0), stacked[:, :, column].max(0), alpha=0.2)
+                    ax.plot(stacked[0, :, 0], mean, marker="o", label=label, color=color)
+                    low, high = stacked[:, :, column].min(0), stacked[:, :, column].max(0)
+                    ax.fill_between(stacked[0, :, 0], low, high, alpha=0.2, color=color)
             else:  # MPPI: no training, its test result as a line
-                ax_success.axhline(
-                    np.mean(summary[label]["success"]), ls="--", label=label, color="gray" if "true" in label else None
-                )
-                ax_cost.axhline(np.mean(summary[label]["cost"]), ls="--", color="gray" if "true" in label else None)
+                ax_success.axhline(np.mean(summary[label]["success"]), ls="--", label=label, color=color)
+                ax_cost.axhline(np.mean(summary[label]["cost"]), ls="--", color=color)
         ax_success.set_ylabel(f"success rate, {args.eval_episodes} fixed starts")
         ax_cost.set_ylabel("mean episode cost")
         for ax in (ax_success, ax_cost):
