@@ -17,7 +17,7 @@ import mujoco
 import numpy as np
 from gymnasium import spaces
 
-from mpq_envs.mujoco_model import MujocoModel, get_state, set_state
+from mpq_envs.mujoco_model import MujocoModel, get_state, qpos_index, qvel_index, set_state
 from mpq_envs.parameters import EnvDynamics, Parameter
 
 FRAME_SKIP = 2  # physics steps of 0.01 s per env step of 0.02 s
@@ -89,11 +89,8 @@ class StateLayout:
     """Indices of the full physics state [time, qpos (cup_x, cup_z, ball_x, ball_z, ball_roll), qvel (same), ...]."""
 
     def __init__(self, model: mujoco.MjModel):
-        qpos, qvel = 1, 1 + model.nq
-        self.cup = np.array([qpos + model.jnt_qposadr[model.joint(n).id] for n in ("cup_x", "cup_z")])
-        self.ball = np.array([qpos + model.jnt_qposadr[model.joint(n).id] for n in ("ball_x", "ball_z")])
-        self.cup_vel = np.array([qvel + model.jnt_dofadr[model.joint(n).id] for n in ("cup_x", "cup_z")])
-        self.ball_vel = np.array([qvel + model.jnt_dofadr[model.joint(n).id] for n in ("ball_x", "ball_z")])
+        self.cup, self.cup_vel = qpos_index(model, ("cup_x", "cup_z")), qvel_index(model, ("cup_x", "cup_z"))
+        self.ball, self.ball_vel = qpos_index(model, ("ball_x", "ball_z")), qvel_index(model, ("ball_x", "ball_z"))
 
     def ball_position(self, states: np.ndarray) -> np.ndarray:
         """World (x, z) of the ball, (..., 2)."""

@@ -23,7 +23,16 @@ from gymnasium import spaces
 from gymnasium_robotics.envs.fetch.push import MODEL_XML_PATH, MujocoFetchPushEnv
 from gymnasium_robotics.utils import mujoco_utils, rotations
 
-from mpq_envs.mujoco_model import STATE_SPEC, MujocoModel, add_sensors, get_state, sensor_slices, set_state
+from mpq_envs.mujoco_model import (
+    STATE_SPEC,
+    MujocoModel,
+    add_sensors,
+    get_state,
+    qpos_index,
+    qvel_index,
+    sensor_slices,
+    set_state,
+)
 from mpq_envs.parameters import EnvDynamics, Parameter
 
 PUSH_XML = os.path.join(os.path.dirname(gymnasium_robotics.envs.__file__), "assets", MODEL_XML_PATH)
@@ -77,10 +86,8 @@ class FetchLayout:
 
     def __init__(self, model: mujoco.MjModel):
         self.physics_dim = mujoco.mj_stateSize(model, STATE_SPEC)
-        qpos, qvel = 1, 1 + model.nq
-        self.fingers = np.array([qpos + model.jnt_qposadr[model.joint(n).id] for n in FINGER_JOINTS])
-        self.finger_vels = np.array([qvel + model.jnt_dofadr[model.joint(n).id] for n in FINGER_JOINTS])
-        self.block = qpos + model.jnt_qposadr[model.joint("object0:joint").id] + np.arange(3)  # free joint: position
+        self.fingers, self.finger_vels = qpos_index(model, FINGER_JOINTS), qvel_index(model, FINGER_JOINTS)
+        self.block = qpos_index(model, "object0:joint") + np.arange(3)  # free joint: its position
         self.goal = self.physics_dim + np.arange(GOAL_DIM)
         self.sensor = sensor_slices(model)
         self.dt = FRAME_SKIP * model.opt.timestep

@@ -25,7 +25,16 @@ import mujoco
 import numpy as np
 from gymnasium import spaces
 
-from mpq_envs.mujoco_model import STATE_SPEC, MujocoModel, add_sensors, get_state, sensor_slices, set_state
+from mpq_envs.mujoco_model import (
+    STATE_SPEC,
+    MujocoModel,
+    add_sensors,
+    get_state,
+    qpos_index,
+    qvel_index,
+    sensor_slices,
+    set_state,
+)
 from mpq_envs.parameters import EnvDynamics, Parameter, write_parameters
 
 FRANKA_ASSETS = os.path.join(os.path.dirname(gymnasium_robotics.envs.__file__), "assets", "kitchen_franka", "franka_assets")
@@ -129,10 +138,8 @@ class FrankaLayout:
 
     def __init__(self, model: mujoco.MjModel):
         self.physics_dim = mujoco.mj_stateSize(model, STATE_SPEC)
-        qpos, qvel = 1, 1 + model.nq
-        self.arm = np.array([qpos + model.jnt_qposadr[model.joint(n).id] for n in ARM_JOINTS])
-        self.drawer = qpos + model.jnt_qposadr[model.joint("drawer").id]
-        self.drawer_vel = qvel + model.jnt_dofadr[model.joint("drawer").id]
+        self.arm = qpos_index(model, ARM_JOINTS)
+        self.drawer, self.drawer_vel = qpos_index(model, "drawer"), qvel_index(model, "drawer")
         self.sensor = sensor_slices(model)
 
     def remaining(self, states: np.ndarray) -> np.ndarray:

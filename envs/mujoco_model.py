@@ -32,6 +32,21 @@ def set_state(model: mujoco.MjModel, data: mujoco.MjData, state: np.ndarray) -> 
     mujoco.mj_forward(model, data)
 
 
+def qpos_index(model: mujoco.MjModel, joints: str | Sequence[str]) -> int | np.ndarray:
+    """Where a joint's (first) qpos entry lies in the full physics state [time, qpos, qvel, ...]; an array for
+    several joints."""
+    if isinstance(joints, str):
+        return 1 + int(model.jnt_qposadr[model.joint(joints).id])
+    return np.array([qpos_index(model, joint) for joint in joints])
+
+
+def qvel_index(model: mujoco.MjModel, joints: str | Sequence[str]) -> int | np.ndarray:
+    """Where a joint's (first) qvel entry lies in the full physics state [time, qpos, qvel, ...]."""
+    if isinstance(joints, str):
+        return 1 + model.nq + int(model.jnt_dofadr[model.joint(joints).id])
+    return np.array([qvel_index(model, joint) for joint in joints])
+
+
 def add_sensors(spec: mujoco.MjSpec, sensors) -> None:
     """Add sensors (name, mjtSensor, mjtObj, object name) to a spec: the kinematics a task's costs and features need."""
     for name, sensor_type, object_type, object_name in sensors:
@@ -106,7 +121,7 @@ class MujocoModel:
         self.n_threads = default_thread_count() if n_threads is None else int(n_threads)
         self.rng = np.random.default_rng(seed)
         self.dynamics = parse_dynamics(dynamics, parameters)
-        self.pool = ModelPool(model, parameters, max_models=max_model_copies)
+        self.pool = ModelPool(model, parameters, max_models=max_model_copies) if parameters else None
         if self.dynamics != "true":  # explicit values (and a first draw for "biased"): in the shared model
             values = sample_parameters(self.dynamics, parameters, self.rng, 1)
             write_parameters(model, parameters, {k: v[0] for k, v in values.items()}, mujoco.MjData(model))
@@ -134,7 +149,10 @@ class MujocoModel:
 
     def models_for(self, n_rollouts: int) -> mujoco.MjModel | list[mujoco.MjModel]:
         """The model of each rollout: the shared model, or under ``"biased"`` dynamics a fresh draw per rollout."""
-        return self.model if self.dynamics != "biased" else self.pool.models(self.dynamics, self.rng, n_rollouts)
+        if self.dynamics != "biased":
+            return self.model
+        assert self.pool is not None  # "biased" needs parameters
+        return self.pool.models(self.dynamics, self.rng, n_rollouts)
 
     # The batched rollout -----------------------------------------------------------------------------------------
 

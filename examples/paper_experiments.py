@@ -112,6 +112,13 @@ class Run:
             kwargs["n_target_iters"] = self.args.n_target_iters
         return kwargs
 
+    def training_env(self) -> gym.Env:
+        """The env a learner trains on: the real system, MPQ-DR's per-step randomized one, SAC's feature view."""
+        if self.agent == "mpq_dr":
+            return gym.make(self.args.env, dynamics="biased", resample="step")
+        env = gym.make(self.args.env)
+        return features_only(env) if self.agent == "sac" else env
+
     def build(self):
         args = self.args
         schedule = dict(
@@ -122,13 +129,12 @@ class Run:
             seed=self.seed,
         )
         if self.agent == "sac":
-            return SAC("MlpPolicy", features_only(gym.make(args.env)), seed=self.seed, learning_starts=self.episode_steps)
+            return SAC("MlpPolicy", self.training_env(), seed=self.seed, learning_starts=self.episode_steps)
         if self.agent in ("mpq", "mpq_dr"):
-            env = gym.make(args.env, dynamics="biased", resample="step") if self.agent == "mpq_dr" else gym.make(args.env)
             # The model env is named: MPQ-DR's training env is not the real system it is tested on.
-            return MPQ("MlpPolicy", env, model_env=args.env, **schedule, **self.planner_kwargs())
+            return MPQ("MlpPolicy", self.training_env(), model_env=args.env, **schedule, **self.planner_kwargs())
         if self.agent == "softq":
-            return SoftQ("MlpPolicy", args.env, **schedule, **self.planner_kwargs())
+            return SoftQ("MlpPolicy", self.training_env(), **schedule, **self.planner_kwargs())
         return MPPI("MlpPolicy", args.env, seed=self.seed, **self.planner_kwargs())
 
     def checkpoint(self, model, curve: list, wall_s: float) -> None:
@@ -144,8 +150,7 @@ class Run:
             return self.build(), [], 0.0
         saved = json.loads((self.checkpoint_dir / "curve.json").read_text())
         model_class = {"sac": SAC, "mpq": MPQ, "mpq_dr": MPQ, "softq": SoftQ}[self.agent]
-        env = self.build().get_env()
-        model = model_class.load(self.checkpoint_dir / "model", env=env)
+        model = model_class.load(self.checkpoint_dir / "model", env=self.training_env())
         model.load_replay_buffer(self.checkpoint_dir / "replay_buffer")
         print(f"  {self.name}: resuming at {model.num_timesteps} steps", flush=True)
         return model, [tuple(point) for point in saved["curve"]], saved["wall_s"]
