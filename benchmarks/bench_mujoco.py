@@ -11,7 +11,10 @@ N samples x H env steps:
   weights and the mean update): physics steps per second of the same rollouts, and its ratio to the limit;
 - the clone-and-step fallback (:class:`mpq_envs.gym_mujoco.EnvStepModel`) on the same batch, for comparison.
 
-Each timing is the median over ``--repeats`` calls in this one run.
+Each timing is the median over ``--repeats`` calls in this one run. Where the planner's time goes is printed per
+call: the physics limit's rollout, the parameter draws (``models_for``: fresh values and ``mj_setConst`` for every
+rollout, under biased dynamics), the Q-network on the E * N samples, and the rest (sampling, control mapping, costs,
+features, weights).
 
     python benchmarks/bench_mujoco.py --repeats 20
     python benchmarks/bench_mujoco.py --env MPQ/BallInCupSparse-v0 --samples 36 --horizon 4 --states 64
@@ -106,6 +109,9 @@ def bench(env_id: str, n_states: int, n_samples: int, horizon: int, n_threads: i
 
     planner = MPPIPlanner(model, horizon, n_samples, NOISE_COV, temperature=0.05, step_size=0.5, gamma=0.99, seed=0)
     planned = median_seconds(lambda: planner.plan(states, None, terminal_cost), repeats, warmup=2)
+    draws = median_seconds(lambda: model.models_for(n_rollouts), repeats, warmup=2) if is_task else 0.0
+    sample_features = np.zeros((n_rollouts, model.feature_dim))
+    q_network = median_seconds(lambda: terminal_cost(sample_features, actions[:, -1]), repeats, warmup=2)
 
     clone_and_step = np.nan
     if not is_task:
@@ -120,6 +126,13 @@ def bench(env_id: str, n_states: int, n_samples: int, horizon: int, n_threads: i
         "planner_over_raw": raw / planned,
         "planner_states_per_s": n_states / planned,
         "clone_and_step_steps_per_s": physics_per_call / clone_and_step,
+        "ms_per_call": {
+            "planner": 1e3 * planned,
+            "physics_limit": 1e3 * raw,
+            "parameter_draws": 1e3 * draws,
+            "q_network": 1e3 * q_network,
+            "rest": 1e3 * (planned - raw - draws - q_network),
+        },
     }
 
 
@@ -146,6 +159,11 @@ def main() -> None:
             f"{row['planner_steps_per_s']:,.0f} steps/s ({100 * row['planner_over_raw']:.0f} % of the limit, "
             f"{row['planner_states_per_s']:,.1f} states/s)"
             + ("" if np.isnan(fallback) else f", clone-and-step fallback {fallback:,.0f} steps/s")
+        )
+        ms = row["ms_per_call"]
+        print(
+            f"    per call: planner {ms['planner']:.3f} ms = physics {ms['physics_limit']:.3f} + parameter draws "
+            f"{ms['parameter_draws']:.3f} + Q-network {ms['q_network']:.3f} + rest {ms['rest']:.3f}"
         )
     print(json.dumps(rows))
 

@@ -124,7 +124,7 @@ class MujocoModel:
         self.pool = ModelPool(model, parameters, max_models=max_model_copies) if parameters else None
         if self.dynamics != "true":  # explicit values (and a first draw for "biased"): in the shared model
             values = sample_parameters(self.dynamics, parameters, self.rng, 1)
-            write_parameters(model, parameters, {k: v[0] for k, v in values.items()}, mujoco.MjData(model))
+            write_parameters(model, parameters, {name: v[0] for name, v in values.items()}, mujoco.MjData(model))
         self._datas: list[mujoco.MjData] = []
         self._pool: rollout.Rollout | None = None
         self._outputs: dict[tuple[int, int], tuple[np.ndarray, np.ndarray]] = {}

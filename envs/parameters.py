@@ -97,32 +97,48 @@ def sample_parameters(
     return values
 
 
+class ParameterWriter:
+    """Writes parameter values into MjModels of one layout (the task's model and its copies): the rows and entries
+    are looked up once, so that a write is a few array assignments and ``mj_setConst``.
+
+    MuJoCo precomputes constants from the masses (the mass matrix of "simple" bodies, ``dof_M0``, and the
+    constraint weights), so a new mass or inertia has no effect on them without ``mj_setConst``.
+    """
+
+    def __init__(self, model: mujoco.MjModel, parameters: Sequence[Parameter]):
+        self.parameters = list(parameters)
+        rows = [p.row(model) for p in self.parameters]
+        self._indices = [row if p.column is None else (row, p.column) for p, row in zip(self.parameters, rows, strict=True)]
+        # A geom's collision bounds are derived from its size by the compiler (a box: from its half-sizes).
+        self._geom_size_rows = [row for p, row in zip(self.parameters, rows, strict=True) if p.field == "geom_size"]
+
+    def fields(self, model: mujoco.MjModel) -> list[np.ndarray]:
+        """The model's arrays of the parameters (views), for callers that write into the same model often."""
+        return [getattr(model, p.field) for p in self.parameters]
+
+    def write(
+        self,
+        model: mujoco.MjModel,
+        values: Sequence[float],
+        scratch: mujoco.MjData,
+        fields: Sequence[np.ndarray] | None = None,
+    ) -> None:
+        """Write ``values`` (in the order of the parameters), then recompute the model's derived constants
+        (``scratch``: any MjData of the model; ``mj_setConst`` uses it as its workspace)."""
+        fields = self.fields(model) if fields is None else fields
+        for field, index, value in zip(fields, self._indices, values, strict=True):
+            field[index] = value
+        for row in self._geom_size_rows:
+            model.geom_rbound[row] = float(np.linalg.norm(model.geom_size[row]))
+            model.geom_aabb[row, 3:] = model.geom_size[row]
+        mujoco.mj_setConst(model, scratch)
+
+
 def write_parameters(
-    model: mujoco.MjModel,
-    parameters: Sequence[Parameter],
-    values: dict[str, float] | Sequence[float],
-    scratch: mujoco.MjData,
-    rows: Sequence[int | np.ndarray] | None = None,
-    fields: Sequence[np.ndarray] | None = None,
+    model: mujoco.MjModel, parameters: Sequence[Parameter], values: dict[str, float], scratch: mujoco.MjData
 ) -> None:
-    """Write the values (by name, or in the order of ``parameters``) at ``rows`` (each parameter's row, looked up
-    when not given; ``fields``: the model's arrays of the parameters, cached by callers that write often), then
-    recompute the model's derived constants: MuJoCo precomputes the mass matrix of "simple" bodies (``dof_M0``), so
-    a new mass or inertia has no effect on it without ``mj_setConst``."""
-    if isinstance(values, dict):
-        values = [values[p.name] for p in parameters]
-    rows = [p.row(model) for p in parameters] if rows is None else rows
-    fields = [getattr(model, p.field) for p in parameters] if fields is None else fields
-    for p, value, row, field in zip(parameters, values, rows, fields, strict=True):
-        if p.column is None:
-            field[row] = value
-        else:
-            field[row, p.column] = value
-        if p.field == "geom_size":  # the collision bounds the compiler derived from the size (a box: half-sizes)
-            half_sizes = model.geom_size[row]
-            model.geom_rbound[row] = float(np.linalg.norm(half_sizes))
-            model.geom_aabb[row, 3:] = half_sizes
-    mujoco.mj_setConst(model, scratch)
+    """Write the values (by name) into ``model`` once (:class:`ParameterWriter` for repeated writes)."""
+    ParameterWriter(model, parameters).write(model, [values[p.name] for p in parameters], scratch)
 
 
 class ModelPool:
@@ -140,18 +156,18 @@ class ModelPool:
         self._copies: list[mujoco.MjModel] = []
         self._fields: list[list[np.ndarray]] = []
         self._scratch = mujoco.MjData(model)
-        self._rows = [p.row(model) for p in self.parameters]  # looked up once: the copies share the layout
+        self._writer = ParameterWriter(model, self.parameters)  # the copies share the template's layout
 
     def models(self, dynamics: str | dict[str, float], rng: np.random.Generator, n: int) -> list[mujoco.MjModel]:
         n_copies = min(n, self.max_models)
         while len(self._copies) < n_copies:
             model_copy = copy.copy(self.template)  # an independent MjModel (mj_copyModel)
             self._copies.append(model_copy)
-            self._fields.append([getattr(model_copy, p.field) for p in self.parameters])  # views, made once
+            self._fields.append(self._writer.fields(model_copy))  # views, made once
         values = sample_parameters(dynamics, self.parameters, rng, n_copies)
         table = np.stack([values[p.name] for p in self.parameters], axis=1).tolist()  # (n_copies, n_parameters)
         for model_copy, fields, row_values in zip(self._copies, self._fields, table, strict=False):
-            write_parameters(model_copy, self.parameters, row_values, self._scratch, self._rows, fields)
+            self._writer.write(model_copy, row_values, self._scratch, fields)
         if n == n_copies:
             return self._copies[:n]
         return [self._copies[i] for i in rng.integers(0, n_copies, size=n)]
@@ -173,11 +189,11 @@ class EnvDynamics:
         self.dynamics = parse_dynamics(dynamics, parameters)
         self.model, self.parameters = model, list(parameters)
         self._scratch = mujoco.MjData(model)  # mj_setConst's workspace: it must not clobber the env's data
-        self._rows = [p.row(model) for p in self.parameters]
+        self._writer = ParameterWriter(model, self.parameters)
 
     def draw(self, rng: np.random.Generator) -> None:
         values = sample_parameters(self.dynamics, self.parameters, rng, 1)
-        write_parameters(self.model, self.parameters, [values[p.name][0] for p in self.parameters], self._scratch, self._rows)
+        self._writer.write(self.model, [values[p.name][0] for p in self.parameters], self._scratch)
 
     def before_step(self, rng: np.random.Generator) -> None:
         if self.resample == "step" and self.dynamics == "biased":  # fixed dynamics have nothing to redraw

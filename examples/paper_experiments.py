@@ -132,9 +132,17 @@ class Run:
             return SAC("MlpPolicy", self.training_env(), seed=self.seed, learning_starts=self.episode_steps)
         if self.agent in ("mpq", "mpq_dr"):
             # The model env is named: MPQ-DR's training env is not the real system it is tested on.
-            return MPQ("MlpPolicy", self.training_env(), model_env=args.env, **schedule, **self.planner_kwargs())
+            return MPQ(
+                "MlpPolicy",
+                self.training_env(),
+                model_env=args.env,
+                policy_kwargs=args.policy_kwargs,
+                **schedule,
+                **self.planner_kwargs(),
+            )
         if self.agent == "softq":
-            return SoftQ("MlpPolicy", self.training_env(), **schedule, **self.planner_kwargs())
+            policy_kwargs = args.policy_kwargs
+            return SoftQ("MlpPolicy", self.training_env(), policy_kwargs=policy_kwargs, **schedule, **self.planner_kwargs())
         return MPPI("MlpPolicy", args.env, seed=self.seed, **self.planner_kwargs())
 
     def checkpoint(self, model, curve: list, wall_s: float) -> None:
@@ -220,13 +228,14 @@ def plot(results: list[dict], summary: dict, args: argparse.Namespace) -> Path:
     path = args.out / f"{args.experiment}.png"
     if args.experiment == "fig3":
         fig, ax = plt.subplots(figsize=(6, 4))
+        horizons = sorted(args.horizons)
         for agent in ("mpq", "mppi"):
-            horizons = sorted(args.horizons)
-            means = [
-                np.mean([r["test_success"] for r in results if r["agent"] == agent and r["horizon"] == h]) for h in horizons
-            ]
-            ax.plot(horizons, means, marker="o", label=agent.upper())
+            per_horizon = [[r["test_success"] for r in results if r["agent"] == agent and r["horizon"] == h] for h in horizons]
+            means = np.array([np.mean(s) for s in per_horizon])
+            spread = np.array([means - [min(s) for s in per_horizon], [max(s) for s in per_horizon] - means])
+            ax.errorbar(horizons, means, yerr=spread, marker="o", capsize=3, label=agent.upper())
         ax.set_xscale("log", base=2)
+        ax.set_xticks(horizons, [str(h) for h in horizons])
         ax.set_xlabel("horizon H")
         ax.set_ylabel(f"test success, {args.test_episodes} episodes")
         ax.legend()
@@ -253,7 +262,7 @@ def plot(results: list[dict], summary: dict, args: argparse.Namespace) -> Path:
         for ax in (ax_success, ax_cost):
             ax.set_xlabel("training episodes")
         ax_success.legend(fontsize=7)
-    fig.suptitle(f"{args.experiment}: {args.env}, biased model, seeds {args.seeds} (mean, min-max)")
+    fig.suptitle(f"{args.experiment}: {args.env}, biased model, seeds {args.seeds} (mean, min-max)", fontsize=10)
     fig.tight_layout()
     fig.savefig(path, dpi=120)
     return path
@@ -275,6 +284,7 @@ def main() -> None:
     parser.add_argument("--eval-episodes", type=int, default=10)
     parser.add_argument("--test-episodes", type=int, default=20)
     parser.add_argument("--checkpoint-every", type=int, default=5)
+    parser.add_argument("--policy-kwargs", type=json.loads, default=None, help="JSON dict for MPQ's and SoftQ's policy")
     parser.add_argument("--out", type=Path, default=None, help="default: runs/<experiment>_<task>")
     args = parser.parse_args()
     args.horizons = args.horizons or [planner_defaults(args.env)["horizon"], 1]

@@ -4,6 +4,10 @@ For every seed: MPQ (H = 8, biased model) is trained for ``--timesteps`` steps a
 steps on the same seeded start states (seeds 1000, 1001, ...) of the real pendulum; MPPI with H = 8 on the biased
 model and MPPI with H = 32 on the true dynamics are evaluated on the same start states; SAC (SB3, default settings,
 observing the Q-features [cos, sin, theta_dot] only) is trained for ``--sac-timesteps`` steps with the same evaluation.
+
+Besides the episode cost (the undiscounted sum the issue's aim is stated in) it reports, for the final MPQ and the
+MPPI agents, the discounted episode cost at the planners' gamma (the objective they optimize) and, start by start,
+how many of MPQ's episodes cost more than 50 above MPPI H = 32's on the same start (an extra swing costs about 125).
 Writes ``results.json`` and ``pendulum_results.png`` to ``--out``.
 
     python examples/pendulum_results.py --seeds 0 1 2 --out runs/pendulum_results
@@ -29,9 +33,11 @@ from stable_baselines3.common.callbacks import BaseCallback  # noqa: E402
 
 import mpq_envs  # noqa: E402, F401
 from sb3_mpq import MPPI, MPQ  # noqa: E402
-from sb3_mpq.evaluation import evaluate_on_seeds  # noqa: E402
+from sb3_mpq.evaluation import discounted_costs, evaluate_cost_traces  # noqa: E402
 
 ENV_ID = "MPQ/PendulumSwingup-v0"
+GAMMA = 0.9  # the planners' discount (the paper's Table 3), for the discounted episode costs
+EXTRA_SWING = 50.0  # an episode this much above the reference's on the same start took at least one more swing
 
 
 def features_only(env: gym.Env) -> gym.Env:
@@ -46,11 +52,12 @@ class SeededEvalCallback(BaseCallback):
         super().__init__()
         self.eval_env, self.eval_seeds, self.eval_freq = make_eval_env(), list(eval_seeds), eval_freq
         self.curve: list[tuple[int, float, float]] = []
+        self.last_traces: np.ndarray | None = None  # (n_episodes, T) per-step costs of the latest evaluation
         self.start = time.perf_counter()
 
     def evaluate(self) -> None:
-        costs = evaluate_on_seeds(self.model, self.eval_env, self.eval_seeds)
-        self.curve.append((self.num_timesteps, float(np.mean(costs)), time.perf_counter() - self.start))
+        self.last_traces, _ = evaluate_cost_traces(self.model, self.eval_env, self.eval_seeds)
+        self.curve.append((self.num_timesteps, float(self.last_traces.sum(1).mean()), time.perf_counter() - self.start))
 
     def _on_training_start(self) -> None:
         self.start = time.perf_counter()
@@ -76,18 +83,22 @@ def main() -> None:
     eval_seeds = range(1000, 1000 + args.eval_episodes)
 
     runs: dict[str, dict] = {"mpq": {}, "sac": {}, "mppi_h8_biased": {}, "mppi_h32_true": {}}
+    final_traces: dict[str, list[np.ndarray]] = {"mpq": [], "mppi_h8_biased": [], "mppi_h32_true": []}  # per seed
     for seed in args.seeds:
         mpq_eval = SeededEvalCallback(lambda: gym.make(ENV_ID), eval_seeds, args.eval_freq)
         start = time.perf_counter()
         MPQ("MlpPolicy", ENV_ID, horizon=8, seed=seed).learn(args.timesteps, callback=mpq_eval, progress_bar=True)
         runs["mpq"][seed] = {"curve": mpq_eval.curve, "wall_s": time.perf_counter() - start}
+        final_traces["mpq"].append(mpq_eval.last_traces)
 
         for name, kwargs in [
             ("mppi_h8_biased", dict(horizon=8)),
             ("mppi_h32_true", dict(horizon=32, model_env_kwargs={"dynamics": "true"})),
         ]:
             agent = MPPI("MlpPolicy", ENV_ID, seed=seed, **kwargs)
-            runs[name][seed] = float(np.mean(evaluate_on_seeds(agent, gym.make(ENV_ID), eval_seeds)))
+            traces, _ = evaluate_cost_traces(agent, gym.make(ENV_ID), eval_seeds)
+            runs[name][seed] = float(traces.sum(1).mean())
+            final_traces[name].append(traces)
 
         if args.sac_timesteps > 0:
             sac_eval = SeededEvalCallback(lambda: features_only(gym.make(ENV_ID)), eval_seeds, args.sac_eval_freq)
@@ -104,6 +115,9 @@ def main() -> None:
     for seed in runs["sac"]:
         reached = [steps for steps, cost, _ in runs["sac"][seed]["curve"] if cost <= np.mean(mpq_final)]
         sac_steps.append(reached[0] if reached else None)
+    discounted = {name: np.array([discounted_costs(t, GAMMA).mean() for t in seeds]) for name, seeds in final_traces.items()}
+    # Start by start, same seed: MPQ's episode cost minus the long-horizon reference's.
+    excess = np.array([m.sum(1) - r.sum(1) for m, r in zip(final_traces["mpq"], final_traces["mppi_h32_true"], strict=True)])
     summary = {
         "machine": f"{platform.machine()}, {platform.python_version()}",
         "eval_episodes": args.eval_episodes,
@@ -114,6 +128,12 @@ def main() -> None:
         "mppi_h32_true_mean": float(mppi32.mean()),
         "mppi_h32_true_std": float(mppi32.std()),
         "mpq_over_mppi_h32_true": float(mpq_final.mean() / mppi32.mean()),
+        "discounted_gamma": GAMMA,
+        "discounted_mean": {name: float(d.mean()) for name, d in discounted.items()},
+        "discounted_std": {name: float(d.std()) for name, d in discounted.items()},
+        "mpq_over_mppi_h32_true_discounted": float(discounted["mpq"].mean() / discounted["mppi_h32_true"].mean()),
+        "mpq_episodes_above_mppi_h32_true_by_50": [int(n) for n in (excess > EXTRA_SWING).sum(1)],
+        "mpq_minus_mppi_h32_true_median": float(np.median(excess)),
         "sac_steps_to_reach_mpq": sac_steps,
         "mpq_train_wall_s": [runs["mpq"][s]["wall_s"] for s in args.seeds],
         "sac_train_wall_s": [run["wall_s"] for run in runs["sac"].values()],
@@ -125,6 +145,15 @@ def main() -> None:
     print(f"  MPPI H=8, biased model:                 {mppi8.mean():7.1f} ({mppi8.std():.1f})")
     print(f"  MPPI H=32, true dynamics:               {mppi32.mean():7.1f} ({mppi32.std():.1f})")
     print(f"  MPQ / MPPI H=32 true:                   {mpq_final.mean() / mppi32.mean():7.2f}")
+    print(f"Discounted episode cost (gamma = {GAMMA}, the planners' objective), mean (std) over seeds")
+    for name, label in [("mpq", "MPQ H=8"), ("mppi_h8_biased", "MPPI H=8"), ("mppi_h32_true", "MPPI H=32 true")]:
+        print(f"  {label:<39} {discounted[name].mean():7.2f} ({discounted[name].std():.2f})")
+    print(f"  MPQ / MPPI H=32 true:                   {summary['mpq_over_mppi_h32_true_discounted']:7.3f}")
+    print(
+        f"MPQ episodes more than {EXTRA_SWING:.0f} above MPPI H=32 true on the same start, per seed: "
+        f"{summary['mpq_episodes_above_mppi_h32_true_by_50']} of {args.eval_episodes}; median difference "
+        f"{summary['mpq_minus_mppi_h32_true_median']:.1f}"
+    )
     print(f"  SAC steps to reach MPQ's cost:          {sac_steps}")
 
     panels = [("mpq", "MPQ H=8 (biased model)")] + ([("sac", "SAC")] if runs["sac"] else [])

@@ -12,6 +12,7 @@ from stable_baselines3.common.logger import configure
 
 import mpq_envs  # noqa: F401
 from sb3_mpq import MPPI, MPQ, SoftQ
+from sb3_mpq.evaluation import discounted_costs, evaluate_cost_traces
 from sb3_mpq.planner import PlanResult
 
 ENV_ID = "MPQ/PendulumSwingup-v0"
@@ -173,3 +174,50 @@ def test_noise_smoothing_reaches_the_planner_and_survives_save_load(tmp_path):
     model.save(tmp_path / "mppi")
     assert MPPI.load(tmp_path / "mppi").planner.noise_smoothing == 0.8
     assert MPQ("MlpPolicy", ENV_ID, **SMALL).planner.noise_smoothing == 0.0  # the paper's white noise by default
+
+
+def test_cost_traces_are_the_rewards_of_the_episodes():
+    """The per-step costs the pendulum results are analysed with are minus the rewards the env returned, per
+    seeded episode, zero-padded after an episode ends; the discounted and undiscounted sums follow from them."""
+
+    class RecordRewards(gym.Wrapper):
+        def reset(self, **kwargs):
+            self.rewards.append([])
+            return self.env.reset(**kwargs)
+
+        def step(self, action):
+            obs, reward, terminated, truncated, info = self.env.step(action)
+            self.rewards[-1].append(float(reward))
+            return obs, reward, terminated, truncated, info
+
+    env = RecordRewards(gym.make(ENV_ID, max_episode_steps=12))
+    env.rewards = []
+    traces, successes = evaluate_cost_traces(MPPI("MlpPolicy", ENV_ID, horizon=4, seed=0), env, [5, 6])
+    assert traces.shape == (2, 12) and not successes.any()
+    np.testing.assert_array_equal(traces, -np.array(env.rewards))
+    np.testing.assert_allclose(discounted_costs(traces, 1.0), traces.sum(axis=1))
+    np.testing.assert_allclose(discounted_costs(traces, 0.5), (traces * 0.5 ** np.arange(12)).sum(axis=1))
+    assert traces[0, 0] != traces[1, 0]  # the seeds give different start states
+
+
+def test_zero_initialized_q_adds_nothing_to_the_plan_until_it_learns(tmp_path):
+    """With ``zero_init_output`` the untrained Q-function is 0 whatever its hidden layers, so the first plans use the
+    model's costs alone (no random terminal value); the option survives save/load, and learning moves Q from 0."""
+    env = gym.make(ENV_ID)
+    kwargs = dict(horizon=4, seed=0, learning_starts=10, policy_kwargs={"zero_init_output": True})
+    mpq, other_init = MPQ("MlpPolicy", ENV_ID, **kwargs), MPQ("MlpPolicy", ENV_ID, **kwargs)
+    th.manual_seed(1)
+    for layer in other_init.policy.q_net.net[:-1]:
+        if isinstance(layer, th.nn.Linear):
+            layer.reset_parameters()
+    obs, _ = env.reset(seed=3)
+    for _ in range(3):
+        action, _ = mpq.predict(obs)
+        np.testing.assert_array_equal(action, other_init.predict(obs)[0])
+        obs, *_ = env.step(action)
+    features = th.as_tensor(obs["observation"][None], dtype=th.float32)
+    assert float(mpq.policy.q_net(features, th.zeros(1, 1))) == 0.0
+    mpq.learn(30)
+    assert float(mpq.policy.q_net(features, th.zeros(1, 1))) != 0.0
+    mpq.save(tmp_path / "mpq")
+    assert MPQ.load(tmp_path / "mpq").policy.zero_init_output

@@ -27,9 +27,13 @@ class QNetwork(nn.Module):
         activation_fn: type[nn.Module],
         feature_scale: th.Tensor | None = None,
         q_scale: float = 1.0,
+        zero_init_output: bool = False,
     ):
         super().__init__()
         self.net = nn.Sequential(*create_mlp(feature_dim + action_dim, 1, net_arch, activation_fn))
+        if zero_init_output:  # Q = 0 until the first gradient step: no random terminal value in the first plans
+            nn.init.zeros_(self.net[-1].weight)
+            nn.init.zeros_(self.net[-1].bias)
         self.register_buffer("feature_scale", th.ones(feature_dim) if feature_scale is None else feature_scale.float())
         self.q_scale = q_scale
 
@@ -59,6 +63,8 @@ class MPQPolicy(BasePolicy):
         pendulum, theta_dot by 8), so the tanh units do not saturate
     :param q_scale: the network outputs Q / q_scale. Q is a discounted sum of costs, about 1 / (1 - gamma) = 10
         per-step costs at the paper's gamma = 0.9: the default 10 keeps the outputs of order one per unit cost
+    :param zero_init_output: start the output layer at zero, so that Q = 0 until the first gradient step: the
+        untrained agent plans on the model's costs alone instead of adding a random terminal value
     :param optimizer_class: optimizer (the paper: Adam)
     :param optimizer_kwargs: extra optimizer arguments
     """
@@ -73,6 +79,7 @@ class MPQPolicy(BasePolicy):
         use_target_network: bool = False,
         normalize_features: bool = True,
         q_scale: float = 10.0,
+        zero_init_output: bool = False,
         optimizer_class: type[th.optim.Optimizer] = th.optim.Adam,
         optimizer_kwargs: dict[str, Any] | None = None,
     ):
@@ -90,6 +97,7 @@ class MPQPolicy(BasePolicy):
             raise ValueError(f"q_scale must be > 0, got {q_scale}")
         self.normalize_features = normalize_features
         self.q_scale = float(q_scale)
+        self.zero_init_output = zero_init_output
         feature_space = observation_space["observation"]
         self.q_net = QNetwork(
             int(feature_space.shape[0]),
@@ -98,6 +106,7 @@ class MPQPolicy(BasePolicy):
             activation_fn,
             feature_scale_of(feature_space) if normalize_features else None,
             self.q_scale,
+            zero_init_output,
         )
         self.q_net_target = copy.deepcopy(self.q_net).requires_grad_(False) if use_target_network else None
         self.optimizer = self.optimizer_class(self.q_net.parameters(), lr=lr_schedule(1), **self.optimizer_kwargs)
@@ -110,6 +119,7 @@ class MPQPolicy(BasePolicy):
             use_target_network=self.use_target_network,
             normalize_features=self.normalize_features,
             q_scale=self.q_scale,
+            zero_init_output=self.zero_init_output,
             optimizer_class=self.optimizer_class,
             optimizer_kwargs=self.optimizer_kwargs,
         )
