@@ -7,7 +7,8 @@ observing the Q-features [cos, sin, theta_dot] only) is trained for ``--sac-time
 
 Besides the episode cost (the undiscounted sum the issue's aim is stated in) it reports, for the final MPQ and the
 MPPI agents, the discounted episode cost at the planners' gamma (the objective they optimize) and, start by start,
-how many of MPQ's episodes cost more than 50 above MPPI H = 32's on the same start (an extra swing costs about 125).
+how many of MPQ's episodes cost more than 50 above MPPI H = 32's on the same start (an extra swing costs about 125),
+and for those episodes how much higher MPQ's discounted cost is from the step where the two trajectories part.
 Writes ``results.json`` and ``pendulum_results.png`` to ``--out``.
 
     python examples/pendulum_results.py --seeds 0 1 2 --out runs/pendulum_results
@@ -69,6 +70,15 @@ class SeededEvalCallback(BaseCallback):
         return True
 
 
+def gap_from_parting_step(mpq_costs: np.ndarray, reference_costs: np.ndarray, gamma: float) -> float:
+    """Relative excess of MPQ's discounted cost over the reference's, both counted from the first step where their
+    summed costs differ by more than 1 (where the trajectories part), for one episode's per-step costs (T,). Costs
+    part a little after the actions do, so a late-found parting step can overstate the excess."""
+    parting = int(np.argmax(np.abs(np.cumsum(mpq_costs) - np.cumsum(reference_costs)) > 1.0))
+    weights = gamma ** np.arange(len(mpq_costs) - parting)
+    return float(mpq_costs[parting:] @ weights / (reference_costs[parting:] @ weights) - 1.0)
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2])
@@ -118,6 +128,11 @@ def main() -> None:
     discounted = {name: np.array([discounted_costs(t, GAMMA).mean() for t in seeds]) for name, seeds in final_traces.items()}
     # Start by start, same seed: MPQ's episode cost minus the long-horizon reference's.
     excess = np.array([m.sum(1) - r.sum(1) for m, r in zip(final_traces["mpq"], final_traces["mppi_h32_true"], strict=True)])
+    parting_gaps = [
+        gap_from_parting_step(m[episode], r[episode], GAMMA)
+        for m, r, e in zip(final_traces["mpq"], final_traces["mppi_h32_true"], excess, strict=True)
+        for episode in np.flatnonzero(e > EXTRA_SWING)
+    ]
     summary = {
         "machine": f"{platform.machine()}, {platform.python_version()}",
         "eval_episodes": args.eval_episodes,
@@ -134,6 +149,7 @@ def main() -> None:
         "mpq_over_mppi_h32_true_discounted": float(discounted["mpq"].mean() / discounted["mppi_h32_true"].mean()),
         "mpq_episodes_above_mppi_h32_true_by_50": [int(n) for n in (excess > EXTRA_SWING).sum(1)],
         "mpq_minus_mppi_h32_true_median": float(np.median(excess)),
+        "extra_swing_discounted_gap_from_parting_step": parting_gaps,
         "sac_steps_to_reach_mpq": sac_steps,
         "mpq_train_wall_s": [runs["mpq"][s]["wall_s"] for s in args.seeds],
         "sac_train_wall_s": [run["wall_s"] for run in runs["sac"].values()],
@@ -154,6 +170,12 @@ def main() -> None:
         f"{summary['mpq_episodes_above_mppi_h32_true_by_50']} of {args.eval_episodes}; median difference "
         f"{summary['mpq_minus_mppi_h32_true_median']:.1f}"
     )
+    if parting_gaps:
+        low, median, high = 100 * np.percentile(parting_gaps, [25, 50, 75])
+        print(
+            "  in those episodes, discounted cost from the step where the trajectories part: MPQ above by "
+            f"{median:.1f} % (median; quartiles {low:.1f} to {high:.1f} %)"
+        )
     print(f"  SAC steps to reach MPQ's cost:          {sac_steps}")
 
     panels = [("mpq", "MPQ H=8 (biased model)")] + ([("sac", "SAC")] if runs["sac"] else [])
