@@ -130,19 +130,12 @@ class Run:
         )
         if self.agent == "sac":
             return SAC("MlpPolicy", self.training_env(), seed=self.seed, learning_starts=self.episode_steps)
+        learner_kwargs = dict(policy_kwargs=args.policy_kwargs, **schedule, **self.planner_kwargs())
         if self.agent in ("mpq", "mpq_dr"):
             # The model env is named: MPQ-DR's training env is not the real system it is tested on.
-            return MPQ(
-                "MlpPolicy",
-                self.training_env(),
-                model_env=args.env,
-                policy_kwargs=args.policy_kwargs,
-                **schedule,
-                **self.planner_kwargs(),
-            )
+            return MPQ("MlpPolicy", self.training_env(), model_env=args.env, **learner_kwargs)
         if self.agent == "softq":
-            policy_kwargs = args.policy_kwargs
-            return SoftQ("MlpPolicy", self.training_env(), policy_kwargs=policy_kwargs, **schedule, **self.planner_kwargs())
+            return SoftQ("MlpPolicy", self.training_env(), **learner_kwargs)
         return MPPI("MlpPolicy", args.env, seed=self.seed, **self.planner_kwargs())
 
     def checkpoint(self, model, curve: list, wall_s: float) -> None:

@@ -125,7 +125,10 @@ def main() -> None:
     for seed in runs["sac"]:
         reached = [steps for steps, cost, _ in runs["sac"][seed]["curve"] if cost <= np.mean(mpq_final)]
         sac_steps.append(reached[0] if reached else None)
-    discounted = {name: np.array([discounted_costs(t, GAMMA).mean() for t in seeds]) for name, seeds in final_traces.items()}
+    discounted = {  # (n_seeds,) mean discounted episode cost per agent
+        name: np.array([discounted_costs(traces, GAMMA).mean() for traces in per_seed])
+        for name, per_seed in final_traces.items()
+    }
     # Start by start, same seed: MPQ's episode cost minus the long-horizon reference's.
     excess = np.array([m.sum(1) - r.sum(1) for m, r in zip(final_traces["mpq"], final_traces["mppi_h32_true"], strict=True)])
     parting_gaps = [
