@@ -13,11 +13,14 @@ mean episode cost.
     python examples/paper_experiments.py table2 --env MPQ/BallInCupSparse-v0 --horizons 4 1 --episodes 30
     python examples/paper_experiments.py fig3 --env MPQ/BallInCupSparse-v0 --horizons 1 2 4 8 --episodes 30
 
-Agents (``--agents`` for fig2): ``mpq`` (the paper's H for the task), ``mppi`` (same H), ``mppi_long`` (H =
-``--long-horizon``), ``mppi_long_true`` (H = ``--long-horizon``, true dynamics), ``softq`` (H = 1, target network),
-``sac`` (SB3, observing the Q-features). Runs are resumable: each (agent, seed) is saved under ``--out`` when done
-and checkpointed (model, replay buffer, curve) every ``--checkpoint-every`` episodes; a rerun of the same command
-skips finished runs and continues interrupted ones. Writes ``results.json`` and ``<experiment>.png`` to ``--out``.
+Agents of fig2: ``mpq`` (the paper's H for the task), ``mppi`` (same H), ``mppi_long`` (H = ``--long-horizon``),
+``mppi_long_true`` (H = ``--long-horizon``, true dynamics), ``softq`` (H = 1, target network), ``sac`` (SB3, observing
+the Q-features); of table2: ``mpq`` and ``mpq_dr``; of fig3: ``mpq`` and ``mppi``. ``--agents`` runs only some of
+them, e.g. two commands side by side that write into one ``--out``; a last command without it gathers them.
+
+Runs are resumable: each (agent, seed) is saved under ``--out`` when done and checkpointed (model, replay buffer,
+curve) every ``--checkpoint-every`` episodes; a rerun of the same command skips finished runs and continues
+interrupted ones. Writes ``results.json`` and ``<experiment>.png`` to ``--out``.
 """
 
 from __future__ import annotations
@@ -26,6 +29,7 @@ import argparse
 import json
 import platform
 import time
+from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -54,11 +58,14 @@ def features_only(env: gym.Env) -> gym.Env:
 
 class Curve(BaseCallback):
     """Evaluates every ``eval_every`` episodes on fixed start states and checkpoints; the curve holds
-    (episodes, success rate, mean cost, training wall-clock seconds)."""
+    (episodes, success rate, mean cost, training wall-clock seconds). ``train_success`` records each training
+    episode's ``info["is_success"]`` at its end (NaN where the env reports none): on a sparse task a handful of fixed
+    evaluation starts can stay flat while the training episodes show the learning."""
 
-    def __init__(self, run: Run, curve: list, wall_s: float):
+    def __init__(self, run: Run, progress: Progress):
         super().__init__()
-        self.run, self.curve, self.wall_offset = run, curve, wall_s
+        self.run = run
+        self.curve, self.train_success, self.wall_offset = progress.curve, progress.train_success, progress.wall_s
         self.start = time.perf_counter()
 
     def wall_s(self) -> float:
@@ -77,13 +84,25 @@ class Curve(BaseCallback):
         self.evaluate()
 
     def _on_step(self) -> bool:
+        for done, info in zip(self.locals["dones"], self.locals["infos"], strict=True):
+            if done:
+                self.train_success.append(float(info.get("is_success", np.nan)))
         episodes = self.num_timesteps // self.run.episode_steps
         if self.num_timesteps % self.run.episode_steps == 0:
             if episodes % self.run.args.eval_every == 0:
                 self.evaluate()
             if episodes % self.run.args.checkpoint_every == 0:
-                self.run.checkpoint(self.model, self.curve, self.wall_s())
+                self.run.checkpoint(self.model, Progress(self.curve, self.train_success, self.wall_s()))
         return True
+
+
+@dataclass
+class Progress:
+    """What a run has measured so far: the evaluation curve, training-episode successes, training wall-clock."""
+
+    curve: list = field(default_factory=list)
+    train_success: list = field(default_factory=list)
+    wall_s: float = 0.0
 
 
 class Run:
@@ -138,23 +157,24 @@ class Run:
             return SoftQ("MlpPolicy", self.training_env(), **learner_kwargs)
         return MPPI("MlpPolicy", args.env, seed=self.seed, **self.planner_kwargs())
 
-    def checkpoint(self, model, curve: list, wall_s: float) -> None:
+    def checkpoint(self, model, progress: Progress) -> None:
         self.checkpoint_dir.mkdir(parents=True, exist_ok=True)
         model.save(self.checkpoint_dir / "model")
         if hasattr(model, "replay_buffer"):
             model.save_replay_buffer(self.checkpoint_dir / "replay_buffer")
-        (self.checkpoint_dir / "curve.json").write_text(json.dumps({"curve": curve, "wall_s": wall_s}))
+        (self.checkpoint_dir / "curve.json").write_text(json.dumps(asdict(progress)))
 
-    def resume(self):
-        """The checkpointed model and curve, or a new model."""
+    def resume(self) -> tuple[Any, Progress]:
+        """The checkpointed model and its progress, or a new model."""
         if not (self.checkpoint_dir / "curve.json").is_file():
-            return self.build(), [], 0.0
+            return self.build(), Progress()
         saved = json.loads((self.checkpoint_dir / "curve.json").read_text())
         model_class = {"sac": SAC, "mpq": MPQ, "mpq_dr": MPQ, "softq": SoftQ}[self.agent]
         model = model_class.load(self.checkpoint_dir / "model", env=self.training_env())
         model.load_replay_buffer(self.checkpoint_dir / "replay_buffer")
         print(f"  {self.name}: resuming at {model.num_timesteps} steps", flush=True)
-        return model, [tuple(point) for point in saved["curve"]], saved["wall_s"]
+        curve = [tuple(point) for point in saved["curve"]]
+        return model, Progress(curve, saved.get("train_success", []), saved["wall_s"])  # older checkpoints: no successes
 
     def run(self) -> dict[str, Any]:
         if self.result_path.is_file():
@@ -164,10 +184,10 @@ class Run:
             start = time.perf_counter()
             model = self.build()
             successes, costs = self.evaluate(model, self.test_seeds)
-            curve = []
+            progress = Progress()
         else:
-            model, curve, wall_s = self.resume()
-            callback = Curve(self, curve, wall_s)
+            model, progress = self.resume()
+            callback = Curve(self, progress)
             total = self.args.episodes * self.episode_steps
             model.learn(total - model.num_timesteps, callback=callback, reset_num_timesteps=False, progress_bar=True)
             callback.evaluate()
@@ -177,7 +197,8 @@ class Run:
             "agent": self.agent,
             "horizon": self.horizon if self.horizon is not None else getattr(model, "horizon", None),
             "seed": self.seed,
-            "curve": curve,
+            "curve": progress.curve,
+            "train_success": progress.train_success,
             "test_success": float(successes.mean()),
             "test_cost": float(costs.mean()),
             "wall_s": time.perf_counter() - start,
@@ -188,14 +209,23 @@ class Run:
         return result
 
 
+EXPERIMENT_AGENTS = {
+    "fig2": ("mpq", "mppi", "mppi_long", "mppi_long_true", "softq", "sac"),
+    "table2": ("mpq", "mpq_dr"),
+    "fig3": ("mpq", "mppi"),
+}
+
+
 def runs_of(args: argparse.Namespace) -> list[tuple[str, int | None]]:
-    """(agent, horizon) pairs of the experiment."""
-    if args.experiment == "table2":
-        return [(agent, h) for h in args.horizons for agent in ("mpq", "mpq_dr")]
-    if args.experiment == "fig3":
-        return [(agent, h) for h in args.horizons for agent in ("mpq", "mppi")]
+    """(agent, horizon) pairs of the experiment, restricted to ``--agents`` when given."""
+    agents = args.agents or EXPERIMENT_AGENTS[args.experiment]
+    unknown = sorted(set(agents) - set(EXPERIMENT_AGENTS[args.experiment]))
+    if unknown:
+        raise SystemExit(f"{args.experiment} has no agent {unknown}; choose from {EXPERIMENT_AGENTS[args.experiment]}")
+    if args.experiment in ("table2", "fig3"):
+        return [(agent, h) for h in args.horizons for agent in agents]
     long_horizon = {"mppi_long": args.long_horizon, "mppi_long_true": args.long_horizon}
-    return [(agent, long_horizon.get(agent)) for agent in args.agents]
+    return [(agent, long_horizon.get(agent)) for agent in agents]
 
 
 def summarize(results: list[dict], args: argparse.Namespace) -> dict[str, dict[str, Any]]:
@@ -217,12 +247,28 @@ def summarize(results: list[dict], args: argparse.Namespace) -> dict[str, dict[s
     return summary
 
 
+def plot_training_success(ax, results: list[dict], agent: str, horizon: str, window: int, label: str, color: str) -> None:
+    """The success rate of the last ``window`` training episodes (mean over seeds), dotted, where the env reports it."""
+    runs = [
+        np.array(r.get("train_success", []), dtype=float)
+        for r in results
+        if r["agent"] == agent and str(r["horizon"]) == horizon
+    ]
+    runs = [successes for successes in runs if len(successes) >= window and not np.isnan(successes).any()]
+    if not runs:
+        return
+    n = min(len(successes) for successes in runs)
+    trailing = [np.convolve(successes[:n], np.ones(window) / window, mode="valid") for successes in runs]  # (n - window + 1,)
+    episodes = np.arange(window, n + 1)
+    ax.plot(episodes, np.mean(trailing, axis=0), ls=":", color=color, label=f"{label}, last {window} training episodes")
+
+
 def plot(results: list[dict], summary: dict, args: argparse.Namespace) -> Path:
     path = args.out / f"{args.experiment}.png"
     if args.experiment == "fig3":
         fig, ax = plt.subplots(figsize=(6, 4))
         horizons = sorted(args.horizons)
-        for agent in ("mpq", "mppi"):
+        for agent in dict.fromkeys(r["agent"] for r in results):  # the agents run, in their order
             per_horizon = [[r["test_success"] for r in results if r["agent"] == agent and r["horizon"] == h] for h in horizons]
             means = np.array([np.mean(s) for s in per_horizon])
             spread = np.array([means - [min(s) for s in per_horizon], [max(s) for s in per_horizon] - means])
@@ -247,10 +293,11 @@ def plot(results: list[dict], summary: dict, args: argparse.Namespace) -> Path:
                     ax.plot(stacked[0, :, 0], mean, marker="o", label=label, color=color)
                     low, high = stacked[:, :, column].min(0), stacked[:, :, column].max(0)
                     ax.fill_between(stacked[0, :, 0], low, high, alpha=0.2, color=color)
+                plot_training_success(ax_success, results, agent, horizon, args.eval_every, label, color)
             else:  # MPPI: no training, its test result as a line
                 ax_success.axhline(np.mean(summary[label]["success"]), ls="--", label=label, color=color)
                 ax_cost.axhline(np.mean(summary[label]["cost"]), ls="--", color=color)
-        ax_success.set_ylabel(f"success rate, {args.eval_episodes} fixed starts")
+        ax_success.set_ylabel(f"success rate, {args.eval_episodes} fixed starts (dotted: training episodes)")
         ax_cost.set_ylabel("mean episode cost")
         for ax in (ax_success, ax_cost):
             ax.set_xlabel("training episodes")
@@ -267,7 +314,7 @@ def main() -> None:
     parser.add_argument("--env", default="MPQ/BallInCupSparse-v0")
     parser.add_argument("--seeds", type=int, nargs="+", default=[0, 1])
     parser.add_argument("--episodes", type=int, default=30, help="training episodes")
-    parser.add_argument("--agents", nargs="+", default=["mpq", "mppi", "mppi_long", "mppi_long_true", "softq", "sac"])
+    parser.add_argument("--agents", nargs="+", default=None, help="some of the experiment's agents (default: all)")
     parser.add_argument("--horizons", type=int, nargs="+", default=None, help="table2 / fig3 (default: the paper's H, 1)")
     parser.add_argument("--long-horizon", type=int, default=64)
     parser.add_argument("--minibatches", type=int, default=20, help="gradient steps after every episode (M)")

@@ -1,0 +1,49 @@
+"""examples/paper_experiments.py: runs split over commands with --agents, gathered and resumed from one folder."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+SCRIPT = Path(__file__).parents[1] / "examples" / "paper_experiments.py"
+# One training episode of H = 1 with two tiny minibatches: seconds per run.
+TINY = [
+    "--env", "MPQ/BallInCupSparse-v0", "--horizons", "1", "--episodes", "1", "--seeds", "0", "--minibatches", "2",
+    "--batch-size", "8", "--eval-every", "1", "--eval-episodes", "1", "--test-episodes", "1", "--checkpoint-every", "1",
+]  # fmt: skip
+
+
+def paper_experiments(*args: str) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, str(SCRIPT), *args], timeout=300, capture_output=True, text=True)
+
+
+def test_table2_runs_real_and_dr_apart_then_gathers_them(tmp_path):
+    for agent in ("mpq", "mpq_dr"):
+        ran = paper_experiments("table2", *TINY, "--agents", agent, "--out", str(tmp_path))
+        assert ran.returncode == 0, ran.stderr
+        assert (tmp_path / "runs" / f"{agent}_h1_seed0.json").is_file()
+    gathered = paper_experiments("table2", *TINY, "--out", str(tmp_path))
+    assert gathered.returncode == 0, gathered.stderr
+    assert "episode 0" not in gathered.stdout  # finished runs are read back, not trained again
+    results = json.loads((tmp_path / "results.json").read_text())
+    assert sorted(results["summary"]) == ["mpq H=1", "mpq_dr H=1"]
+    for run in results["runs"]:
+        assert 0.0 <= run["test_success"] <= 1.0 and run["curve"]
+        assert len(run["train_success"]) == 1 and run["train_success"][0] in (0.0, 1.0)  # one training episode
+    assert (tmp_path / "table2.png").stat().st_size > 0
+
+
+def test_an_agent_the_experiment_does_not_have_is_refused(tmp_path):
+    ran = paper_experiments("fig3", *TINY, "--agents", "sac", "--out", str(tmp_path))
+    assert ran.returncode != 0
+    assert "fig3 has no agent ['sac']; choose from ('mpq', 'mppi')" in ran.stderr
+
+
+def test_fig3_of_mppi_alone_writes_its_table_and_plot(tmp_path):
+    ran = paper_experiments("fig3", *TINY, "--agents", "mppi", "--out", str(tmp_path))
+    assert ran.returncode == 0, ran.stderr
+    results = json.loads((tmp_path / "results.json").read_text())
+    assert list(results["summary"]) == ["mppi H=1"]
+    assert (tmp_path / "fig3.png").stat().st_size > 0
