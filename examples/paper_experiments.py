@@ -174,7 +174,8 @@ class Run:
         model.load_replay_buffer(self.checkpoint_dir / "replay_buffer")
         print(f"  {self.name}: resuming at {model.num_timesteps} steps", flush=True)
         curve = [tuple(point) for point in saved["curve"]]
-        return model, Progress(curve, saved.get("train_success", []), saved["wall_s"])  # older checkpoints: no successes
+        unrecorded = [np.nan] * (model.num_timesteps // self.episode_steps)  # checkpoints of older versions kept none
+        return model, Progress(curve, saved.get("train_success", unrecorded), saved["wall_s"])
 
     def run(self) -> dict[str, Any]:
         if self.result_path.is_file():

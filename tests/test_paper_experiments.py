@@ -47,3 +47,14 @@ def test_fig3_of_mppi_alone_writes_its_table_and_plot(tmp_path):
     results = json.loads((tmp_path / "results.json").read_text())
     assert list(results["summary"]) == ["mppi H=1"]
     assert (tmp_path / "fig3.png").stat().st_size > 0
+
+
+def test_an_interrupted_run_resumes_from_its_checkpoint(tmp_path):
+    assert paper_experiments("table2", *TINY, "--agents", "mpq", "--out", str(tmp_path)).returncode == 0
+    (tmp_path / "runs" / "mpq_h1_seed0.json").unlink()  # as if stopped after its last checkpoint (episode 1)
+    longer = [*TINY[: TINY.index("--episodes") + 1], "2", *TINY[TINY.index("--episodes") + 2 :]]
+    resumed = paper_experiments("table2", *longer, "--agents", "mpq", "--out", str(tmp_path))
+    assert resumed.returncode == 0, resumed.stderr
+    assert "mpq_h1_seed0: resuming at 200 steps" in resumed.stdout
+    run = json.loads((tmp_path / "runs" / "mpq_h1_seed0.json").read_text())
+    assert [point[0] for point in run["curve"]] == [0, 1, 2] and len(run["train_success"]) == 2
