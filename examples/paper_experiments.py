@@ -64,8 +64,7 @@ class Curve(BaseCallback):
 
     def __init__(self, run: Run, progress: Progress):
         super().__init__()
-        self.run = run
-        self.curve, self.train_success, self.wall_offset = progress.curve, progress.train_success, progress.wall_s
+        self.run, self.progress, self.wall_offset = run, progress, progress.wall_s
         self.start = time.perf_counter()
 
     def wall_s(self) -> float:
@@ -73,10 +72,11 @@ class Curve(BaseCallback):
 
     def evaluate(self) -> None:
         episodes = self.num_timesteps // self.run.episode_steps
-        if self.curve and self.curve[-1][0] == episodes:
+        curve = self.progress.curve
+        if curve and curve[-1][0] == episodes:
             return
         successes, costs = self.run.evaluate(self.model, self.run.eval_seeds)
-        self.curve.append((episodes, float(successes.mean()), float(costs.mean()), self.wall_s()))
+        curve.append((episodes, float(successes.mean()), float(costs.mean()), self.wall_s()))
         print(f"  {self.run.name}: episode {episodes}: success {successes.mean():.2f}, cost {costs.mean():.2f}", flush=True)
 
     def _on_training_start(self) -> None:
@@ -86,13 +86,14 @@ class Curve(BaseCallback):
     def _on_step(self) -> bool:
         for done, info in zip(self.locals["dones"], self.locals["infos"], strict=True):
             if done:
-                self.train_success.append(float(info.get("is_success", np.nan)))
+                self.progress.train_success.append(float(info.get("is_success", np.nan)))
         episodes = self.num_timesteps // self.run.episode_steps
         if self.num_timesteps % self.run.episode_steps == 0:
             if episodes % self.run.args.eval_every == 0:
                 self.evaluate()
             if episodes % self.run.args.checkpoint_every == 0:
-                self.run.checkpoint(self.model, Progress(self.curve, self.train_success, self.wall_s()))
+                self.progress.wall_s = self.wall_s()
+                self.run.checkpoint(self.model, self.progress)
         return True
 
 
