@@ -203,6 +203,7 @@ class Run:
             "train_success": progress.train_success,
             "test_success": float(successes.mean()),
             "test_cost": float(costs.mean()),
+            "test_episodes": len(successes),
             "wall_s": time.perf_counter() - start,
         }
         self.result_path.parent.mkdir(parents=True, exist_ok=True)
@@ -231,19 +232,27 @@ def runs_of(args: argparse.Namespace) -> list[tuple[str, int | None]]:
 
 
 def summarize(results: list[dict], args: argparse.Namespace) -> dict[str, dict[str, Any]]:
+    """Per agent and horizon: the seeds' test success and cost, and the test episodes won over all seeds with the
+    standard error of that pooled rate (the binomial sqrt(p (1 - p) / n)), which says what a difference can resolve."""
     summary: dict[str, dict[str, Any]] = {}
     for result in results:
         label = f"{result['agent']} H={result['horizon']}"
-        entry = summary.setdefault(label, {"success": [], "cost": [], "wall_s": []})
+        entry = summary.setdefault(label, {"success": [], "cost": [], "wall_s": [], "won": 0, "test_episodes": 0})
         entry["success"].append(result["test_success"])
         entry["cost"].append(result["test_cost"])
         entry["wall_s"].append(result["wall_s"])
+        n_test = result.get("test_episodes", args.test_episodes)  # results of older versions: the command's
+        entry["won"] += round(result["test_success"] * n_test)
+        entry["test_episodes"] += n_test
     print(f"\n{args.env}, {args.episodes} training episodes, {args.test_episodes} test episodes, seeds {args.seeds}:")
-    print(f"  {'agent':<24} {'success (mean, min-max)':<28} {'cost':<10} wall-clock s")
+    print(f"  {'agent':<24} {'success (mean, min-max)':<26} {'won (pooled, s.e.)':<24} {'cost':<10} wall-clock s")
     for label, entry in summary.items():
         success = np.array(entry["success"])
+        pooled = entry["won"] / entry["test_episodes"]
+        entry["pooled_success_se"] = float(np.sqrt(pooled * (1 - pooled) / entry["test_episodes"]))
+        won = f"{entry['won']}/{entry['test_episodes']} ({pooled:.2f}, {entry['pooled_success_se']:.2f})"
         print(
-            f"  {label:<24} {success.mean():.2f} ({success.min():.2f}-{success.max():.2f}){'':<13} "
+            f"  {label:<24} {success.mean():.2f} ({success.min():.2f}-{success.max():.2f}){'':<11} {won:<24} "
             f"{np.mean(entry['cost']):<10.2f} {np.mean(entry['wall_s']):.0f}"
         )
     return summary

@@ -42,10 +42,17 @@ def test_an_agent_the_experiment_does_not_have_is_refused(tmp_path):
 
 
 def test_fig3_of_mppi_alone_writes_its_table_and_plot(tmp_path):
-    ran = paper_experiments("fig3", *TINY, "--agents", "mppi", "--out", str(tmp_path))
+    ran = paper_experiments(
+        "fig3", *TINY, "--agents", "mppi", "--seeds", "0", "1", "--test-episodes", "2", "--out", str(tmp_path)
+    )
     assert ran.returncode == 0, ran.stderr
     results = json.loads((tmp_path / "results.json").read_text())
     assert list(results["summary"]) == ["mppi H=1"]
+    # The seeds' test episodes pooled: 2 seeds x 2 episodes, each episode's success counted once.
+    summary = results["summary"]["mppi H=1"]
+    assert summary["test_episodes"] == 4 and [run["test_episodes"] for run in results["runs"]] == [2, 2]
+    assert summary["won"] == round(2 * sum(run["test_success"] for run in results["runs"]))
+    assert 0.0 <= summary["pooled_success_se"] <= 0.25
     assert (tmp_path / "fig3.png").stat().st_size > 0
 
 
