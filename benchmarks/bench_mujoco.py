@@ -5,7 +5,8 @@ task (``--env MPQ/BallInCupSparse-v0``: its own model, biased, a parameter draw 
 N samples x H env steps:
 
 - physics limit: raw ``mujoco.rollout`` of the same batch (E * N rollouts, H * frame_skip physics steps) on a
-  persistent pool with the same threads, preallocated outputs: physics steps per second;
+  persistent pool with the same threads, preallocated outputs, its argument checks (Python work per model) done on
+  a first call only, as the planner does for each batch shape: physics steps per second;
 - planner: one full MPPI iteration of :class:`sb3_mpq.MPPIPlanner` on :class:`mpq_envs.mujoco_model.MujocoModel`
   (sampling, control mapping, rollout, vectorized costs and features, the 2 x 100 tanh Q-network as terminal cost,
   weights and the mean update): physics steps per second of the same rollouts, and its ratio to the limit;
@@ -92,11 +93,22 @@ def bench(env_id: str, n_states: int, n_samples: int, horizon: int, n_threads: i
     out_states = np.empty((n_rollouts, n_physics_steps, model.physics_dim))
     datas = [mujoco.MjData(model.model) for _ in range(n_threads)]
     models = model.models_for(n_rollouts)  # drawn once: the limit is the physics alone
+    models = [models] * n_rollouts if isinstance(models, mujoco.MjModel) else models  # unchecked calls take lists
 
-    def raw_rollout():
-        pool.rollout(models, datas, flat_physics, controls, control_spec=model.control_spec, state=out_states)
+    def raw_rollout(skip_checks: bool = True):
+        pool.rollout(
+            models,
+            datas,
+            flat_physics,
+            controls,
+            control_spec=model.control_spec,
+            skip_checks=skip_checks,
+            nstep=n_physics_steps,
+            state=out_states,
+        )
 
     with rollout.Rollout(nthread=n_threads if n_threads > 1 else 0) as pool:
+        raw_rollout(skip_checks=False)  # the arguments checked once, as the planner does for each batch shape
         raw = median_seconds(raw_rollout, repeats, 2)
 
     q_net = QNetwork(model.feature_dim, int(env.action_space.shape[0]), [100, 100], torch.nn.Tanh)
