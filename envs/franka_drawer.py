@@ -237,11 +237,22 @@ class FrankaDrawerOpenEnv(gym.Env):
         distribution at every reset) or a dict such as ``{"damping": 0.5}``
     :param resample: when ``"biased"`` parameters are drawn: ``"reset"`` or ``"step"`` (domain randomization)
     :param render_mode: ``"rgb_array"`` or None
+    :param start_noise: half-width (rad) of the uniform draw of each arm joint about the pose facing the drawer at
+        every reset; larger values start the hand farther from the handle (a harder task)
     """
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 25}
 
-    def __init__(self, dynamics: str | dict[str, float] = "true", resample: str = "reset", render_mode: str | None = None):
+    def __init__(
+        self,
+        dynamics: str | dict[str, float] = "true",
+        resample: str = "reset",
+        render_mode: str | None = None,
+        start_noise: float = START_NOISE,
+    ):
+        if not 0 <= start_noise <= np.pi:
+            raise ValueError(f"start_noise (rad, about the nominal arm pose) must be in [0, pi], got {start_noise}")
+        self.start_noise = float(start_noise)
         self.render_mode = render_mode
         self.model = build_model()
         self.data = mujoco.MjData(self.model)
@@ -282,7 +293,8 @@ class FrankaDrawerOpenEnv(gym.Env):
             set_state(self.model, self.data, options["state"])
         else:
             while True:  # a random arm configuration about the nominal pose, clear of the cabinet
-                self.data.qpos[self.layout.arm - 1] = NOMINAL_ARM + self.np_random.uniform(-START_NOISE, START_NOISE, 7)
+                noise = self.np_random.uniform(-self.start_noise, self.start_noise, len(ARM_JOINTS))
+                self.data.qpos[self.layout.arm - 1] = NOMINAL_ARM + noise
                 self.data.qpos[[self.model.jnt_qposadr[self.model.joint(n).id] for n in FINGER_JOINTS]] = 0.04
                 mujoco.mj_forward(self.model, self.data)
                 if not self._touches_cabinet():

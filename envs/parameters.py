@@ -145,8 +145,9 @@ class ModelPool:
     """MjModel copies with their own parameters, for one MuJoCo rollout each.
 
     ``models(n)`` redraws the parameters of ``min(n, max_models)`` copies; when more rollouts than copies are asked
-    for, the rollouts share the fresh draws at random (every rollout still gets a draw of this call). The copies are
-    made once and reused, so a call costs a few array writes per copy, not model copies.
+    for, rollout i takes copy i mod max_models, so that every rollout gets a draw of this call and any max_models
+    consecutive rollouts (the N samples of one start state in a batch of targets) have distinct draws. The copies
+    are made once and reused, so a call costs a few array writes per copy, not model copies.
     """
 
     def __init__(self, model: mujoco.MjModel, parameters: Sequence[Parameter], max_models: int = 512):
@@ -168,9 +169,8 @@ class ModelPool:
         table = np.stack([values[p.name] for p in self.parameters], axis=1).tolist()  # (n_copies, n_parameters)
         for model_copy, fields, row_values in zip(self._copies, self._fields, table, strict=False):
             self._writer.write(model_copy, row_values, self._scratch, fields)
-        if n == n_copies:
-            return self._copies[:n]
-        return [self._copies[i] for i in rng.integers(0, n_copies, size=n)]
+        copies = self._copies[:n_copies]
+        return copies if n == n_copies else [copies[i % n_copies] for i in range(n)]
 
 
 class EnvDynamics:

@@ -18,6 +18,9 @@ Agents of fig2: ``mpq`` (the paper's H for the task), ``mppi`` (same H), ``mppi_
 the Q-features); of table2: ``mpq`` and ``mpq_dr``; of fig3: ``mpq`` and ``mppi``. ``--agents`` runs only some of
 them, e.g. two commands side by side that write into one ``--out``; a last command without it gathers them.
 
+``--env-kwargs`` (a JSON dict) goes to the real system's env, for training and tests, e.g. FrankaDrawerOpen's
+``start_noise``; the planner's model is the task's own.
+
 Runs are resumable: each (agent, seed) is saved under ``--out`` when done and checkpointed (model, replay buffer,
 curve) every ``--checkpoint-every`` episodes; a rerun of the same command skips finished runs and continues
 interrupted ones. Writes ``results.json`` and ``<experiment>.png`` to ``--out``.
@@ -117,7 +120,7 @@ class Run:
         self.test_seeds = range(TEST_SEED, TEST_SEED + args.test_episodes)
         self.result_path = args.out / "runs" / f"{self.name}.json"
         self.checkpoint_dir = args.out / "checkpoints" / self.name
-        self.true_env = gym.make(args.env)
+        self.true_env = gym.make(args.env, **args.env_kwargs)
 
     def evaluate(self, agent: Any, seeds) -> tuple[np.ndarray, np.ndarray]:
         env = features_only(self.true_env) if self.agent == "sac" else self.true_env
@@ -135,8 +138,8 @@ class Run:
     def training_env(self) -> gym.Env:
         """The env a learner trains on: the real system, MPQ-DR's per-step randomized one, SAC's feature view."""
         if self.agent == "mpq_dr":
-            return gym.make(self.args.env, dynamics="biased", resample="step")
-        env = gym.make(self.args.env)
+            return gym.make(self.args.env, **self.args.env_kwargs, dynamics="biased", resample="step")
+        env = gym.make(self.args.env, **self.args.env_kwargs)
         return features_only(env) if self.agent == "sac" else env
 
     def build(self):
@@ -313,7 +316,8 @@ def plot(results: list[dict], summary: dict, args: argparse.Namespace) -> Path:
         for ax in (ax_success, ax_cost):
             ax.set_xlabel("training episodes")
         ax_success.legend(fontsize=7)
-    fig.suptitle(f"{args.experiment}: {args.env}, biased model, seeds {args.seeds} (mean, min-max)", fontsize=10)
+    env = args.env + (f" {args.env_kwargs}" if args.env_kwargs else "")
+    fig.suptitle(f"{args.experiment}: {env}, biased model, seeds {args.seeds} (mean, min-max)", fontsize=10)
     fig.tight_layout()
     fig.savefig(path, dpi=120)
     return path
@@ -323,6 +327,8 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("experiment", choices=["fig2", "table2", "fig3"])
     parser.add_argument("--env", default="MPQ/BallInCupSparse-v0")
+    parser.add_argument("--env-kwargs", type=json.loads, default={}, help="JSON dict for the real system's env (training "
+                        "and tests; the planner's model is the task's), e.g. '{\"start_noise\": 1.0}'")  # fmt: skip
     parser.add_argument("--seeds", type=int, nargs="+", default=[0, 1])
     parser.add_argument("--episodes", type=int, default=30, help="training episodes")
     parser.add_argument("--agents", nargs="+", default=None, help="some of the experiment's agents (default: all)")

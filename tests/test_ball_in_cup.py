@@ -7,7 +7,8 @@ import pytest
 from gymnasium.utils.env_checker import check_env
 
 import mpq_envs  # noqa: F401
-from mpq_envs.ball_in_cup import PARAMETERS, BallInCupModel, BallInCupSparseEnv
+from mpq_envs.ball_in_cup import PARAMETERS, BallInCupModel, BallInCupSparseEnv, action_space, build_model
+from mpq_envs.mujoco_model import MujocoModel
 from sb3_mpq import MPQ
 from sb3_mpq.defaults import planner_defaults
 
@@ -90,6 +91,16 @@ def test_paper_parameters_and_biased_ranges():
     first_masses = [float(m.body_mass[ball]) for m in copies]
     again = [float(m.body_mass[ball]) for m in biased.models_for(200)]  # the next planning step: fresh draws
     assert len(set(again)) == 200 and not set(again) & set(first_masses)
+
+
+def test_a_target_batch_shares_draws_but_never_within_one_start_state():
+    n_states, n_samples, max_copies = 10, 36, 50  # 360 rollouts, 50 fresh draws
+    model = MujocoModel(build_model(), 2, action_space(), 12, 1, 0, 0, PARAMETERS, "biased", max_copies)
+    models = model.models_for(n_states * n_samples)
+    assert len(models) == n_states * n_samples and len({id(m) for m in models}) == max_copies
+    for state in range(n_states):  # the planner's rollouts are state-major: N consecutive samples per start state
+        block = models[state * n_samples : (state + 1) * n_samples]
+        assert len({id(m) for m in block}) == n_samples
 
 
 @pytest.mark.parametrize("parameter", [p for p in PARAMETERS], ids=lambda p: p.name)

@@ -79,6 +79,18 @@ def test_arm_configuration_is_randomized_and_clear_of_the_cabinet():
     assert len({tuple(a.round(6)) for a in arms}) == 5
 
 
+def test_start_noise_widens_the_arm_configurations():
+    spread = {}
+    for noise in (0.15, 0.6):
+        env = gym.make(ENV_ID, start_noise=noise)
+        arms = np.array([env.reset(seed=seed)[0]["state"][1:8] for seed in range(20)])
+        assert np.abs(arms - NOMINAL_ARM).max() <= noise and not env.unwrapped._touches_cabinet()
+        spread[noise] = np.abs(arms - NOMINAL_ARM).max()
+    assert spread[0.6] > 0.3
+    with pytest.raises(ValueError, match="start_noise"):
+        FrankaDrawerOpenEnv(start_noise=-0.1)
+
+
 def test_success_is_the_drawer_within_1_cm_of_the_target():
     env = FrankaDrawerOpenEnv()
     obs, _ = env.reset(seed=0)

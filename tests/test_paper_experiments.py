@@ -56,6 +56,16 @@ def test_fig3_of_mppi_alone_writes_its_table_and_plot(tmp_path):
     assert (tmp_path / "fig3.png").stat().st_size > 0
 
 
+def test_env_kwargs_reach_the_real_system(tmp_path):
+    ran = paper_experiments("fig3", *TINY, "--agents", "mppi", "--env-kwargs", '{"dynamics": {"ball_mass": 0.1}}',
+                            "--out", str(tmp_path))  # fmt: skip
+    assert ran.returncode == 0, ran.stderr
+    assert json.loads((tmp_path / "results.json").read_text())["args"]["env_kwargs"] == {"dynamics": {"ball_mass": 0.1}}
+    wrong = paper_experiments("fig3", *TINY, "--agents", "mppi", "--env-kwargs", '{"dynamics": {"cup_mass": 1}}',
+                              "--out", str(tmp_path / "wrong"))  # fmt: skip
+    assert wrong.returncode != 0 and "Unknown parameters ['cup_mass']" in wrong.stderr
+
+
 def test_an_interrupted_run_resumes_from_its_checkpoint(tmp_path):
     assert paper_experiments("table2", *TINY, "--agents", "mpq", "--out", str(tmp_path)).returncode == 0
     (tmp_path / "runs" / "mpq_h1_seed0.json").unlink()  # as if stopped after its last checkpoint (episode 1)
