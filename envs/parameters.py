@@ -169,8 +169,7 @@ class ModelPool:
         table = np.stack([values[p.name] for p in self.parameters], axis=1).tolist()  # (n_copies, n_parameters)
         for model_copy, fields, row_values in zip(self._copies, self._fields, table, strict=False):
             self._writer.write(model_copy, row_values, self._scratch, fields)
-        copies = self._copies[:n_copies]
-        return copies if n == n_copies else [copies[i % n_copies] for i in range(n)]
+        return (self._copies[:n_copies] * -(-n // n_copies))[:n]  # rollout i: copy i mod n_copies
 
 
 class EnvDynamics:

@@ -95,7 +95,9 @@ def test_paper_parameters_and_biased_ranges():
 
 def test_a_target_batch_shares_draws_but_never_within_one_start_state():
     n_states, n_samples, max_copies = 10, 36, 50  # 360 rollouts, 50 fresh draws
-    model = MujocoModel(build_model(), 2, action_space(), 12, 1, 0, 0, PARAMETERS, "biased", max_copies)
+    model = MujocoModel(
+        build_model(), 2, action_space(), 12, seed=0, parameters=PARAMETERS, dynamics="biased", max_model_copies=max_copies
+    )
     models = model.models_for(n_states * n_samples)
     assert len(models) == n_states * n_samples and len({id(m) for m in models}) == max_copies
     for state in range(n_states):  # the planner's rollouts are state-major: N consecutive samples per start state
