@@ -8,14 +8,17 @@ N samples x H env steps:
   persistent pool with the same threads, preallocated outputs, its argument checks (Python work per model) done on
   a first call only, as the planner does for each batch shape: physics steps per second;
 - planner: one full MPPI iteration of :class:`sb3_mpq.MPPIPlanner` on :class:`mpq_envs.mujoco_model.MujocoModel`
-  (sampling, control mapping, rollout, vectorized costs and features, the 2 x 100 tanh Q-network as terminal cost,
-  weights and the mean update): physics steps per second of the same rollouts, and its ratio to the limit;
+  (sampling, control mapping, rollout, vectorized costs and features, the 2 x 100 tanh Q-network as terminal cost
+  on ``--torch-threads`` threads, weights and the mean update): physics steps per second of the same rollouts, and
+  its ratio to the limit;
 - the clone-and-step fallback (:class:`mpq_envs.gym_mujoco.EnvStepModel`) on the same batch, for comparison.
 
-Each timing is the median over ``--repeats`` calls in this one run. Where the planner's time goes is printed per
-call: the physics limit's rollout, the parameter draws (``models_for``: fresh values and ``mj_setConst`` for every
-rollout, under biased dynamics), the Q-network on the E * N samples, and the rest (sampling, control mapping, costs,
-features, weights).
+Each timing is the median over ``--rounds`` rounds, in this one run, of its median over ``--repeats`` calls in a row;
+the limit, the planner and the parts below take their rounds in turn, and the ratio is the median of the rounds'
+ratios (a shared machine's speed drifts by 10 to 20 % within a minute, which timing one whole block after the other
+mistook for overhead). Where the planner's time goes is printed per call: the physics limit's rollout, the parameter
+draws (``models_for``: fresh values and ``mj_setConst`` for every rollout, under biased dynamics), the Q-network on
+the E * N samples, and the rest (sampling, control mapping, costs, features, weights).
 
     python benchmarks/bench_mujoco.py --repeats 20
     python benchmarks/bench_mujoco.py --env MPQ/BallInCupSparse-v0 --samples 36 --horizon 4 --states 64
@@ -33,6 +36,7 @@ from __future__ import annotations
 import argparse
 import json
 import platform
+import time
 
 import gymnasium as gym
 import mujoco
@@ -67,13 +71,42 @@ class ForwardProgressModel(MujocoModel):
         return states[:, 2 : 1 + self.nq + self.nv]
 
 
-def bench(env_id: str, n_states: int, n_samples: int, horizon: int, n_threads: int, repeats: int, dynamics: str) -> dict:
+def interleaved_seconds(functions: dict, repeats: int, rounds: int) -> dict[str, np.ndarray]:
+    """Median seconds (rounds,) of each function: in every round each one is called once to warm up, then
+    ``repeats`` times back to back. On a shared machine whose speed drifts between seconds, rounds in turn give the
+    limit and the planner the same conditions, and back-to-back calls keep the limit's caches warm."""
+    medians = {name: np.empty(rounds) for name in functions}
+    for i in range(rounds):
+        for name, function in functions.items():
+            function()
+            times = np.empty(repeats)
+            for k in range(repeats):
+                start = time.perf_counter()
+                function()
+                times[k] = time.perf_counter() - start
+            medians[name][i] = np.median(times)
+    return medians
+
+
+def bench(
+    env_id: str,
+    n_states: int,
+    n_samples: int,
+    horizon: int,
+    n_threads: int,
+    repeats: int,
+    rounds: int,
+    dynamics: str,
+    max_model_copies: int | None = None,
+) -> dict:
     # An mpq_envs task plans on its model with these dynamics ("biased": a parameter draw per rollout, as MPQ does).
     env = gym.make(env_id, **({"dynamics": dynamics} if env_id.startswith("MPQ/") else {}))
     env.reset(seed=0)
     is_task = hasattr(env.unwrapped, "make_model")  # an mpq_envs task: its own model (biased: a draw per rollout)
     model = env.unwrapped.make_model(seed=0) if is_task else ForwardProgressModel(env, n_threads)
     model.n_threads = n_threads
+    if max_model_copies is not None and model.pool is not None:  # a task's parameter draws: how many copies per call
+        model.pool.max_models = max_model_copies
     start = env.unwrapped._obs()["state"] if is_task else get_state(model.model, env.unwrapped.data)
     states = np.repeat(start[None], n_states, axis=0)  # (E, state_dim)
     n_rollouts, n_physics_steps = n_states * n_samples, horizon * model.frame_skip
@@ -92,7 +125,7 @@ def bench(env_id: str, n_states: int, n_samples: int, horizon: int, n_threads: i
         controls = np.repeat(model.controls(actions), model.frame_skip, axis=1)  # (E * N, H * frame_skip, nu)
     out_states = np.empty((n_rollouts, n_physics_steps, model.physics_dim))
     datas = [mujoco.MjData(model.model) for _ in range(n_threads)]
-    models = model.models_for(n_rollouts)  # drawn once: the limit is the physics alone
+    models = model.models_for(n_rollouts)  # the pool's copies (the timed draws below redraw their values in place)
     models = [models] * n_rollouts if isinstance(models, mujoco.MjModel) else models  # unchecked calls take lists
 
     def raw_rollout(skip_checks: bool = True):
@@ -107,10 +140,6 @@ def bench(env_id: str, n_states: int, n_samples: int, horizon: int, n_threads: i
             state=out_states,
         )
 
-    with rollout.Rollout(nthread=n_threads if n_threads > 1 else 0) as pool:
-        raw_rollout(skip_checks=False)  # the arguments checked once, as the planner does for each batch shape
-        raw = median_seconds(raw_rollout, repeats, 2)
-
     q_net = QNetwork(model.feature_dim, int(env.action_space.shape[0]), [100, 100], torch.nn.Tanh)
     scale = env.action_space.high.astype(np.float64)
 
@@ -120,10 +149,19 @@ def bench(env_id: str, n_states: int, n_samples: int, horizon: int, n_threads: i
             return q_net(inputs, torch.as_tensor(actions / scale, dtype=torch.float32)).squeeze(-1).numpy()
 
     planner = MPPIPlanner(model, horizon, n_samples, NOISE_COV, temperature=0.05, step_size=0.5, gamma=0.99, seed=0)
-    planned = median_seconds(lambda: planner.plan(states, None, terminal_cost), repeats, warmup=2)
-    draws = median_seconds(lambda: model.models_for(n_rollouts), repeats, warmup=2) if is_task else 0.0
     sample_features = np.zeros((n_rollouts, model.feature_dim))
-    q_network = median_seconds(lambda: terminal_cost(sample_features, actions[:, -1]), repeats, warmup=2)
+    timed = {
+        "physics_limit": raw_rollout,
+        "planner": lambda: planner.plan(states, None, terminal_cost),
+        "parameter_draws": (lambda: model.models_for(n_rollouts)) if is_task else None,
+        "q_network": lambda: terminal_cost(sample_features, actions[:, -1]),
+    }
+    with rollout.Rollout(nthread=n_threads if n_threads > 1 else 0) as pool:
+        raw_rollout(skip_checks=False)  # the arguments checked once, as the planner does for each batch shape
+        seconds = interleaved_seconds({name: f for name, f in timed.items() if f is not None}, repeats, rounds)
+    raw, planned = np.median(seconds["physics_limit"]), np.median(seconds["planner"])
+    draws = np.median(seconds["parameter_draws"]) if is_task else 0.0
+    q_network = np.median(seconds["q_network"])
 
     clone_and_step = np.nan
     if not is_task:
@@ -135,7 +173,7 @@ def bench(env_id: str, n_states: int, n_samples: int, horizon: int, n_threads: i
         "physics_steps_per_call": physics_per_call,
         "raw_rollout_steps_per_s": physics_per_call / raw,
         "planner_steps_per_s": physics_per_call / planned,
-        "planner_over_raw": raw / planned,
+        "planner_over_raw": float(np.median(seconds["physics_limit"] / seconds["planner"])),
         "planner_states_per_s": n_states / planned,
         "clone_and_step_steps_per_s": physics_per_call / clone_and_step,
         "ms_per_call": {
@@ -154,12 +192,35 @@ def main() -> None:
     parser.add_argument("--states", type=int, default=1, help="E, start states planned at once (64: a target batch)")
     parser.add_argument("--samples", type=int, default=36)
     parser.add_argument("--horizon", type=int, default=10)
-    parser.add_argument("--repeats", type=int, default=20)
+    parser.add_argument("--repeats", type=int, default=20, help="calls per round of each timing")
+    parser.add_argument("--rounds", type=int, default=5, help="rounds of the timings in turn; medians over them")
     parser.add_argument("--dynamics", default="biased", help="mpq_envs tasks: the model's dynamics (true: no draws)")
+    parser.add_argument(
+        "--torch-threads",
+        type=int,
+        default=1,
+        help="threads of the Q-network (1: more slowed the rollouts beside them, docs/RESULTS.md)",
+    )
+    parser.add_argument(
+        "--max-model-copies",
+        type=int,
+        default=None,
+        help="mpq_envs tasks: MjModel copies drawn per call (default: the task's)",
+    )
     args = parser.parse_args()
-    torch.set_num_threads(1)
+    torch.set_num_threads(args.torch_threads)
     rows = [
-        bench(args.env, args.states, args.samples, args.horizon, threads, args.repeats, args.dynamics)
+        bench(
+            args.env,
+            args.states,
+            args.samples,
+            args.horizon,
+            threads,
+            args.repeats,
+            args.rounds,
+            args.dynamics,
+            args.max_model_copies,
+        )
         for threads in sorted({1, default_thread_count()})
     ]
     batch = f"E={args.states} states x N={args.samples} samples x H={args.horizon} env steps"

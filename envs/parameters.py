@@ -125,13 +125,27 @@ class ParameterWriter:
     ) -> None:
         """Write ``values`` (in the order of the parameters), then recompute the model's derived constants
         (``scratch``: any MjData of the model; ``mj_setConst`` uses it as its workspace)."""
-        fields = self.fields(model) if fields is None else fields
-        for field, index, value in zip(fields, self._indices, values, strict=True):
-            field[index] = value
-        for row in self._geom_size_rows:
-            model.geom_rbound[row] = float(np.linalg.norm(model.geom_size[row]))
-            model.geom_aabb[row, 3:] = model.geom_size[row]
-        mujoco.mj_setConst(model, scratch)
+        self.write_many([model], [values], scratch, None if fields is None else [fields])
+
+    def write_many(
+        self,
+        models: Sequence[mujoco.MjModel],
+        values: Sequence[Sequence[float]],
+        scratch: mujoco.MjData,
+        fields: Sequence[Sequence[np.ndarray]] | None = None,
+    ) -> None:
+        """:meth:`write` row i of ``values`` (n_models, n_parameters) into ``models[i]`` (``fields[i]``: its
+        :meth:`fields`). One loop for all models: a batch of draws is dominated by ``mj_setConst`` (a few
+        microseconds a model), so the Python around it is kept to the assignments."""
+        fields = [self.fields(model) for model in models] if fields is None else fields
+        indices, geom_size_rows, set_const = self._indices, self._geom_size_rows, mujoco.mj_setConst
+        for model, model_fields, row_values in zip(models, fields, values, strict=True):
+            for field, index, value in zip(model_fields, indices, row_values, strict=True):
+                field[index] = value
+            for row in geom_size_rows:
+                model.geom_rbound[row] = float(np.linalg.norm(model.geom_size[row]))
+                model.geom_aabb[row, 3:] = model.geom_size[row]
+            set_const(model, scratch)
 
 
 def write_parameters(
@@ -167,8 +181,7 @@ class ModelPool:
             self._fields.append(self._writer.fields(model_copy))  # views, made once
         values = sample_parameters(dynamics, self.parameters, rng, n_copies)
         table = np.stack([values[p.name] for p in self.parameters], axis=1).tolist()  # (n_copies, n_parameters)
-        for model_copy, fields, row_values in zip(self._copies, self._fields, table, strict=False):
-            self._writer.write(model_copy, row_values, self._scratch, fields)
+        self._writer.write_many(self._copies[:n_copies], table, self._scratch, self._fields[:n_copies])
         return (self._copies[:n_copies] * -(-n // n_copies))[:n]  # rollout i: copy i mod n_copies
 
 
