@@ -150,15 +150,13 @@ def bench(
 
     planner = MPPIPlanner(model, horizon, n_samples, NOISE_COV, temperature=0.05, step_size=0.5, gamma=0.99, seed=0)
     sample_features = np.zeros((n_rollouts, model.feature_dim))
-    timed = {
-        "physics_limit": raw_rollout,
-        "planner": lambda: planner.plan(states, None, terminal_cost),
-        "parameter_draws": (lambda: model.models_for(n_rollouts)) if is_task else None,
-        "q_network": lambda: terminal_cost(sample_features, actions[:, -1]),
-    }
+    timed = {"physics_limit": raw_rollout, "planner": lambda: planner.plan(states, None, terminal_cost)}
+    if is_task:
+        timed["parameter_draws"] = lambda: model.models_for(n_rollouts)
+    timed["q_network"] = lambda: terminal_cost(sample_features, actions[:, -1])
     with rollout.Rollout(nthread=n_threads if n_threads > 1 else 0) as pool:
         raw_rollout(skip_checks=False)  # the arguments checked once, as the planner does for each batch shape
-        seconds = interleaved_seconds({name: f for name, f in timed.items() if f is not None}, repeats, rounds)
+        seconds = interleaved_seconds(timed, repeats, rounds)
     raw, planned = np.median(seconds["physics_limit"]), np.median(seconds["planner"])
     draws = np.median(seconds["parameter_draws"]) if is_task else 0.0
     q_network = np.median(seconds["q_network"])

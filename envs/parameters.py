@@ -181,8 +181,9 @@ class ModelPool:
             self._fields.append(self._writer.fields(model_copy))  # views, made once
         values = sample_parameters(dynamics, self.parameters, rng, n_copies)
         table = np.stack([values[p.name] for p in self.parameters], axis=1).tolist()  # (n_copies, n_parameters)
-        self._writer.write_many(self._copies[:n_copies], table, self._scratch, self._fields[:n_copies])
-        return (self._copies[:n_copies] * -(-n // n_copies))[:n]  # rollout i: copy i mod n_copies
+        copies = self._copies[:n_copies]
+        self._writer.write_many(copies, table, self._scratch, self._fields[:n_copies])
+        return (copies * -(-n // n_copies))[:n]  # rollout i: copy i mod n_copies
 
 
 class EnvDynamics:
