@@ -17,7 +17,8 @@ Each timing is the median over ``--rounds`` rounds, in this one run, of its medi
 the limit, the planner and the parts below take their rounds in turn, and the ratio is the median of the rounds'
 ratios (a shared machine's speed drifts by 10 to 20 % within a minute, which timing one whole block after the other
 mistook for overhead). Where the planner's time goes is printed per call: the physics limit's rollout, the parameter
-draws (``models_for``: fresh values and ``mj_setConst`` for every rollout, under biased dynamics), the Q-network on
+draws (``models_for``: fresh values and ``mj_setConst`` for every rollout under biased dynamics, or for the share
+``--redraw-fraction`` of them), the Q-network on
 the E * N samples, and the rest (sampling, control mapping, costs, features, weights).
 
     python benchmarks/bench_mujoco.py --repeats 20
@@ -98,9 +99,11 @@ def bench(
     rounds: int,
     dynamics: str,
     max_model_copies: int | None = None,
+    redraw_fraction: float = 1.0,
 ) -> dict:
     # An mpq_envs task plans on its model with these dynamics ("biased": a parameter draw per rollout, as MPQ does).
-    env = gym.make(env_id, **({"dynamics": dynamics} if env_id.startswith("MPQ/") else {}))
+    task_kwargs = {"dynamics": dynamics, "redraw_fraction": redraw_fraction}
+    env = gym.make(env_id, **(task_kwargs if env_id.startswith("MPQ/") else {}))
     env.reset(seed=0)
     is_task = hasattr(env.unwrapped, "make_model")  # an mpq_envs task: its own model (biased: a draw per rollout)
     model = env.unwrapped.make_model(seed=0) if is_task else ForwardProgressModel(env, n_threads)
@@ -205,6 +208,12 @@ def main() -> None:
         default=None,
         help="mpq_envs tasks: MjModel copies drawn per call (default: the task's)",
     )
+    parser.add_argument(
+        "--redraw-fraction",
+        type=float,
+        default=1.0,
+        help="mpq_envs tasks: the share of each call's parameter draws that are new (1: all, the default)",
+    )
     args = parser.parse_args()
     torch.set_num_threads(args.torch_threads)
     rows = [
@@ -218,11 +227,13 @@ def main() -> None:
             args.rounds,
             args.dynamics,
             args.max_model_copies,
+            args.redraw_fraction,
         )
         for threads in sorted({1, default_thread_count()})
     ]
     batch = f"E={args.states} states x N={args.samples} samples x H={args.horizon} env steps"
-    print(f"{args.env} ({args.dynamics}): {batch}, {platform.machine()}")
+    redraws = f", redraw fraction {args.redraw_fraction:g}" if args.redraw_fraction != 1 else ""
+    print(f"{args.env} ({args.dynamics}{redraws}): {batch}, {platform.machine()}")
     for row in rows:
         fallback = row["clone_and_step_steps_per_s"]
         print(

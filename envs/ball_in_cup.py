@@ -18,7 +18,7 @@ import numpy as np
 from gymnasium import spaces
 
 from mpq_envs.mujoco_model import MujocoModel, get_state, qpos_index, qvel_index, set_state
-from mpq_envs.parameters import EnvDynamics, Parameter
+from mpq_envs.parameters import EnvDynamics, Parameter, check_redraw_fraction
 
 FRAME_SKIP = 2  # physics steps of 0.01 s per env step of 0.02 s
 CUP_HEIGHT = 0.6  # world z of the cup body at cup_z = 0
@@ -128,9 +128,25 @@ class BallInCupModel(MujocoModel):
     """Batched ball-in-cup: cost 1 unless the reached state has the ball in the cup; a parameter draw per rollout
     when ``dynamics="biased"``."""
 
-    def __init__(self, dynamics: str | dict[str, float] = "biased", n_threads: int | None = None, seed: int | None = None):
+    def __init__(
+        self,
+        dynamics: str | dict[str, float] = "biased",
+        n_threads: int | None = None,
+        seed: int | None = None,
+        redraw_fraction: float = 1.0,
+    ):
         model = build_model()
-        super().__init__(model, FRAME_SKIP, action_space(), 12, n_threads, seed, parameters=PARAMETERS, dynamics=dynamics)
+        super().__init__(
+            model,
+            FRAME_SKIP,
+            action_space(),
+            12,
+            n_threads,
+            seed,
+            parameters=PARAMETERS,
+            dynamics=dynamics,
+            redraw_fraction=redraw_fraction,
+        )
         self.layout = StateLayout(model)
 
     def step_costs(self, next_states, next_sensordata, actions):
@@ -154,11 +170,21 @@ class BallInCupSparseEnv(gym.Env):
         string stiffness drawn from Table 1's biased ranges at every reset) or a dict such as ``{"ball_mass": 0.1}``
     :param resample: when ``"biased"`` parameters are drawn: ``"reset"`` (once per episode) or ``"step"`` (every
         step: domain randomization, the simulated experience of the paper's MPQ-DR)
+    :param redraw_fraction: for the planner's model (:meth:`make_model`) under ``"biased"`` dynamics, the fraction
+        of each planning call's parameter draws that are new: 1 (the default) a fresh draw for every rollout; less
+        reuses earlier draws, picked at random, and saves their ``mj_setConst`` (:class:`mpq_envs.parameters.ModelPool`)
     """
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 50}
 
-    def __init__(self, dynamics: str | dict[str, float] = "true", render_mode: str | None = None, resample: str = "reset"):
+    def __init__(
+        self,
+        dynamics: str | dict[str, float] = "true",
+        render_mode: str | None = None,
+        resample: str = "reset",
+        redraw_fraction: float = 1.0,
+    ):
+        self.redraw_fraction = check_redraw_fraction(redraw_fraction)
         self.render_mode = render_mode
         self.model = build_model()
         self.data = mujoco.MjData(self.model)
@@ -176,7 +202,7 @@ class BallInCupSparseEnv(gym.Env):
         self._renderer: mujoco.Renderer | None = None
 
     def make_model(self, seed: int | None = None) -> BallInCupModel:
-        return BallInCupModel(self.dynamics, seed=seed)
+        return BallInCupModel(self.dynamics, seed=seed, redraw_fraction=self.redraw_fraction)
 
     def _obs(self) -> dict[str, np.ndarray]:
         state = get_state(self.model, self.data)

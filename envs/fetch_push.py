@@ -33,7 +33,7 @@ from mpq_envs.mujoco_model import (
     sensor_slices,
     set_state,
 )
-from mpq_envs.parameters import EnvDynamics, Parameter
+from mpq_envs.parameters import EnvDynamics, Parameter, check_redraw_fraction
 
 PUSH_XML = os.path.join(os.path.dirname(gymnasium_robotics.envs.__file__), "assets", MODEL_XML_PATH)
 FRAME_SKIP = 20  # gymnasium-robotics' n_substeps: an env step is 0.04 s
@@ -140,10 +140,26 @@ class FetchPushModel(MujocoModel):
 
     control_spec = mujoco.mjtState.mjSTATE_MOCAP_POS.value | mujoco.mjtState.mjSTATE_MOCAP_QUAT.value
 
-    def __init__(self, dynamics: str | dict[str, float] = "biased", n_threads: int | None = None, seed: int | None = None):
+    def __init__(
+        self,
+        dynamics: str | dict[str, float] = "biased",
+        n_threads: int | None = None,
+        seed: int | None = None,
+        redraw_fraction: float = 1.0,
+    ):
         model = build_model()
         super().__init__(
-            model, FRAME_SKIP, action_space(), FEATURE_DIM, n_threads, seed, GOAL_DIM, PARAMETERS, dynamics, MAX_MODEL_COPIES
+            model,
+            FRAME_SKIP,
+            action_space(),
+            FEATURE_DIM,
+            n_threads,
+            seed,
+            GOAL_DIM,
+            PARAMETERS,
+            dynamics,
+            MAX_MODEL_COPIES,
+            redraw_fraction,
         )
         self.layout = FetchLayout(model)
 
@@ -206,11 +222,21 @@ class FetchPushBlockEnv(gym.Env):
         ``{"block_mass": 1.0}``
     :param resample: when ``"biased"`` parameters are drawn: ``"reset"`` or ``"step"`` (domain randomization)
     :param render_mode: ``"rgb_array"`` or None
+    :param redraw_fraction: for the planner's model (:meth:`make_model`) under ``"biased"`` dynamics, the fraction
+        of each planning call's parameter draws that are new: 1 (the default) a fresh draw for every rollout; less
+        reuses earlier draws, picked at random, and saves their ``mj_setConst`` (:class:`mpq_envs.parameters.ModelPool`)
     """
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 25}
 
-    def __init__(self, dynamics: str | dict[str, float] = "true", resample: str = "reset", render_mode: str | None = None):
+    def __init__(
+        self,
+        dynamics: str | dict[str, float] = "true",
+        resample: str = "reset",
+        render_mode: str | None = None,
+        redraw_fraction: float = 1.0,
+    ):
+        self.redraw_fraction = check_redraw_fraction(redraw_fraction)
         self.render_mode = render_mode
         self.fetch = _FetchPushWithSensors(reward_type="dense", render_mode=render_mode)
         self.model, self.data = self.fetch.model, self.fetch.data
@@ -226,7 +252,7 @@ class FetchPushBlockEnv(gym.Env):
         )
 
     def make_model(self, seed: int | None = None) -> FetchPushModel:
-        return FetchPushModel(self.dynamics, seed=seed)
+        return FetchPushModel(self.dynamics, seed=seed, redraw_fraction=self.redraw_fraction)
 
     def _state(self) -> np.ndarray:
         return np.concatenate([get_state(self.model, self.data), self.fetch.goal])

@@ -35,7 +35,7 @@ from mpq_envs.mujoco_model import (
     sensor_slices,
     set_state,
 )
-from mpq_envs.parameters import EnvDynamics, Parameter, write_parameters
+from mpq_envs.parameters import EnvDynamics, Parameter, check_redraw_fraction, write_parameters
 
 FRANKA_ASSETS = os.path.join(os.path.dirname(gymnasium_robotics.envs.__file__), "assets", "kitchen_franka", "franka_assets")
 FRAME_SKIP = 10
@@ -210,10 +210,26 @@ class FrankaDrawerModel(MujocoModel):
     """Batched FrankaDrawerOpen, open loop in one ``mujoco.rollout`` call; a damping and frictionloss draw per
     rollout when ``dynamics="biased"``."""
 
-    def __init__(self, dynamics: str | dict[str, float] = "biased", n_threads: int | None = None, seed: int | None = None):
+    def __init__(
+        self,
+        dynamics: str | dict[str, float] = "biased",
+        n_threads: int | None = None,
+        seed: int | None = None,
+        redraw_fraction: float = 1.0,
+    ):
         model = build_model()
         super().__init__(
-            model, FRAME_SKIP, action_space(), FEATURE_DIM, n_threads, seed, 0, PARAMETERS, dynamics, MAX_MODEL_COPIES
+            model,
+            FRAME_SKIP,
+            action_space(),
+            FEATURE_DIM,
+            n_threads,
+            seed,
+            0,
+            PARAMETERS,
+            dynamics,
+            MAX_MODEL_COPIES,
+            redraw_fraction,
         )
         self.layout = FrankaLayout(model)
 
@@ -239,6 +255,9 @@ class FrankaDrawerOpenEnv(gym.Env):
     :param render_mode: ``"rgb_array"`` or None
     :param start_noise: half-width (rad) of the uniform draw of each arm joint about the pose facing the drawer at
         every reset; larger values start the hand farther from the handle (a harder task)
+    :param redraw_fraction: for the planner's model (:meth:`make_model`) under ``"biased"`` dynamics, the fraction
+        of each planning call's parameter draws that are new: 1 (the default) a fresh draw for every rollout; less
+        reuses earlier draws, picked at random, and saves their ``mj_setConst`` (:class:`mpq_envs.parameters.ModelPool`)
     """
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 25}
@@ -249,10 +268,12 @@ class FrankaDrawerOpenEnv(gym.Env):
         resample: str = "reset",
         render_mode: str | None = None,
         start_noise: float = START_NOISE,
+        redraw_fraction: float = 1.0,
     ):
         if not 0 <= start_noise <= np.pi:
             raise ValueError(f"start_noise (rad, about the nominal arm pose) must be in [0, pi], got {start_noise}")
         self.start_noise = float(start_noise)
+        self.redraw_fraction = check_redraw_fraction(redraw_fraction)
         self.render_mode = render_mode
         self.model = build_model()
         self.data = mujoco.MjData(self.model)
@@ -270,7 +291,7 @@ class FrankaDrawerOpenEnv(gym.Env):
         self._renderer: mujoco.Renderer | None = None
 
     def make_model(self, seed: int | None = None) -> FrankaDrawerModel:
-        return FrankaDrawerModel(self.dynamics, seed=seed)
+        return FrankaDrawerModel(self.dynamics, seed=seed, redraw_fraction=self.redraw_fraction)
 
     def _obs(self) -> dict[str, np.ndarray]:
         state = get_state(self.model, self.data)

@@ -92,6 +92,9 @@ class MujocoModel:
     :param parameters: the task's dynamics parameters (:mod:`mpq_envs.parameters`)
     :param dynamics: ``"true"``, ``"biased"`` (a fresh draw for every rollout of every call) or explicit values
     :param max_model_copies: MjModel copies kept for per-rollout draws (larger batches share the call's draws)
+    :param redraw_fraction: under ``"biased"`` dynamics, the fraction of each call's draws that are new, in (0, 1]; the
+        others are earlier draws reused at random (:class:`~mpq_envs.parameters.ModelPool`). 1, the default, draws
+        afresh for every rollout; less saves ``mj_setConst`` work where it rivals the physics (BallInCupSparse)
     :param extra_state_dim: entries the task appends to the physics state that the physics does not change (a goal):
         the state is then [full physics state, extra], and costs and features see the extra entries unchanged
     """
@@ -108,6 +111,7 @@ class MujocoModel:
         parameters: Sequence[Parameter] = (),
         dynamics: str | dict[str, float] = "true",
         max_model_copies: int = 512,
+        redraw_fraction: float = 1.0,
     ):
         if frame_skip < 1:
             raise ValueError(f"frame_skip must be >= 1, got {frame_skip}")
@@ -121,7 +125,7 @@ class MujocoModel:
         self.n_threads = default_thread_count() if n_threads is None else int(n_threads)
         self.rng = np.random.default_rng(seed)
         self.dynamics = parse_dynamics(dynamics, parameters)
-        self.pool = ModelPool(model, parameters, max_models=max_model_copies) if parameters else None
+        self.pool = ModelPool(model, parameters, max_model_copies, redraw_fraction) if parameters else None
         if self.dynamics != "true":  # explicit values (and a first draw for "biased"): in the shared model
             values = sample_parameters(self.dynamics, parameters, self.rng, 1)
             write_parameters(model, parameters, {name: v[0] for name, v in values.items()}, mujoco.MjData(model))

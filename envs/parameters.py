@@ -8,6 +8,7 @@ clipped to the floor.
 from __future__ import annotations
 
 import copy
+import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 
@@ -72,6 +73,16 @@ def check_resample(resample: str) -> str:
     if resample not in ("reset", "step"):
         raise ValueError(f"resample must be 'reset' or 'step' (domain randomization), got {resample!r}")
     return resample
+
+
+def check_redraw_fraction(redraw_fraction: float) -> float:
+    """The fraction of a planning call's parameter draws that are new (:class:`ModelPool`): in (0, 1]."""
+    if not 0 < redraw_fraction <= 1:
+        raise ValueError(
+            f"redraw_fraction must be in (0, 1] (1: a fresh parameter draw for every rollout of every planning call; "
+            f"smaller: reuse earlier draws, faster for small models), got {redraw_fraction}"
+        )
+    return float(redraw_fraction)
 
 
 def parse_dynamics(dynamics: str | dict[str, float], parameters: Sequence[Parameter]) -> str | dict[str, float]:
@@ -158,13 +169,27 @@ def write_parameters(
 class ModelPool:
     """MjModel copies with their own parameters, for one MuJoCo rollout each.
 
-    ``models(n)`` redraws the parameters of ``min(n, max_models)`` copies; when more rollouts than copies are asked
-    for, rollout i takes copy i mod max_models, so that every rollout gets a draw of this call and any max_models
-    consecutive rollouts (the N samples of one start state in a batch of targets) have distinct draws. The copies
-    are made once and reused, so a call costs a few array writes per copy, not model copies.
+    ``models(n)`` hands out ``min(n, max_models)`` distinct copies; when more rollouts than copies are asked for,
+    rollout i takes copy i mod max_models, so that any max_models consecutive rollouts (the N samples of one start
+    state in a batch of targets) have distinct draws. The copies are made once and reused, so a call costs a few
+    array writes and one ``mj_setConst`` per redrawn copy, not model copies.
+
+    With ``redraw_fraction`` 1 (the default) every copy handed out is redrawn: a fresh draw for every rollout of every
+    call. A smaller fraction f trades freshness for speed where ``mj_setConst`` rivals the physics (small models,
+    large batches): each call picks its copies at random from all it has made and redraws only ``ceil(f * n)`` of
+    them; the others keep the draws of earlier calls. Every rollout's parameters are still a draw from the same
+    distribution, but a call shares draws with the calls before it.
+
+    :param model: the template (its layout; its parameter values are overwritten in the copies)
+    :param parameters: the parameters each copy draws
+    :param max_models: the most copies (a batch of more rollouts shares them)
+    :param redraw_fraction: in (0, 1], the fraction of each call's copies that get new values
     """
 
-    def __init__(self, model: mujoco.MjModel, parameters: Sequence[Parameter], max_models: int = 512):
+    def __init__(
+        self, model: mujoco.MjModel, parameters: Sequence[Parameter], max_models: int = 512, redraw_fraction: float = 1.0
+    ):
+        self.redraw_fraction = check_redraw_fraction(redraw_fraction)
         self.template = model
         self.parameters = list(parameters)
         self.max_models = int(max_models)
@@ -175,15 +200,27 @@ class ModelPool:
 
     def models(self, dynamics: str | dict[str, float], rng: np.random.Generator, n: int) -> list[mujoco.MjModel]:
         n_copies = min(n, self.max_models)
+        n_made = len(self._copies)
         while len(self._copies) < n_copies:
             model_copy = copy.copy(self.template)  # an independent MjModel (mj_copyModel)
             self._copies.append(model_copy)
             self._fields.append(self._writer.fields(model_copy))  # views, made once
-        values = sample_parameters(dynamics, self.parameters, rng, n_copies)
-        table = np.stack([values[p.name] for p in self.parameters], axis=1).tolist()  # (n_copies, n_parameters)
-        copies = self._copies[:n_copies]
-        self._writer.write_many(copies, table, self._scratch, self._fields[:n_copies])
+        if self.redraw_fraction == 1.0:
+            copies = self._copies[:n_copies]
+            self._redraw(copies, self._fields[:n_copies], dynamics, rng)
+        else:
+            chosen = rng.permutation(len(self._copies))[:n_copies].tolist()
+            n_redrawn = math.ceil(self.redraw_fraction * n_copies)
+            # Copies made in this call have no draw yet; they are all chosen, since the pool only grows to n_copies.
+            redrawn = chosen[:n_redrawn] + [i for i in chosen[n_redrawn:] if i >= n_made]
+            self._redraw([self._copies[i] for i in redrawn], [self._fields[i] for i in redrawn], dynamics, rng)
+            copies = [self._copies[i] for i in chosen]
         return (copies * -(-n // n_copies))[:n]  # rollout i: copy i mod n_copies
+
+    def _redraw(self, copies: list[mujoco.MjModel], fields: list[list[np.ndarray]], dynamics, rng) -> None:
+        values = sample_parameters(dynamics, self.parameters, rng, len(copies))
+        table = np.stack([values[p.name] for p in self.parameters], axis=1).tolist()  # (n_redrawn, n_parameters)
+        self._writer.write_many(copies, table, self._scratch, fields)
 
 
 class EnvDynamics:

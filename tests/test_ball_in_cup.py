@@ -93,16 +93,54 @@ def test_paper_parameters_and_biased_ranges():
     assert len(set(again)) == 200 and not set(again) & set(first_masses)
 
 
-def test_a_target_batch_shares_draws_but_never_within_one_start_state():
-    n_states, n_samples, max_copies = 10, 36, 50  # 360 rollouts, 50 fresh draws
+@pytest.mark.parametrize("redraw_fraction", [1.0, 0.1])
+def test_a_target_batch_shares_draws_but_never_within_one_start_state(redraw_fraction):
+    n_states, n_samples, max_copies = 10, 36, 50  # 360 rollouts, 50 draws
     model = MujocoModel(
-        build_model(), 2, action_space(), 12, seed=0, parameters=PARAMETERS, dynamics="biased", max_model_copies=max_copies
+        build_model(),
+        2,
+        action_space(),
+        12,
+        seed=0,
+        parameters=PARAMETERS,
+        dynamics="biased",
+        max_model_copies=max_copies,
+        redraw_fraction=redraw_fraction,
     )
-    models = model.models_for(n_states * n_samples)
-    assert len(models) == n_states * n_samples and len({id(m) for m in models}) == max_copies
-    for state in range(n_states):  # the planner's rollouts are state-major: N consecutive samples per start state
-        block = models[state * n_samples : (state + 1) * n_samples]
-        assert len({id(m) for m in block}) == n_samples
+    for _ in range(2):  # the first call makes the copies, the second reuses them
+        models = model.models_for(n_states * n_samples)
+        assert len(models) == n_states * n_samples and len({id(m) for m in models}) == max_copies
+        for state in range(n_states):  # the planner's rollouts are state-major: N consecutive samples per start state
+            block = models[state * n_samples : (state + 1) * n_samples]
+            assert len({id(m) for m in block}) == n_samples
+
+
+def ball_masses(models) -> list[float]:
+    ball = models[0].body("ball").id
+    return [float(m.body_mass[ball]) for m in models]
+
+
+def test_a_redraw_fraction_renews_that_share_of_each_call_and_reuses_the_rest_at_random():
+    model = BallInCupSparseEnv(dynamics="biased", redraw_fraction=0.25).make_model(seed=0)
+    (mass,) = [p for p in PARAMETERS if p.name == "ball_mass"]
+    first = ball_masses(model.models_for(200))
+    assert len(set(first)) == 200  # the copies made by a call are all drawn, none keeps the template's value
+    second = ball_masses(model.models_for(200))
+    assert len(set(second)) == 200 and len(set(second) - set(first)) == 50  # ceil(0.25 * 200) new draws
+    reused = [m for m in second if m in first]
+    assert reused != [m for m in first if m in second]  # picked at random, not in the order of the last call
+    command = ball_masses(model.models_for(36))  # one planning command: 36 of the 200 copies, 9 of them redrawn
+    assert len(set(command)) == 36 and len(set(command) - set(second)) == 9
+    assert all(mass.biased_range[0] <= m <= mass.biased_range[1] for m in first + second + command)
+
+
+@pytest.mark.parametrize("env_id", ["MPQ/BallInCupSparse-v0", "MPQ/FetchPushBlock-v0", "MPQ/FrankaDrawerOpen-v0"])
+def test_every_task_passes_its_redraw_fraction_to_its_model_and_refuses_a_bad_one(env_id):
+    assert gym.make(env_id, dynamics="biased", redraw_fraction=0.5).unwrapped.make_model().pool.redraw_fraction == 0.5
+    assert gym.make(env_id).unwrapped.make_model().pool.redraw_fraction == 1.0  # fresh draws unless asked
+    for bad in (0.0, 1.5):
+        with pytest.raises(ValueError, match=r"redraw_fraction must be in \(0, 1\]"):
+            gym.make(env_id, redraw_fraction=bad)
 
 
 @pytest.mark.parametrize("parameter", [p for p in PARAMETERS], ids=lambda p: p.name)

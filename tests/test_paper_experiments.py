@@ -66,6 +66,16 @@ def test_env_kwargs_reach_the_real_system(tmp_path):
     assert wrong.returncode != 0 and "Unknown parameters ['cup_mass']" in wrong.stderr
 
 
+def test_model_env_kwargs_reach_the_planners_model_only(tmp_path):
+    ran = paper_experiments("fig3", *TINY, "--agents", "mppi", "--model-env-kwargs", '{"redraw_fraction": 0.5}',
+                            "--out", str(tmp_path))  # fmt: skip
+    assert ran.returncode == 0, ran.stderr
+    # Refused by the model env the planner builds: the real system never sees these kwargs.
+    wrong = paper_experiments("fig3", *TINY, "--agents", "mppi", "--model-env-kwargs", '{"redraw_fraction": 2}',
+                              "--out", str(tmp_path / "wrong"))  # fmt: skip
+    assert wrong.returncode != 0 and "redraw_fraction must be in (0, 1]" in wrong.stderr
+
+
 def test_an_interrupted_run_resumes_from_its_checkpoint(tmp_path):
     assert paper_experiments("table2", *TINY, "--agents", "mpq", "--out", str(tmp_path)).returncode == 0
     (tmp_path / "runs" / "mpq_h1_seed0.json").unlink()  # as if stopped after its last checkpoint (episode 1)
