@@ -126,27 +126,13 @@ class StateLayout:
 
 class BallInCupModel(MujocoModel):
     """Batched ball-in-cup: cost 1 unless the reached state has the ball in the cup; a parameter draw per rollout
-    when ``dynamics="biased"``."""
+    when ``dynamics="biased"``.
 
-    def __init__(
-        self,
-        dynamics: str | dict[str, float] = "biased",
-        n_threads: int | None = None,
-        seed: int | None = None,
-        redraw_fraction: float = 1.0,
-    ):
+    ``options`` go to :class:`~mpq_envs.mujoco_model.MujocoModel`: ``n_threads``, ``seed``, ``redraw_fraction``."""
+
+    def __init__(self, dynamics: str | dict[str, float] = "biased", **options):
         model = build_model()
-        super().__init__(
-            model,
-            FRAME_SKIP,
-            action_space(),
-            12,
-            n_threads,
-            seed,
-            parameters=PARAMETERS,
-            dynamics=dynamics,
-            redraw_fraction=redraw_fraction,
-        )
+        super().__init__(model, FRAME_SKIP, action_space(), 12, parameters=PARAMETERS, dynamics=dynamics, **options)
         self.layout = StateLayout(model)
 
     def step_costs(self, next_states, next_sensordata, actions):

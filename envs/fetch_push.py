@@ -136,30 +136,24 @@ def action_space() -> spaces.Box:
 class FetchPushModel(MujocoModel):
     """Batched FetchPushBlock: each env step sets the mocap from the gripper pose the previous step reached, so the
     H env steps are H ``mujoco.rollout`` calls (each threaded over the batch); cost = block-to-goal distance; a block
-    parameter draw per rollout when ``dynamics="biased"``."""
+    parameter draw per rollout when ``dynamics="biased"``.
+
+    ``options`` go to :class:`~mpq_envs.mujoco_model.MujocoModel`: ``n_threads``, ``seed``, ``redraw_fraction``."""
 
     control_spec = mujoco.mjtState.mjSTATE_MOCAP_POS.value | mujoco.mjtState.mjSTATE_MOCAP_QUAT.value
 
-    def __init__(
-        self,
-        dynamics: str | dict[str, float] = "biased",
-        n_threads: int | None = None,
-        seed: int | None = None,
-        redraw_fraction: float = 1.0,
-    ):
+    def __init__(self, dynamics: str | dict[str, float] = "biased", **options):
         model = build_model()
         super().__init__(
             model,
             FRAME_SKIP,
             action_space(),
             FEATURE_DIM,
-            n_threads,
-            seed,
-            GOAL_DIM,
-            PARAMETERS,
-            dynamics,
-            MAX_MODEL_COPIES,
-            redraw_fraction,
+            extra_state_dim=GOAL_DIM,
+            parameters=PARAMETERS,
+            dynamics=dynamics,
+            max_model_copies=MAX_MODEL_COPIES,
+            **options,
         )
         self.layout = FetchLayout(model)
 

@@ -208,28 +208,21 @@ def joint_controls(actions: np.ndarray) -> np.ndarray:
 
 class FrankaDrawerModel(MujocoModel):
     """Batched FrankaDrawerOpen, open loop in one ``mujoco.rollout`` call; a damping and frictionloss draw per
-    rollout when ``dynamics="biased"``."""
+    rollout when ``dynamics="biased"``.
 
-    def __init__(
-        self,
-        dynamics: str | dict[str, float] = "biased",
-        n_threads: int | None = None,
-        seed: int | None = None,
-        redraw_fraction: float = 1.0,
-    ):
+    ``options`` go to :class:`~mpq_envs.mujoco_model.MujocoModel`: ``n_threads``, ``seed``, ``redraw_fraction``."""
+
+    def __init__(self, dynamics: str | dict[str, float] = "biased", **options):
         model = build_model()
         super().__init__(
             model,
             FRAME_SKIP,
             action_space(),
             FEATURE_DIM,
-            n_threads,
-            seed,
-            0,
-            PARAMETERS,
-            dynamics,
-            MAX_MODEL_COPIES,
-            redraw_fraction,
+            parameters=PARAMETERS,
+            dynamics=dynamics,
+            max_model_copies=MAX_MODEL_COPIES,
+            **options,
         )
         self.layout = FrankaLayout(model)
 

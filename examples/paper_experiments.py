@@ -330,8 +330,8 @@ def main() -> None:
     parser.add_argument("--env", default="MPQ/BallInCupSparse-v0")
     parser.add_argument("--env-kwargs", type=json.loads, default={}, help="JSON dict for the real system's env (training "
                         "and tests; the planner's model is the task's), e.g. '{\"start_noise\": 1.0}'")  # fmt: skip
-    parser.add_argument("--model-env-kwargs", type=json.loads, default={}, help="JSON dict added to the planner's model "
-                        "env kwargs (dynamics: biased, or true for *_true agents), e.g. '{\"redraw_fraction\": 0.1}'")  # fmt: skip
+    parser.add_argument("--model-env-kwargs", type=json.loads, default={}, help="JSON dict added to the planner's "
+                        "model env kwargs (dynamics biased; true for *_true), e.g. '{\"redraw_fraction\": 0.1}'")  # fmt: skip
     parser.add_argument("--seeds", type=int, nargs="+", default=[0, 1])
     parser.add_argument("--episodes", type=int, default=30, help="training episodes")
     parser.add_argument("--agents", nargs="+", default=None, help="some of the experiment's agents (default: all)")
