@@ -217,7 +217,13 @@ class ModelPool:
             copies = [self._copies[i] for i in chosen]
         return (copies * -(-n // n_copies))[:n]  # rollout i: copy i mod n_copies
 
-    def _redraw(self, copies: list[mujoco.MjModel], fields: list[list[np.ndarray]], dynamics, rng) -> None:
+    def _redraw(
+        self,
+        copies: list[mujoco.MjModel],
+        fields: list[list[np.ndarray]],
+        dynamics: str | dict[str, float],
+        rng: np.random.Generator,
+    ) -> None:
         values = sample_parameters(dynamics, self.parameters, rng, len(copies))
         table = np.stack([values[p.name] for p in self.parameters], axis=1).tolist()  # (n_redrawn, n_parameters)
         self._writer.write_many(copies, table, self._scratch, fields)
