@@ -177,7 +177,7 @@ class ModelPool:
     With ``redraw_fraction`` 1 (the default) every copy handed out is redrawn: a fresh draw for every rollout of every
     call. A smaller fraction f trades freshness for speed where ``mj_setConst`` rivals the physics (small models,
     large batches): each call picks its copies at random from all it has made and redraws only ``ceil(f * n)`` of
-    them; the others keep the draws of earlier calls. Every rollout's parameters are still a draw from the same
+    them (all of them in a call that makes new copies); the others keep the draws of earlier calls. Every rollout's parameters are still a draw from the same
     distribution, but a call shares draws with the calls before it.
 
     :param model: the template (its layout; its parameter values are overwritten in the copies)
@@ -200,7 +200,7 @@ class ModelPool:
 
     def models(self, dynamics: str | dict[str, float], rng: np.random.Generator, n: int) -> list[mujoco.MjModel]:
         n_copies = min(n, self.max_models)
-        n_made = len(self._copies)
+        grows = len(self._copies) < n_copies
         while len(self._copies) < n_copies:
             model_copy = copy.copy(self.template)  # an independent MjModel (mj_copyModel)
             self._copies.append(model_copy)
@@ -210,9 +210,8 @@ class ModelPool:
             self._redraw(copies, self._fields[:n_copies], dynamics, rng)
         else:
             chosen = rng.permutation(len(self._copies))[:n_copies].tolist()
-            n_redrawn = math.ceil(self.redraw_fraction * n_copies)
-            # Copies made in this call have no draw yet; they are all chosen, since the pool only grows to n_copies.
-            redrawn = chosen[:n_redrawn] + [i for i in chosen[n_redrawn:] if i >= n_made]
+            # A call that makes copies draws all it hands out: the new ones still carry the template's values.
+            redrawn = chosen if grows else chosen[: math.ceil(self.redraw_fraction * n_copies)]
             self._redraw([self._copies[i] for i in redrawn], [self._fields[i] for i in redrawn], dynamics, rng)
             copies = [self._copies[i] for i in chosen]
         return (copies * -(-n // n_copies))[:n]  # rollout i: copy i mod n_copies
