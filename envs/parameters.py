@@ -177,8 +177,8 @@ class ModelPool:
     With ``redraw_fraction`` 1 (the default) every copy handed out is redrawn: a fresh draw for every rollout of every
     call. A smaller fraction f trades freshness for speed where ``mj_setConst`` rivals the physics (small models,
     large batches): each call picks its copies at random from all it has made and redraws only ``ceil(f * n)`` of
-    them (all of them in a call that makes new copies); the others keep the draws of earlier calls. Every rollout's parameters are still a draw from the same
-    distribution, but a call shares draws with the calls before it.
+    them (all of them in a call that makes new copies); the others keep the draws of earlier calls. Every rollout's
+    parameters are still a draw from the same distribution, but a call shares draws with the calls before it.
 
     :param model: the template (its layout; its parameter values are overwritten in the copies)
     :param parameters: the parameters each copy draws
