@@ -22,8 +22,9 @@ them, e.g. two commands side by side that write into one ``--out``; a last comma
 ``start_noise``; the planner's model is the task's own.
 
 Runs are resumable: each (agent, seed) is saved under ``--out`` when done and checkpointed (model, replay buffer,
-curve) every ``--checkpoint-every`` episodes; a rerun of the same command skips finished runs and continues
-interrupted ones. Writes ``results.json`` and ``<experiment>.png`` to ``--out``.
+curve) every ``--checkpoint-every`` episodes and at its end; a rerun of the same command skips finished runs and
+continues interrupted ones, and a rerun with more ``--episodes`` trains finished runs on from their end. Writes
+``results.json`` and ``<experiment>.png`` to ``--out``.
 """
 
 from __future__ import annotations
@@ -63,12 +64,14 @@ class Curve(BaseCallback):
     """Evaluates every ``eval_every`` episodes on fixed start states and checkpoints; the curve holds
     (episodes, success rate, mean cost, training wall-clock seconds). ``train_success`` records each training
     episode's ``info["is_success"]`` at its end (NaN where the env reports none): on a sparse task a handful of fixed
-    evaluation starts can stay flat while the training episodes show the learning."""
+    evaluation starts can stay flat while the training episodes show the learning. The evaluation at episode k
+    comes before the gradient steps that follow episode k; the final test, after the last ones."""
 
     def __init__(self, run: Run, progress: Progress):
         super().__init__()
         self.run, self.progress, self.wall_offset = run, progress, progress.wall_s
         self.start = time.perf_counter()
+        self.checkpointed = len(progress.train_success)  # the episodes of the checkpoint resumed from, if any
 
     def wall_s(self) -> float:
         return self.wall_offset + time.perf_counter() - self.start
@@ -91,13 +94,23 @@ class Curve(BaseCallback):
             if done:
                 self.progress.train_success.append(float(info.get("is_success", np.nan)))
         episodes = self.num_timesteps // self.run.episode_steps
-        if self.num_timesteps % self.run.episode_steps == 0:
-            if episodes % self.run.args.eval_every == 0:
-                self.evaluate()
-            if episodes % self.run.args.checkpoint_every == 0:
-                self.progress.wall_s = self.wall_s()
-                self.run.checkpoint(self.model, self.progress)
+        if self.num_timesteps % self.run.episode_steps == 0 and episodes % self.run.args.eval_every == 0:
+            self.evaluate()
         return True
+
+    def _on_rollout_start(self) -> None:
+        # SB3 trains between rollouts, so a checkpoint here holds the gradient steps after the episode just ended,
+        # and a resumed run takes as many as one run straight through.
+        episodes = self.num_timesteps // self.run.episode_steps
+        if self.num_timesteps % self.run.episode_steps == 0 and episodes % self.run.args.checkpoint_every == 0:
+            self.checkpoint()
+
+    def checkpoint(self) -> None:
+        episodes = self.num_timesteps // self.run.episode_steps
+        if episodes != self.checkpointed:
+            self.progress.wall_s = self.wall_s()
+            self.run.checkpoint(self.model, self.progress)
+            self.checkpointed = episodes
 
 
 @dataclass
@@ -184,7 +197,10 @@ class Run:
 
     def run(self) -> dict[str, Any]:
         if self.result_path.is_file():
-            return json.loads(self.result_path.read_text())
+            result = json.loads(self.result_path.read_text())
+            trained = result.get("train_success")  # results of older versions kept none: finished as they are
+            if self.agent.startswith("mppi") or trained is None or len(trained) >= self.args.episodes:
+                return result
         print(f"{self.name}", flush=True)
         if self.agent.startswith("mppi"):  # nothing learned: one evaluation
             start = time.perf_counter()
@@ -197,6 +213,7 @@ class Run:
             total = self.args.episodes * self.episode_steps
             model.learn(total - model.num_timesteps, callback=callback, reset_num_timesteps=False, progress_bar=True)
             callback.evaluate()
+            callback.checkpoint()  # the trained model, from which more --episodes continue
             start = time.perf_counter() - callback.wall_s()
             successes, costs = self.evaluate(model, self.test_seeds)
         result = {
@@ -208,6 +225,9 @@ class Run:
             "test_success": float(successes.mean()),
             "test_cost": float(costs.mean()),
             "test_episodes": len(successes),
+            "test_episode_successes": successes.tolist(),  # per start state, in the order of the test seeds
+            "test_episode_costs": costs.tolist(),
+            "gradient_steps": getattr(model, "_n_updates", 0),
             "wall_s": time.perf_counter() - start,
         }
         self.result_path.parent.mkdir(parents=True, exist_ok=True)

@@ -7,6 +7,8 @@ import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
+
 SCRIPT = Path(__file__).parents[1] / "examples" / "paper_experiments.py"
 # One training episode of H = 1 with two tiny minibatches: seconds per run.
 TINY = [
@@ -85,3 +87,20 @@ def test_an_interrupted_run_resumes_from_its_checkpoint(tmp_path):
     assert "mpq_h1_seed0: resuming at 200 steps" in resumed.stdout
     run = json.loads((tmp_path / "runs" / "mpq_h1_seed0.json").read_text())
     assert [point[0] for point in run["curve"]] == [0, 1, 2] and len(run["train_success"]) == 2
+
+
+def test_a_run_trained_on_in_two_commands_takes_the_gradient_steps_of_one_straight_run(tmp_path):
+    def with_episodes(n: int) -> list[str]:
+        return [*TINY[: TINY.index("--episodes") + 1], str(n), *TINY[TINY.index("--episodes") + 2 :]]
+
+    straight = paper_experiments("table2", *with_episodes(3), "--agents", "mpq", "--out", str(tmp_path / "straight"))
+    assert straight.returncode == 0, straight.stderr
+    for episodes in (2, 3):  # the second command trains the finished 2-episode run on from its end
+        split = paper_experiments("table2", *with_episodes(episodes), "--agents", "mpq", "--out", str(tmp_path / "split"))
+        assert split.returncode == 0, split.stderr
+    assert "mpq_h1_seed0: resuming at 400 steps" in split.stdout
+    runs = [json.loads((tmp_path / out / "runs" / "mpq_h1_seed0.json").read_text()) for out in ("straight", "split")]
+    assert runs[0]["gradient_steps"] == runs[1]["gradient_steps"] == 2 * 2  # after episodes 2 and 3: learning starts after 1
+    assert [point[0] for point in runs[1]["curve"]] == [0, 1, 2, 3] and len(runs[1]["train_success"]) == 3
+    assert np.mean(runs[1]["test_episode_successes"]) == runs[1]["test_success"]
+    assert np.mean(runs[1]["test_episode_costs"]) == runs[1]["test_cost"]
