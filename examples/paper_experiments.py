@@ -23,8 +23,9 @@ them, e.g. two commands side by side that write into one ``--out``; a last comma
 
 Runs are resumable: each (agent, seed) is saved under ``--out`` when done and checkpointed (model, replay buffer,
 curve) every ``--checkpoint-every`` episodes and at its end; a rerun of the same command skips finished runs and
-continues interrupted ones, and a rerun with more ``--episodes`` trains finished runs on from their end. Writes
-``results.json`` and ``<experiment>.png`` to ``--out``.
+continues interrupted ones, and a rerun with more ``--episodes`` trains finished runs on from their end (refusing
+those whose checkpoint is gone, e.g. result files copied in). Writes ``results.json`` and ``<experiment>.png`` to
+``--out``.
 """
 
 from __future__ import annotations
@@ -201,6 +202,11 @@ class Run:
             trained = result.get("train_success")  # results of older versions kept none: finished as they are
             if self.agent.startswith("mppi") or trained is None or len(trained) >= self.args.episodes:
                 return result
+            if not (self.checkpoint_dir / "curve.json").is_file():
+                raise SystemExit(
+                    f"{self.result_path} has {len(trained)} training episodes and no checkpoint in {self.checkpoint_dir} "
+                    f"to train on from: ask for --episodes {len(trained)}, or delete it to train anew"
+                )
         print(f"{self.name}", flush=True)
         if self.agent.startswith("mppi"):  # nothing learned: one evaluation
             start = time.perf_counter()

@@ -104,3 +104,13 @@ def test_a_run_trained_on_in_two_commands_takes_the_gradient_steps_of_one_straig
     assert [point[0] for point in runs[1]["curve"]] == [0, 1, 2, 3] and len(runs[1]["train_success"]) == 3
     assert np.mean(runs[1]["test_episode_successes"]) == runs[1]["test_success"]
     assert np.mean(runs[1]["test_episode_costs"]) == runs[1]["test_cost"]
+
+
+def test_a_finished_run_without_its_checkpoint_is_not_trained_anew_for_more_episodes(tmp_path):
+    assert paper_experiments("table2", *TINY, "--agents", "mpq", "--out", str(tmp_path)).returncode == 0
+    for saved in (tmp_path / "checkpoints" / "mpq_h1_seed0").iterdir():
+        saved.unlink()  # as for a result file copied from another folder
+    longer = [*TINY[: TINY.index("--episodes") + 1], "2", *TINY[TINY.index("--episodes") + 2 :]]
+    refused = paper_experiments("table2", *longer, "--agents", "mpq", "--out", str(tmp_path))
+    assert refused.returncode != 0 and "ask for --episodes 1, or delete it to train anew" in refused.stderr
+    assert json.loads((tmp_path / "runs" / "mpq_h1_seed0.json").read_text())["test_episodes"] == 1  # kept
