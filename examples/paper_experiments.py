@@ -74,11 +74,18 @@ class Curve(BaseCallback):
         self.start = time.perf_counter()
         self.checkpointed = len(progress.train_success)  # the episodes of the checkpoint resumed from, if any
 
+    @property
+    def episodes(self) -> int:
+        return self.num_timesteps // self.run.episode_steps
+
+    def at_episode_end(self, every: int) -> bool:
+        return self.num_timesteps % self.run.episode_steps == 0 and self.episodes % every == 0
+
     def wall_s(self) -> float:
         return self.wall_offset + time.perf_counter() - self.start
 
     def evaluate(self) -> None:
-        episodes = self.num_timesteps // self.run.episode_steps
+        episodes = self.episodes
         curve = self.progress.curve
         if curve and curve[-1][0] == episodes:
             return
@@ -94,24 +101,21 @@ class Curve(BaseCallback):
         for done, info in zip(self.locals["dones"], self.locals["infos"], strict=True):
             if done:
                 self.progress.train_success.append(float(info.get("is_success", np.nan)))
-        episodes = self.num_timesteps // self.run.episode_steps
-        if self.num_timesteps % self.run.episode_steps == 0 and episodes % self.run.args.eval_every == 0:
+        if self.at_episode_end(self.run.args.eval_every):
             self.evaluate()
         return True
 
     def _on_rollout_start(self) -> None:
         # SB3 trains between rollouts, so a checkpoint here holds the gradient steps after the episode just ended,
         # and a resumed run takes as many as one run straight through.
-        episodes = self.num_timesteps // self.run.episode_steps
-        if self.num_timesteps % self.run.episode_steps == 0 and episodes % self.run.args.checkpoint_every == 0:
+        if self.at_episode_end(self.run.args.checkpoint_every):
             self.checkpoint()
 
     def checkpoint(self) -> None:
-        episodes = self.num_timesteps // self.run.episode_steps
-        if episodes != self.checkpointed:
+        if self.episodes != self.checkpointed:
             self.progress.wall_s = self.wall_s()
             self.run.checkpoint(self.model, self.progress)
-            self.checkpointed = episodes
+            self.checkpointed = self.episodes
 
 
 @dataclass
@@ -176,6 +180,10 @@ class Run:
             return SoftQ("MlpPolicy", self.training_env(), **learner_kwargs)
         return MPPI("MlpPolicy", args.env, seed=self.seed, **self.planner_kwargs())
 
+    @property
+    def has_checkpoint(self) -> bool:
+        return (self.checkpoint_dir / "curve.json").is_file()
+
     def checkpoint(self, model, progress: Progress) -> None:
         self.checkpoint_dir.mkdir(parents=True, exist_ok=True)
         model.save(self.checkpoint_dir / "model")
@@ -185,7 +193,7 @@ class Run:
 
     def resume(self) -> tuple[Any, Progress]:
         """The checkpointed model and its progress, or a new model."""
-        if not (self.checkpoint_dir / "curve.json").is_file():
+        if not self.has_checkpoint:
             return self.build(), Progress()
         saved = json.loads((self.checkpoint_dir / "curve.json").read_text())
         model_class = {"sac": SAC, "mpq": MPQ, "mpq_dr": MPQ, "softq": SoftQ}[self.agent]
@@ -202,7 +210,7 @@ class Run:
             trained = result.get("train_success")  # results of older versions kept none: finished as they are
             if self.agent.startswith("mppi") or trained is None or len(trained) >= self.args.episodes:
                 return result
-            if not (self.checkpoint_dir / "curve.json").is_file():
+            if not self.has_checkpoint:
                 raise SystemExit(
                     f"{self.result_path} has {len(trained)} training episodes and no checkpoint in {self.checkpoint_dir} "
                     f"to train on from: ask for --episodes {len(trained)}, or delete it to train anew"
