@@ -21,6 +21,10 @@ them, e.g. two commands side by side that write into one ``--out``; a last comma
 ``--env-kwargs`` (a JSON dict) goes to the real system's env, for training and tests, e.g. FrankaDrawerOpen's
 ``start_noise``; the planner's model is the task's own.
 
+The paper's Algorithm 1 returns "theta_N or the best theta on validation": each learning run is tested twice, with
+its final model (``test_success``, the tables' numbers) and with the model of its best evaluation on the fixed
+starts (highest success, then lowest cost; saved when it is reached): ``best_validation`` in its result file.
+
 Runs are resumable: each (agent, seed) is saved under ``--out`` when done and checkpointed (model, replay buffer,
 curve) every ``--checkpoint-every`` episodes and at its end; a rerun of the same command skips finished runs and
 continues interrupted ones, and a rerun with more ``--episodes`` trains finished runs on from their end (refusing
@@ -54,6 +58,7 @@ from sb3_mpq.defaults import planner_defaults  # noqa: E402
 from sb3_mpq.evaluation import evaluate_episodes  # noqa: E402
 
 EVAL_SEED, TEST_SEED = 1000, 2000
+LEARNER_CLASSES = {"sac": SAC, "mpq": MPQ, "mpq_dr": MPQ, "softq": SoftQ}
 
 
 def features_only(env: gym.Env) -> gym.Env:
@@ -90,7 +95,11 @@ class Curve(BaseCallback):
         if curve and curve[-1][0] == episodes:
             return
         successes, costs = self.run.evaluate(self.model, self.run.eval_seeds)
-        curve.append((episodes, float(successes.mean()), float(costs.mean()), self.wall_s()))
+        success, cost = float(successes.mean()), float(costs.mean())
+        curve.append((episodes, success, cost, self.wall_s()))
+        if self.progress.improves_on_best(success, cost):
+            self.run.save_best(self.model)
+            self.progress.best = [episodes, success, cost]
         print(f"  {self.run.name}: episode {episodes}: success {successes.mean():.2f}, cost {costs.mean():.2f}", flush=True)
 
     def _on_training_start(self) -> None:
@@ -120,11 +129,18 @@ class Curve(BaseCallback):
 
 @dataclass
 class Progress:
-    """What a run has measured so far: the evaluation curve, training-episode successes, training wall-clock."""
+    """What a run has measured so far: the evaluation curve, training-episode successes, training wall-clock, and
+    its best evaluation (episode, success, cost), chosen among the evaluations from episode ``best_from`` on (later
+    than 0 for a run resumed from a checkpoint of a version that kept no best model)."""
 
     curve: list = field(default_factory=list)
     train_success: list = field(default_factory=list)
     wall_s: float = 0.0
+    best: list = field(default_factory=list)
+    best_from: int = 0
+
+    def improves_on_best(self, success: float, cost: float) -> bool:
+        return not self.best or (success, -cost) > (self.best[1], -self.best[2])
 
 
 class Run:
@@ -191,18 +207,40 @@ class Run:
             model.save_replay_buffer(self.checkpoint_dir / "replay_buffer")
         (self.checkpoint_dir / "curve.json").write_text(json.dumps(asdict(progress)))
 
+    def save_best(self, model) -> None:
+        self.checkpoint_dir.mkdir(parents=True, exist_ok=True)
+        model.save(self.checkpoint_dir / "best_model")
+
+    def test_best(self, progress: Progress) -> dict[str, Any]:
+        """The test of the model saved at the run's best evaluation (the paper's "best theta on validation")."""
+        model = LEARNER_CLASSES[self.agent].load(self.checkpoint_dir / "best_model", env=self.training_env())
+        successes, costs = self.evaluate(model, self.test_seeds)
+        episode, eval_success, eval_cost = progress.best
+        print(f"  {self.name}: best evaluation at episode {episode}: test success {successes.mean():.2f}", flush=True)
+        return {
+            "episode": episode,
+            "chosen_from_episode": progress.best_from,
+            "eval_success": eval_success,
+            "eval_cost": eval_cost,
+            "test_success": float(successes.mean()),
+            "test_cost": float(costs.mean()),
+            "test_episode_successes": successes.tolist(),
+            "test_episode_costs": costs.tolist(),
+        }
+
     def resume(self) -> tuple[Any, Progress]:
         """The checkpointed model and its progress, or a new model."""
         if not self.has_checkpoint:
             return self.build(), Progress()
         saved = json.loads((self.checkpoint_dir / "curve.json").read_text())
-        model_class = {"sac": SAC, "mpq": MPQ, "mpq_dr": MPQ, "softq": SoftQ}[self.agent]
-        model = model_class.load(self.checkpoint_dir / "model", env=self.training_env())
+        model = LEARNER_CLASSES[self.agent].load(self.checkpoint_dir / "model", env=self.training_env())
         model.load_replay_buffer(self.checkpoint_dir / "replay_buffer")
         print(f"  {self.name}: resuming at {model.num_timesteps} steps", flush=True)
         curve = [tuple(point) for point in saved["curve"]]
         unrecorded = [np.nan] * (model.num_timesteps // self.episode_steps)  # checkpoints of older versions kept none
-        return model, Progress(curve, saved.get("train_success", unrecorded), saved["wall_s"])
+        best_from = saved.get("best_from", model.num_timesteps // self.episode_steps + 1)  # older checkpoints: none
+        train_success = saved.get("train_success", unrecorded)
+        return model, Progress(curve, train_success, saved["wall_s"], saved.get("best", []), best_from)
 
     def run(self) -> dict[str, Any]:
         if self.result_path.is_file():
@@ -230,6 +268,7 @@ class Run:
             callback.checkpoint()  # the trained model, from which more --episodes continue
             start = time.perf_counter() - callback.wall_s()
             successes, costs = self.evaluate(model, self.test_seeds)
+        wall_s = time.perf_counter() - start  # training, evaluations and the final model's test
         result = {
             "agent": self.agent,
             "horizon": self.horizon if self.horizon is not None else getattr(model, "horizon", None),
@@ -242,8 +281,10 @@ class Run:
             "test_episode_successes": successes.tolist(),  # per start state, in the order of the test seeds
             "test_episode_costs": costs.tolist(),
             "gradient_steps": getattr(model, "_n_updates", 0),
-            "wall_s": time.perf_counter() - start,
+            "wall_s": wall_s,
         }
+        if progress.best:
+            result["best_validation"] = self.test_best(progress)
         self.result_path.parent.mkdir(parents=True, exist_ok=True)
         self.result_path.write_text(json.dumps(result))
         print(f"  {self.name}: test success {result['test_success']:.2f}, cost {result['test_cost']:.2f}", flush=True)
@@ -282,6 +323,12 @@ def summarize(results: list[dict], args: argparse.Namespace) -> dict[str, dict[s
         n_test = result.get("test_episodes", args.test_episodes)  # results of older versions: the command's
         entry["won"] += round(result["test_success"] * n_test)
         entry["test_episodes"] += n_test
+        if "best_validation" in result:  # learners of this version: their best evaluation's model, tested too
+            best = entry.setdefault("best_validation", {"won": 0, "test_episodes": 0, "cost": [], "episode": []})
+            best["won"] += round(result["best_validation"]["test_success"] * n_test)
+            best["test_episodes"] += n_test
+            best["cost"].append(result["best_validation"]["test_cost"])
+            best["episode"].append(result["best_validation"]["episode"])
     print(f"\n{args.env}, {args.episodes} training episodes, {args.test_episodes} test episodes, seeds {args.seeds}:")
     print(f"  {'agent':<24} {'success (mean, min-max)':<26} {'won (pooled, s.e.)':<24} {'cost':<10} wall-clock s")
     for label, entry in summary.items():
@@ -293,6 +340,12 @@ def summarize(results: list[dict], args: argparse.Namespace) -> dict[str, dict[s
             f"  {label:<24} {success.mean():.2f} ({success.min():.2f}-{success.max():.2f}){'':<11} {won:<24} "
             f"{np.mean(entry['cost']):<10.2f} {np.mean(entry['wall_s']):.0f}"
         )
+        if "best_validation" in entry:
+            best = entry["best_validation"]
+            print(
+                f"  {'':<4}its best evaluations' models (episodes {best['episode']}): won {best['won']}/"
+                f"{best['test_episodes']} ({best['won'] / best['test_episodes']:.2f}), cost {np.mean(best['cost']):.2f}"
+            )
     return summary
 
 

@@ -21,6 +21,11 @@ def paper_experiments(*args: str) -> subprocess.CompletedProcess:
     return subprocess.run([sys.executable, str(SCRIPT), *args], timeout=300, capture_output=True, text=True)
 
 
+def best_episode(curve: list) -> int:
+    """The episode of a curve's best evaluation: highest success, then lowest cost, the earliest of ties."""
+    return max(curve, key=lambda point: (point[1], -point[2]))[0]
+
+
 def test_table2_runs_real_and_dr_apart_then_gathers_them(tmp_path):
     for agent in ("mpq", "mpq_dr"):
         ran = paper_experiments("table2", *TINY, "--agents", agent, "--out", str(tmp_path))
@@ -102,6 +107,8 @@ def test_a_run_trained_on_in_two_commands_takes_the_gradient_steps_of_one_straig
     runs = [json.loads((tmp_path / out / "runs" / "mpq_h1_seed0.json").read_text()) for out in ("straight", "split")]
     assert runs[0]["gradient_steps"] == runs[1]["gradient_steps"] == 2 * 2  # after episodes 2 and 3: learning starts after 1
     assert [point[0] for point in runs[1]["curve"]] == [0, 1, 2, 3] and len(runs[1]["train_success"]) == 3
+    best = runs[1]["best_validation"]  # chosen over both commands' evaluations
+    assert best["episode"] == best_episode(runs[1]["curve"]) and best["chosen_from_episode"] == 0
     assert np.mean(runs[1]["test_episode_successes"]) == runs[1]["test_success"]
     assert np.mean(runs[1]["test_episode_costs"]) == runs[1]["test_cost"]
 
@@ -114,3 +121,19 @@ def test_a_finished_run_without_its_checkpoint_is_not_trained_anew_for_more_epis
     refused = paper_experiments("table2", *longer, "--agents", "mpq", "--out", str(tmp_path))
     assert refused.returncode != 0 and "ask for --episodes 1, or delete it to train anew" in refused.stderr
     assert json.loads((tmp_path / "runs" / "mpq_h1_seed0.json").read_text())["test_episodes"] == 1  # kept
+
+
+def test_a_learning_run_is_tested_with_its_best_evaluations_model_too(tmp_path):
+    longer = [*TINY[: TINY.index("--episodes") + 1], "3", *TINY[TINY.index("--episodes") + 2 :]]
+    longer[longer.index("--eval-episodes") + 1] = "2"  # two starts: success 0, 0.5 or 1, and a cost to break ties
+    ran = paper_experiments("table2", *longer, "--agents", "mpq", "--out", str(tmp_path))
+    assert ran.returncode == 0, ran.stderr
+    run = json.loads((tmp_path / "runs" / "mpq_h1_seed0.json").read_text())
+    best = run["best_validation"]
+    assert best["episode"] == best_episode(run["curve"]) and best["chosen_from_episode"] == 0
+    point = next(point for point in run["curve"] if point[0] == best["episode"])
+    assert (best["eval_success"], best["eval_cost"]) == (point[1], point[2])
+    assert len(best["test_episode_costs"]) == run["test_episodes"] == 1
+    assert np.isfinite(best["test_cost"]) and np.mean(best["test_episode_costs"]) == best["test_cost"]
+    assert (tmp_path / "checkpoints" / "mpq_h1_seed0" / "best_model.zip").is_file()
+    assert "its best evaluations' models (episodes [" in ran.stdout
