@@ -98,7 +98,7 @@ class Curve(BaseCallback):
         success, cost = float(successes.mean()), float(costs.mean())
         curve.append((episodes, success, cost, self.wall_s()))
         if self.progress.improves_on_best(success, cost):
-            self.run.save_best(self.model)
+            self.model.save(self.run.best_model_path(episodes))
             self.progress.best = [episodes, success, cost]
         print(f"  {self.run.name}: episode {episodes}: success {successes.mean():.2f}, cost {costs.mean():.2f}", flush=True)
 
@@ -206,16 +206,20 @@ class Run:
         if hasattr(model, "replay_buffer"):
             model.save_replay_buffer(self.checkpoint_dir / "replay_buffer")
         (self.checkpoint_dir / "curve.json").write_text(json.dumps(asdict(progress)))
+        # The checkpoint names its best; models of earlier bests go. (Until the next checkpoint a later best is saved
+        # beside it, so that a run stopped in between resumes with its checkpoint's best model still there.)
+        for path in self.checkpoint_dir.glob("best_model_episode*.zip"):
+            if not progress.best or path.stem != self.best_model_path(progress.best[0]).name:
+                path.unlink()
 
-    def save_best(self, model) -> None:
-        self.checkpoint_dir.mkdir(parents=True, exist_ok=True)
-        model.save(self.checkpoint_dir / "best_model")
+    def best_model_path(self, episode: int) -> Path:
+        return self.checkpoint_dir / f"best_model_episode{episode}"
 
     def test_best(self, progress: Progress) -> dict[str, Any]:
         """The test of the model saved at the run's best evaluation (the paper's "best theta on validation")."""
-        model = LEARNER_CLASSES[self.agent].load(self.checkpoint_dir / "best_model", env=self.training_env())
-        successes, costs = self.evaluate(model, self.test_seeds)
         episode, eval_success, eval_cost = progress.best
+        model = LEARNER_CLASSES[self.agent].load(self.best_model_path(episode), env=self.training_env())
+        successes, costs = self.evaluate(model, self.test_seeds)
         print(f"  {self.name}: best evaluation at episode {episode}: test success {successes.mean():.2f}", flush=True)
         return {
             "episode": episode,

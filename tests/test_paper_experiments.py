@@ -92,6 +92,7 @@ def test_an_interrupted_run_resumes_from_its_checkpoint(tmp_path):
     assert "mpq_h1_seed0: resuming at 200 steps" in resumed.stdout
     run = json.loads((tmp_path / "runs" / "mpq_h1_seed0.json").read_text())
     assert [point[0] for point in run["curve"]] == [0, 1, 2] and len(run["train_success"]) == 2
+    assert run["best_validation"]["episode"] == best_episode(run["curve"])  # over the evaluations of both commands
 
 
 def test_a_run_trained_on_in_two_commands_takes_the_gradient_steps_of_one_straight_run(tmp_path):
@@ -135,5 +136,6 @@ def test_a_learning_run_is_tested_with_its_best_evaluations_model_too(tmp_path):
     assert (best["eval_success"], best["eval_cost"]) == (point[1], point[2])
     assert len(best["test_episode_costs"]) == run["test_episodes"] == 1
     assert np.isfinite(best["test_cost"]) and np.mean(best["test_episode_costs"]) == best["test_cost"]
-    assert (tmp_path / "checkpoints" / "mpq_h1_seed0" / "best_model.zip").is_file()
+    best_models = list((tmp_path / "checkpoints" / "mpq_h1_seed0").glob("best_model*"))
+    assert [path.name for path in best_models] == [f"best_model_episode{best['episode']}.zip"]  # earlier bests go
     assert "its best evaluations' models (episodes [" in ran.stdout
