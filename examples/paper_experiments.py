@@ -98,7 +98,7 @@ class Curve(BaseCallback):
         success, cost = float(successes.mean()), float(costs.mean())
         curve.append((episodes, success, cost, self.wall_s()))
         if self.progress.improves_on_best(success, cost):
-            self.model.save(self.run.best_model_path(episodes))
+            self.run.save_best(self.model, episodes)
             self.progress.best = [episodes, success, cost]
         print(f"  {self.run.name}: episode {episodes}: success {successes.mean():.2f}, cost {costs.mean():.2f}", flush=True)
 
@@ -214,6 +214,10 @@ class Run:
 
     def best_model_path(self, episode: int) -> Path:
         return self.checkpoint_dir / f"best_model_episode{episode}"
+
+    def save_best(self, model, episode: int) -> None:
+        self.checkpoint_dir.mkdir(parents=True, exist_ok=True)  # the first evaluation comes before any checkpoint
+        model.save(self.best_model_path(episode))
 
     def test_best(self, progress: Progress) -> dict[str, Any]:
         """The test of the model saved at the run's best evaluation (the paper's "best theta on validation")."""
