@@ -9,6 +9,9 @@ from pathlib import Path
 
 import numpy as np
 
+import mpq_envs  # noqa: F401
+from sb3_mpq import MPQ
+
 SCRIPT = Path(__file__).parents[1] / "examples" / "paper_experiments.py"
 # One training episode of H = 1 with two tiny minibatches: seconds per run.
 TINY = [
@@ -138,4 +141,5 @@ def test_a_learning_run_is_tested_with_its_best_evaluations_model_too(tmp_path):
     assert np.isfinite(best["test_cost"]) and np.mean(best["test_episode_costs"]) == best["test_cost"]
     best_models = list((tmp_path / "checkpoints" / "mpq_h1_seed0").glob("best_model*"))
     assert [path.name for path in best_models] == [f"best_model_episode{best['episode']}.zip"]  # earlier bests go
+    assert MPQ.load(best_models[0]).num_timesteps == best["episode"] * 200  # the model as it was at that evaluation
     assert "its best evaluations' models (episodes [" in ran.stdout
