@@ -100,7 +100,7 @@ class Curve(BaseCallback):
         if self.progress.improves_on_best(success, cost):
             self.run.save_best(self.model, episodes)
             self.progress.best = [episodes, success, cost]
-        print(f"  {self.run.name}: episode {episodes}: success {successes.mean():.2f}, cost {costs.mean():.2f}", flush=True)
+        print(f"  {self.run.name}: episode {episodes}: success {success:.2f}, cost {cost:.2f}", flush=True)
 
     def _on_training_start(self) -> None:
         self.start = time.perf_counter()

@@ -24,6 +24,14 @@ def paper_experiments(*args: str) -> subprocess.CompletedProcess:
     return subprocess.run([sys.executable, str(SCRIPT), *args], timeout=300, capture_output=True, text=True)
 
 
+def tiny_with(**options: str) -> list[str]:
+    """TINY with some of its options changed, e.g. ``tiny_with(episodes="3")`` for ``--episodes 3``."""
+    args = list(TINY)
+    for name, value in options.items():
+        args[args.index("--" + name.replace("_", "-")) + 1] = value
+    return args
+
+
 def best_episode(curve: list) -> int:
     """The episode of a curve's best evaluation: highest success, then lowest cost, the earliest of ties."""
     return max(curve, key=lambda point: (point[1], -point[2]))[0]
@@ -89,7 +97,7 @@ def test_model_env_kwargs_reach_the_planners_model_only(tmp_path):
 def test_an_interrupted_run_resumes_from_its_checkpoint(tmp_path):
     assert paper_experiments("table2", *TINY, "--agents", "mpq", "--out", str(tmp_path)).returncode == 0
     (tmp_path / "runs" / "mpq_h1_seed0.json").unlink()  # as if stopped after its last checkpoint (episode 1)
-    longer = [*TINY[: TINY.index("--episodes") + 1], "2", *TINY[TINY.index("--episodes") + 2 :]]
+    longer = tiny_with(episodes="2")
     resumed = paper_experiments("table2", *longer, "--agents", "mpq", "--out", str(tmp_path))
     assert resumed.returncode == 0, resumed.stderr
     assert "mpq_h1_seed0: resuming at 200 steps" in resumed.stdout
@@ -99,13 +107,11 @@ def test_an_interrupted_run_resumes_from_its_checkpoint(tmp_path):
 
 
 def test_a_run_trained_on_in_two_commands_takes_the_gradient_steps_of_one_straight_run(tmp_path):
-    def with_episodes(n: int) -> list[str]:
-        return [*TINY[: TINY.index("--episodes") + 1], str(n), *TINY[TINY.index("--episodes") + 2 :]]
-
-    straight = paper_experiments("table2", *with_episodes(3), "--agents", "mpq", "--out", str(tmp_path / "straight"))
+    straight = paper_experiments("table2", *tiny_with(episodes="3"), "--agents", "mpq", "--out", str(tmp_path / "straight"))
     assert straight.returncode == 0, straight.stderr
     for episodes in (2, 3):  # the second command trains the finished 2-episode run on from its end
-        split = paper_experiments("table2", *with_episodes(episodes), "--agents", "mpq", "--out", str(tmp_path / "split"))
+        split_out = str(tmp_path / "split")
+        split = paper_experiments("table2", *tiny_with(episodes=str(episodes)), "--agents", "mpq", "--out", split_out)
         assert split.returncode == 0, split.stderr
     assert "mpq_h1_seed0: resuming at 400 steps" in split.stdout
     runs = [json.loads((tmp_path / out / "runs" / "mpq_h1_seed0.json").read_text()) for out in ("straight", "split")]
@@ -121,15 +127,14 @@ def test_a_finished_run_without_its_checkpoint_is_not_trained_anew_for_more_epis
     assert paper_experiments("table2", *TINY, "--agents", "mpq", "--out", str(tmp_path)).returncode == 0
     for saved in (tmp_path / "checkpoints" / "mpq_h1_seed0").iterdir():
         saved.unlink()  # as for a result file copied from another folder
-    longer = [*TINY[: TINY.index("--episodes") + 1], "2", *TINY[TINY.index("--episodes") + 2 :]]
+    longer = tiny_with(episodes="2")
     refused = paper_experiments("table2", *longer, "--agents", "mpq", "--out", str(tmp_path))
     assert refused.returncode != 0 and "ask for --episodes 1, or delete it to train anew" in refused.stderr
     assert json.loads((tmp_path / "runs" / "mpq_h1_seed0.json").read_text())["test_episodes"] == 1  # kept
 
 
 def test_a_learning_run_is_tested_with_its_best_evaluations_model_too(tmp_path):
-    longer = [*TINY[: TINY.index("--episodes") + 1], "3", *TINY[TINY.index("--episodes") + 2 :]]
-    longer[longer.index("--eval-episodes") + 1] = "2"  # two starts: success 0, 0.5 or 1, and a cost to break ties
+    longer = tiny_with(episodes="3", eval_episodes="2")  # two starts: success 0, 0.5 or 1, and a cost to break ties
     ran = paper_experiments("table2", *longer, "--agents", "mpq", "--out", str(tmp_path))
     assert ran.returncode == 0, ran.stderr
     run = json.loads((tmp_path / "runs" / "mpq_h1_seed0.json").read_text())
