@@ -419,7 +419,8 @@ def plot(results: list[dict], summary: dict, args: argparse.Namespace) -> Path:
     return path
 
 
-def main() -> None:
+def main(argv: list[str] | None = None) -> None:
+    """The command line (``argv``: its arguments, default ``sys.argv[1:]``)."""
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("experiment", choices=["fig2", "table2", "fig3"])
     parser.add_argument("--env", default="MPQ/BallInCupSparse-v0")
@@ -441,7 +442,7 @@ def main() -> None:
     parser.add_argument("--checkpoint-every", type=int, default=5)
     parser.add_argument("--policy-kwargs", type=json.loads, default=None, help="JSON dict for MPQ's and SoftQ's policy")
     parser.add_argument("--out", type=Path, default=None, help="default: runs/<experiment>_<task>")
-    args = parser.parse_args()
+    args = parser.parse_args(argv)
     args.horizons = args.horizons or [planner_defaults(args.env)["horizon"], 1]
     args.out = args.out or Path("runs") / f"{args.experiment}_{args.env.split('/')[-1].split('-')[0]}"
     args.out.mkdir(parents=True, exist_ok=True)

@@ -1,13 +1,19 @@
-"""examples/paper_experiments.py: runs split over commands with --agents, gathered and resumed from one folder."""
+"""examples/paper_experiments.py: runs split over commands with --agents, gathered and resumed from one folder.
+
+One test runs the example as a command in its own process; the others call its ``main`` with the same arguments in
+this process, which saves the seconds of importing torch and Stable-Baselines3 for each of their commands.
+"""
 
 from __future__ import annotations
 
+import importlib.util
 import json
 import subprocess
 import sys
 from pathlib import Path
 
 import numpy as np
+import pytest
 
 import mpq_envs  # noqa: F401
 from sb3_mpq import MPQ
@@ -20,8 +26,30 @@ TINY = [
 ]  # fmt: skip
 
 
-def paper_experiments(*args: str) -> subprocess.CompletedProcess:
+def paper_experiments_command(*args: str) -> subprocess.CompletedProcess:
     return subprocess.run([sys.executable, str(SCRIPT), *args], timeout=300, capture_output=True, text=True)
+
+
+@pytest.fixture(scope="module")
+def example():
+    spec = importlib.util.spec_from_file_location("paper_experiments", SCRIPT)
+    module = importlib.util.module_from_spec(spec)
+    sys.modules[spec.name] = module  # its dataclasses look their module up there
+    spec.loader.exec_module(module)
+    yield module
+    del sys.modules[spec.name]
+
+
+@pytest.fixture
+def paper_experiments(example, capsys):
+    """``paper_experiments(*args)`` runs the command's ``main`` and returns what it printed."""
+
+    def run(*args: str) -> str:
+        capsys.readouterr()  # what earlier commands printed
+        example.main(list(args))
+        return capsys.readouterr().out
+
+    return run
 
 
 def tiny_with(**options: str) -> list[str]:
@@ -38,11 +66,12 @@ def best_episode(curve: list) -> int:
 
 
 def test_table2_runs_real_and_dr_apart_then_gathers_them(tmp_path):
+    # As a user types it: three commands, each its own process.
     for agent in ("mpq", "mpq_dr"):
-        ran = paper_experiments("table2", *TINY, "--agents", agent, "--out", str(tmp_path))
+        ran = paper_experiments_command("table2", *TINY, "--agents", agent, "--out", str(tmp_path))
         assert ran.returncode == 0, ran.stderr
         assert (tmp_path / "runs" / f"{agent}_h1_seed0.json").is_file()
-    gathered = paper_experiments("table2", *TINY, "--out", str(tmp_path))
+    gathered = paper_experiments_command("table2", *TINY, "--out", str(tmp_path))
     assert gathered.returncode == 0, gathered.stderr
     assert "episode 0" not in gathered.stdout  # finished runs are read back, not trained again
     results = json.loads((tmp_path / "results.json").read_text())
@@ -53,17 +82,13 @@ def test_table2_runs_real_and_dr_apart_then_gathers_them(tmp_path):
     assert (tmp_path / "table2.png").stat().st_size > 0
 
 
-def test_an_agent_the_experiment_does_not_have_is_refused(tmp_path):
-    ran = paper_experiments("fig3", *TINY, "--agents", "sac", "--out", str(tmp_path))
-    assert ran.returncode != 0
-    assert "fig3 has no agent ['sac']; choose from ('mpq', 'mppi')" in ran.stderr
+def test_an_agent_the_experiment_does_not_have_is_refused(paper_experiments, tmp_path):
+    with pytest.raises(SystemExit, match=r"fig3 has no agent \['sac'\]; choose from \('mpq', 'mppi'\)"):
+        paper_experiments("fig3", *TINY, "--agents", "sac", "--out", str(tmp_path))
 
 
-def test_fig3_of_mppi_alone_writes_its_table_and_plot(tmp_path):
-    ran = paper_experiments(
-        "fig3", *TINY, "--agents", "mppi", "--seeds", "0", "1", "--test-episodes", "2", "--out", str(tmp_path)
-    )
-    assert ran.returncode == 0, ran.stderr
+def test_fig3_of_mppi_alone_writes_its_table_and_plot(paper_experiments, tmp_path):
+    paper_experiments("fig3", *TINY, "--agents", "mppi", "--seeds", "0", "1", "--test-episodes", "2", "--out", str(tmp_path))
     results = json.loads((tmp_path / "results.json").read_text())
     assert list(results["summary"]) == ["mppi H=1"]
     # The seeds' test episodes pooled: 2 seeds x 2 episodes, each episode's success counted once.
@@ -74,46 +99,41 @@ def test_fig3_of_mppi_alone_writes_its_table_and_plot(tmp_path):
     assert (tmp_path / "fig3.png").stat().st_size > 0
 
 
-def test_env_kwargs_reach_the_real_system(tmp_path):
-    ran = paper_experiments("fig3", *TINY, "--agents", "mppi", "--env-kwargs", '{"dynamics": {"ball_mass": 0.1}}',
-                            "--out", str(tmp_path))  # fmt: skip
-    assert ran.returncode == 0, ran.stderr
+def test_env_kwargs_reach_the_real_system(paper_experiments, tmp_path):
+    paper_experiments("fig3", *TINY, "--agents", "mppi", "--env-kwargs", '{"dynamics": {"ball_mass": 0.1}}',
+                      "--out", str(tmp_path))  # fmt: skip
     assert json.loads((tmp_path / "results.json").read_text())["args"]["env_kwargs"] == {"dynamics": {"ball_mass": 0.1}}
-    wrong = paper_experiments("fig3", *TINY, "--agents", "mppi", "--env-kwargs", '{"dynamics": {"cup_mass": 1}}',
-                              "--out", str(tmp_path / "wrong"))  # fmt: skip
-    assert wrong.returncode != 0 and "Unknown parameters ['cup_mass']" in wrong.stderr
+    with pytest.raises(ValueError, match=r"Unknown parameters \['cup_mass'\]"):
+        paper_experiments("fig3", *TINY, "--agents", "mppi", "--env-kwargs", '{"dynamics": {"cup_mass": 1}}',
+                          "--out", str(tmp_path / "wrong"))  # fmt: skip
 
 
-def test_model_env_kwargs_reach_the_planners_model_only(tmp_path):
-    ran = paper_experiments("fig3", *TINY, "--agents", "mppi", "--model-env-kwargs", '{"redraw_fraction": 0.5}',
-                            "--out", str(tmp_path))  # fmt: skip
-    assert ran.returncode == 0, ran.stderr
+def test_model_env_kwargs_reach_the_planners_model_only(paper_experiments, tmp_path):
+    paper_experiments("fig3", *TINY, "--agents", "mppi", "--model-env-kwargs", '{"redraw_fraction": 0.5}',
+                      "--out", str(tmp_path))  # fmt: skip
     # Refused by the model env the planner builds: the real system never sees these kwargs.
-    wrong = paper_experiments("fig3", *TINY, "--agents", "mppi", "--model-env-kwargs", '{"redraw_fraction": 2}',
-                              "--out", str(tmp_path / "wrong"))  # fmt: skip
-    assert wrong.returncode != 0 and "redraw_fraction must be in (0, 1]" in wrong.stderr
+    with pytest.raises(ValueError, match=r"redraw_fraction must be in \(0, 1\]"):
+        paper_experiments("fig3", *TINY, "--agents", "mppi", "--model-env-kwargs", '{"redraw_fraction": 2}',
+                          "--out", str(tmp_path / "wrong"))  # fmt: skip
 
 
-def test_an_interrupted_run_resumes_from_its_checkpoint(tmp_path):
-    assert paper_experiments("table2", *TINY, "--agents", "mpq", "--out", str(tmp_path)).returncode == 0
+def test_an_interrupted_run_resumes_from_its_checkpoint(paper_experiments, tmp_path):
+    paper_experiments("table2", *TINY, "--agents", "mpq", "--out", str(tmp_path))
     (tmp_path / "runs" / "mpq_h1_seed0.json").unlink()  # as if stopped after its last checkpoint (episode 1)
-    longer = tiny_with(episodes="2")
-    resumed = paper_experiments("table2", *longer, "--agents", "mpq", "--out", str(tmp_path))
-    assert resumed.returncode == 0, resumed.stderr
-    assert "mpq_h1_seed0: resuming at 200 steps" in resumed.stdout
+    resumed = paper_experiments("table2", *tiny_with(episodes="2"), "--agents", "mpq", "--out", str(tmp_path))
+    assert "mpq_h1_seed0: resuming at 200 steps" in resumed
     run = json.loads((tmp_path / "runs" / "mpq_h1_seed0.json").read_text())
     assert [point[0] for point in run["curve"]] == [0, 1, 2] and len(run["train_success"]) == 2
     assert run["best_validation"]["episode"] == best_episode(run["curve"])  # over the evaluations of both commands
 
 
-def test_a_run_trained_on_in_two_commands_takes_the_gradient_steps_of_one_straight_run(tmp_path):
-    straight = paper_experiments("table2", *tiny_with(episodes="3"), "--agents", "mpq", "--out", str(tmp_path / "straight"))
-    assert straight.returncode == 0, straight.stderr
+def test_a_run_trained_on_in_two_commands_takes_the_gradient_steps_of_one_straight_run(paper_experiments, tmp_path):
+    paper_experiments("table2", *tiny_with(episodes="3"), "--agents", "mpq", "--out", str(tmp_path / "straight"))
     for episodes in (2, 3):  # the second command trains the finished 2-episode run on from its end
-        split_out = str(tmp_path / "split")
-        split = paper_experiments("table2", *tiny_with(episodes=str(episodes)), "--agents", "mpq", "--out", split_out)
-        assert split.returncode == 0, split.stderr
-    assert "mpq_h1_seed0: resuming at 400 steps" in split.stdout
+        split = paper_experiments(
+            "table2", *tiny_with(episodes=str(episodes)), "--agents", "mpq", "--out", str(tmp_path / "split")
+        )
+    assert "mpq_h1_seed0: resuming at 400 steps" in split
     runs = [json.loads((tmp_path / out / "runs" / "mpq_h1_seed0.json").read_text()) for out in ("straight", "split")]
     assert runs[0]["gradient_steps"] == runs[1]["gradient_steps"] == 2 * 2  # after episodes 2 and 3: learning starts after 1
     assert [point[0] for point in runs[1]["curve"]] == [0, 1, 2, 3] and len(runs[1]["train_success"]) == 3
@@ -123,20 +143,18 @@ def test_a_run_trained_on_in_two_commands_takes_the_gradient_steps_of_one_straig
     assert np.mean(runs[1]["test_episode_costs"]) == runs[1]["test_cost"]
 
 
-def test_a_finished_run_without_its_checkpoint_is_not_trained_anew_for_more_episodes(tmp_path):
-    assert paper_experiments("table2", *TINY, "--agents", "mpq", "--out", str(tmp_path)).returncode == 0
+def test_a_finished_run_without_its_checkpoint_is_not_trained_anew_for_more_episodes(paper_experiments, tmp_path):
+    paper_experiments("table2", *TINY, "--agents", "mpq", "--out", str(tmp_path))
     for saved in (tmp_path / "checkpoints" / "mpq_h1_seed0").iterdir():
         saved.unlink()  # as for a result file copied from another folder
-    longer = tiny_with(episodes="2")
-    refused = paper_experiments("table2", *longer, "--agents", "mpq", "--out", str(tmp_path))
-    assert refused.returncode != 0 and "ask for --episodes 1, or delete it to train anew" in refused.stderr
+    with pytest.raises(SystemExit, match="ask for --episodes 1, or delete it to train anew"):
+        paper_experiments("table2", *tiny_with(episodes="2"), "--agents", "mpq", "--out", str(tmp_path))
     assert json.loads((tmp_path / "runs" / "mpq_h1_seed0.json").read_text())["test_episodes"] == 1  # kept
 
 
-def test_a_learning_run_is_tested_with_its_best_evaluations_model_too(tmp_path):
+def test_a_learning_run_is_tested_with_its_best_evaluations_model_too(paper_experiments, tmp_path):
     longer = tiny_with(episodes="3", eval_episodes="2")  # two starts: success 0, 0.5 or 1, and a cost to break ties
-    ran = paper_experiments("table2", *longer, "--agents", "mpq", "--out", str(tmp_path))
-    assert ran.returncode == 0, ran.stderr
+    printed = paper_experiments("table2", *longer, "--agents", "mpq", "--out", str(tmp_path))
     run = json.loads((tmp_path / "runs" / "mpq_h1_seed0.json").read_text())
     best = run["best_validation"]
     assert best["episode"] == best_episode(run["curve"]) and best["chosen_from_episode"] == 0
@@ -147,4 +165,4 @@ def test_a_learning_run_is_tested_with_its_best_evaluations_model_too(tmp_path):
     best_models = list((tmp_path / "checkpoints" / "mpq_h1_seed0").glob("best_model*"))
     assert [path.name for path in best_models] == [f"best_model_episode{best['episode']}.zip"]  # earlier bests go
     assert MPQ.load(best_models[0]).num_timesteps == best["episode"] * 200  # the model as it was at that evaluation
-    assert "its best evaluations' models (episodes [" in ran.stdout
+    assert "its best evaluations' models (episodes [" in printed
