@@ -6,19 +6,18 @@ this process, which saves the seconds of importing torch and Stable-Baselines3 f
 
 from __future__ import annotations
 
-import importlib.util
 import json
 import subprocess
 import sys
-from pathlib import Path
 
 import numpy as np
 import pytest
+from example_scripts import EXAMPLES, load_example
 
 import mpq_envs  # noqa: F401
 from sb3_mpq import MPQ
 
-SCRIPT = Path(__file__).parents[1] / "examples" / "paper_experiments.py"
+SCRIPT = EXAMPLES / "paper_experiments.py"
 # One training episode of H = 1 with two tiny minibatches: seconds per run.
 TINY = [
     "--env", "MPQ/BallInCupSparse-v0", "--horizons", "1", "--episodes", "1", "--seeds", "0", "--minibatches", "2",
@@ -30,19 +29,10 @@ def paper_experiments_command(*args: str) -> subprocess.CompletedProcess:
     return subprocess.run([sys.executable, str(SCRIPT), *args], timeout=300, capture_output=True, text=True)
 
 
-@pytest.fixture(scope="module")
-def example():
-    spec = importlib.util.spec_from_file_location("paper_experiments", SCRIPT)
-    module = importlib.util.module_from_spec(spec)
-    sys.modules[spec.name] = module  # its dataclasses look their module up there
-    spec.loader.exec_module(module)
-    yield module
-    del sys.modules[spec.name]
-
-
 @pytest.fixture
-def paper_experiments(example, capsys):
+def paper_experiments(capsys):
     """``paper_experiments(*args)`` runs the command's ``main`` and returns what it printed."""
+    example = load_example("paper_experiments")
 
     def run(*args: str) -> str:
         capsys.readouterr()  # what earlier commands printed
