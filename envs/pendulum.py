@@ -33,16 +33,26 @@ def pendulum_features(theta: np.ndarray, theta_dot: np.ndarray) -> np.ndarray:
     return np.stack([np.cos(theta), np.sin(theta), theta_dot], axis=-1)
 
 
+def pendulum_coefficients(m: np.ndarray | float, l: np.ndarray | float) -> tuple[np.ndarray | float, np.ndarray | float]:
+    """The factors of sin(theta) and of the torque in the pendulum's angular acceleration, for mass ``m`` and length
+    ``l``: computed once per rollout (or episode), not at every step."""
+    return 3 * GRAVITY / (2 * l), 3.0 / (m * l**2)
+
+
 def pendulum_step(
-    theta: np.ndarray, theta_dot: np.ndarray, torque: np.ndarray, m: np.ndarray | float, l: np.ndarray | float
+    theta: np.ndarray,
+    theta_dot: np.ndarray,
+    torque: np.ndarray,
+    coefficients: tuple[np.ndarray | float, np.ndarray | float],
 ) -> tuple[np.ndarray, np.ndarray]:
-    """One Euler step of the Gymnasium Pendulum equations with mass ``m`` and length ``l``.
+    """One Euler step of the Gymnasium Pendulum equations (``coefficients``: :func:`pendulum_coefficients`).
 
     The env and the batched model both step through this function, so a model at the true parameters
     reproduces the env bit for bit.
     """
+    gravity_factor, torque_factor = coefficients
     torque = np.clip(torque, -MAX_TORQUE, MAX_TORQUE)
-    new_theta_dot = theta_dot + (3 * GRAVITY / (2 * l) * np.sin(theta) + 3.0 / (m * l**2) * torque) * DT
+    new_theta_dot = theta_dot + (gravity_factor * np.sin(theta) + torque_factor * torque) * DT
     new_theta_dot = np.clip(new_theta_dot, -MAX_SPEED, MAX_SPEED)
     new_theta = theta + new_theta_dot * DT
     return new_theta, new_theta_dot
@@ -94,13 +104,14 @@ class PendulumModel:
         """
         n_rollouts, horizon = actions.shape[:2]
         params = _sample_params(self.dynamics, self.rng, n_rollouts)
-        theta, theta_dot = states[:, 0].astype(np.float64), states[:, 1].astype(np.float64)
-        costs = np.empty((n_rollouts, horizon))  # (B, H)
-        for t in range(horizon):
-            costs[:, t] = pendulum_cost(theta, theta_dot)
-            if t < horizon - 1:
-                theta, theta_dot = pendulum_step(theta, theta_dot, actions[:, t, 0], params["m"], params["l"])
-        return costs, pendulum_features(theta, theta_dot)
+        coefficients = pendulum_coefficients(params["m"], params["l"])
+        torques = np.ascontiguousarray(actions[:, :, 0].T, dtype=np.float64)  # (H, B): one row per step
+        thetas, theta_dots = np.empty((horizon, n_rollouts)), np.empty((horizon, n_rollouts))  # s_0 .. s_{H-1}
+        thetas[0], theta_dots[0] = states[:, 0], states[:, 1]
+        for t in range(horizon - 1):
+            thetas[t + 1], theta_dots[t + 1] = pendulum_step(thetas[t], theta_dots[t], torques[t], coefficients)
+        costs = pendulum_cost(thetas, theta_dots).T  # (B, H), all steps in one call
+        return costs, pendulum_features(thetas[-1], theta_dots[-1])
 
 
 class PendulumSwingupEnv(gym.Env):
@@ -172,6 +183,7 @@ class PendulumSwingupEnv(gym.Env):
         torque = np.asarray(action, dtype=np.float64).reshape(1)
         if self.resample == "step":
             self.params = {k: float(v) for k, v in _sample_params(self.dynamics, self.np_random, None).items()}
-        new_theta, new_theta_dot = pendulum_step(theta, theta_dot, torque, self.params["m"], self.params["l"])
+        coefficients = pendulum_coefficients(self.params["m"], self.params["l"])
+        new_theta, new_theta_dot = pendulum_step(theta, theta_dot, torque, coefficients)
         self._state = np.concatenate([new_theta, new_theta_dot])
         return self._obs(), -cost, False, False, {"cost": cost}
