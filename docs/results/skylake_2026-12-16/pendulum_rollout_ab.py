@@ -1,4 +1,4 @@
-"""A/B of the pendulum model's rollout before and after commit 4611ec9's successor, alternating in one process.
+"""A/B of the pendulum model's rollout before (commit 4611ec9) and after (dcfdf32), alternating in one process.
 
     mkdir -p /tmp/prof && git show 4611ec9:envs/pendulum.py > /tmp/prof/pendulum_old.py
     .venv/bin/python docs/results/skylake_2026-12-16/pendulum_rollout_ab.py
