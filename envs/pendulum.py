@@ -35,7 +35,7 @@ def pendulum_features(theta: np.ndarray, theta_dot: np.ndarray) -> np.ndarray:
 
 def pendulum_coefficients(m: np.ndarray | float, l: np.ndarray | float) -> tuple[np.ndarray | float, np.ndarray | float]:
     """The factors of sin(theta) and of the torque in the pendulum's angular acceleration, for mass ``m`` and length
-    ``l``: computed once per rollout (or episode), not at every step."""
+    ``l`` (arrays: one per rollout). The batched model computes them once per call, not at every step."""
     return 3 * GRAVITY / (2 * l), 3.0 / (m * l**2)
 
 
