@@ -25,6 +25,11 @@ The paper's Algorithm 1 returns "theta_N or the best theta on validation": each 
 its final model (``test_success``, the tables' numbers) and with the model of its best evaluation on the fixed
 starts (highest success, then lowest cost; saved when it is reached): ``best_validation`` in its result file.
 
+``--jobs N`` trains N runs at once, each in its own process pinned to its share of the cores this process may use
+(Linux; its planner's rollout threads use those cores, torch one thread), e.g. the six runs of a three-seed Table 2
+at one command on a six-core machine. Results are those of the runs made one after the other (seeded; the same
+numbers, ``tests/test_paper_experiments.py``); progress bars give way to each run's evaluation lines.
+
 Runs are resumable: each (agent, seed) is saved under ``--out`` when done and checkpointed (model, replay buffer,
 curve) every ``--checkpoint-every`` episodes and at its end; a rerun of the same command skips finished runs and
 continues interrupted ones, and a rerun with more ``--episodes`` trains finished runs on from their end (refusing
@@ -36,8 +41,11 @@ from __future__ import annotations
 
 import argparse
 import json
+import multiprocessing
+import os
 import platform
 import time
+from concurrent.futures import ProcessPoolExecutor
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
@@ -48,6 +56,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
+import torch  # noqa: E402
 from gymnasium.wrappers import FilterObservation, FlattenObservation  # noqa: E402
 from stable_baselines3 import SAC  # noqa: E402
 from stable_baselines3.common.callbacks import BaseCallback  # noqa: E402
@@ -148,13 +157,17 @@ class Run:
 
     def __init__(self, args: argparse.Namespace, agent: str, horizon: int | None, seed: int):
         self.args, self.agent, self.horizon, self.seed = args, agent, horizon, seed
-        self.name = f"{agent}" + ("" if horizon is None else f"_h{horizon}") + f"_seed{seed}"
+        self.name = self.name_of(agent, horizon, seed)
         self.episode_steps = gym.spec(args.env).max_episode_steps
         self.eval_seeds = range(EVAL_SEED, EVAL_SEED + args.eval_episodes)
         self.test_seeds = range(TEST_SEED, TEST_SEED + args.test_episodes)
         self.result_path = args.out / "runs" / f"{self.name}.json"
         self.checkpoint_dir = args.out / "checkpoints" / self.name
         self.true_env = gym.make(args.env, **args.env_kwargs)
+
+    @staticmethod
+    def name_of(agent: str, horizon: int | None, seed: int) -> str:
+        return f"{agent}" + ("" if horizon is None else f"_h{horizon}") + f"_seed{seed}"
 
     def evaluate(self, agent: Any, seeds) -> tuple[np.ndarray, np.ndarray]:
         env = features_only(self.true_env) if self.agent == "sac" else self.true_env
@@ -271,7 +284,8 @@ class Run:
             model, progress = self.resume()
             callback = Curve(self, progress)
             total = self.args.episodes * self.episode_steps
-            model.learn(total - model.num_timesteps, callback=callback, reset_num_timesteps=False, progress_bar=True)
+            progress_bar = self.args.jobs == 1  # bars of runs side by side would overwrite each other
+            model.learn(total - model.num_timesteps, callback=callback, reset_num_timesteps=False, progress_bar=progress_bar)
             callback.evaluate()
             callback.checkpoint()  # the trained model, from which more --episodes continue
             start = time.perf_counter() - callback.wall_s()
@@ -316,6 +330,48 @@ def runs_of(args: argparse.Namespace) -> list[tuple[str, int | None]]:
         return [(agent, h) for h in args.horizons for agent in agents]
     long_horizon = {"mppi_long": args.long_horizon, "mppi_long_true": args.long_horizon}
     return [(agent, long_horizon.get(agent)) for agent in agents]
+
+
+def usable_cores() -> list[int]:
+    return sorted(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else list(range(os.cpu_count() or 1))
+
+
+def _pin_worker(core_groups: multiprocessing.Queue) -> None:
+    """A worker process takes a share of the cores: its model's rollout threads default to the cores it may use."""
+    cores = core_groups.get()
+    if hasattr(os, "sched_setaffinity"):
+        os.sched_setaffinity(0, cores)
+    torch.set_num_threads(1)  # the rollouts use the cores; a second torch thread slowed them (docs/RESULTS.md)
+
+
+def _run_in_worker(args: argparse.Namespace, agent: str, horizon: int | None, seed: int) -> dict[str, Any]:
+    return Run(args, agent, horizon, seed).run()
+
+
+def run_all(args: argparse.Namespace) -> list[dict[str, Any]]:
+    """Every (agent, horizon, seed) of the command: one after the other, or ``--jobs`` at once in worker processes.
+    Results in the same order either way."""
+    runs = [(agent, horizon, seed) for agent, horizon in runs_of(args) for seed in args.seeds]
+    if args.jobs == 1:
+        return [Run(args, *run).run() for run in runs]
+    cores = usable_cores()
+    if args.jobs > len(cores):
+        raise SystemExit(f"--jobs {args.jobs} needs as many cores, this process may use {len(cores)}: ask for at most that")
+    n_workers = min(args.jobs, len(runs))
+    context = multiprocessing.get_context("spawn")  # a fork of a process with torch and MuJoCo thread pools can hang
+    core_groups = context.Queue()
+    for group in np.array_split(np.array(cores), n_workers):
+        core_groups.put([int(core) for core in group])
+    with ProcessPoolExecutor(n_workers, mp_context=context, initializer=_pin_worker, initargs=(core_groups,)) as pool:
+        futures = [pool.submit(_run_in_worker, args, *run) for run in runs]
+        outcomes = [(future.exception(), future) for future in futures]  # waits for all: one failure stops no other
+    failed = [f"{Run.name_of(*run)}: {error!r}" for run, (error, _) in zip(runs, outcomes, strict=True) if error]
+    if failed:
+        raise SystemExit(
+            f"{len(failed)} of {len(runs)} runs failed (the others are saved; rerun the same command to resume):\n"
+            + "\n".join(failed)
+        )
+    return [future.result() for _, future in outcomes]
 
 
 def summarize(results: list[dict], args: argparse.Namespace) -> dict[str, dict[str, Any]]:
@@ -442,12 +498,15 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--checkpoint-every", type=int, default=5)
     parser.add_argument("--policy-kwargs", type=json.loads, default=None, help="JSON dict for MPQ's and SoftQ's policy")
     parser.add_argument("--out", type=Path, default=None, help="default: runs/<experiment>_<task>")
+    parser.add_argument("--jobs", type=int, default=1, help="runs at once, each in a process on its share of the cores")
     args = parser.parse_args(argv)
+    if args.jobs < 1:
+        parser.error(f"--jobs must be >= 1, got {args.jobs}")
     args.horizons = args.horizons or [planner_defaults(args.env)["horizon"], 1]
     args.out = args.out or Path("runs") / f"{args.experiment}_{args.env.split('/')[-1].split('-')[0]}"
     args.out.mkdir(parents=True, exist_ok=True)
 
-    results = [Run(args, agent, horizon, seed).run() for agent, horizon in runs_of(args) for seed in args.seeds]
+    results = run_all(args)
     summary = summarize(results, args)
     path = plot(results, summary, args)
     machine = f"{platform.machine()}, {platform.python_version()}"

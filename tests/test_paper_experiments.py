@@ -1,17 +1,20 @@
 """examples/paper_experiments.py: runs split over commands with --agents, gathered and resumed from one folder.
 
-One test runs the example as a command in its own process; the others call its ``main`` with the same arguments in
-this process, which saves the seconds of importing torch and Stable-Baselines3 for each of their commands.
+Two tests run the example as a command in its own process, as its ``--jobs`` workers need; the others call its
+``main`` with the same arguments in this process, which saves the seconds of importing torch and Stable-Baselines3
+for each of their commands.
 """
 
 from __future__ import annotations
 
 import json
+import os
 import subprocess
 import sys
 
 import numpy as np
 import pytest
+import torch
 from example_scripts import EXAMPLES, load_example
 
 import mpq_envs  # noqa: F401
@@ -26,7 +29,8 @@ TINY = [
 
 
 def paper_experiments_command(*args: str) -> subprocess.CompletedProcess:
-    return subprocess.run([sys.executable, str(SCRIPT), *args], timeout=300, capture_output=True, text=True)
+    env = os.environ | {"OMP_NUM_THREADS": "1"}  # as the docs run it
+    return subprocess.run([sys.executable, str(SCRIPT), *args], timeout=300, capture_output=True, text=True, env=env)
 
 
 @pytest.fixture
@@ -55,21 +59,59 @@ def best_episode(curve: list) -> int:
     return max(curve, key=lambda point: (point[1], -point[2]))[0]
 
 
-def test_table2_runs_real_and_dr_apart_then_gathers_them(tmp_path):
-    # As a user types it: three commands, each its own process.
+@pytest.fixture
+def one_torch_thread():
+    """Torch on one thread, as the docs run the example and as its --jobs workers do, so that runs match bit for bit."""
+    threads = torch.get_num_threads()
+    torch.set_num_threads(1)
+    yield
+    torch.set_num_threads(threads)
+
+
+def test_table2_runs_real_and_dr_apart_then_gathers_them(paper_experiments, one_torch_thread, tmp_path):
     for agent in ("mpq", "mpq_dr"):
-        ran = paper_experiments_command("table2", *TINY, "--agents", agent, "--out", str(tmp_path))
-        assert ran.returncode == 0, ran.stderr
+        paper_experiments("table2", *TINY, "--agents", agent, "--out", str(tmp_path))
         assert (tmp_path / "runs" / f"{agent}_h1_seed0.json").is_file()
-    gathered = paper_experiments_command("table2", *TINY, "--out", str(tmp_path))
-    assert gathered.returncode == 0, gathered.stderr
-    assert "episode 0" not in gathered.stdout  # finished runs are read back, not trained again
+    gathered = paper_experiments("table2", *TINY, "--out", str(tmp_path))
+    assert "episode 0" not in gathered  # finished runs are read back, not trained again
     results = json.loads((tmp_path / "results.json").read_text())
     assert sorted(results["summary"]) == ["mpq H=1", "mpq_dr H=1"]
     for run in results["runs"]:
         assert 0.0 <= run["test_success"] <= 1.0 and run["curve"]
         assert len(run["train_success"]) == 1 and run["train_success"][0] in (0.0, 1.0)  # one training episode
     assert (tmp_path / "table2.png").stat().st_size > 0
+
+    # As a user types it, one command: the same two runs at once, each in its own process. The same results and the
+    # same learned Q-networks.
+    at_once = paper_experiments_command("table2", *TINY, "--jobs", "2", "--out", str(tmp_path / "jobs"))
+    assert at_once.returncode == 0, at_once.stderr
+    assert "mpq_h1_seed0: test success" in at_once.stdout and "mpq_dr_h1_seed0: test success" in at_once.stdout
+    for run in results["runs"]:
+        name = f"{run['agent']}_h1_seed0"
+        parallel = json.loads((tmp_path / "jobs" / "runs" / f"{name}.json").read_text())
+        without_clock = {key: value for key, value in run.items() if key not in ("wall_s", "curve")}
+        assert without_clock == {key: value for key, value in parallel.items() if key not in ("wall_s", "curve")}
+        assert [point[:3] for point in run["curve"]] == [point[:3] for point in parallel["curve"]]
+        weights = [MPQ.load(out / "checkpoints" / name / "model").policy.state_dict() for out in (tmp_path, tmp_path / "jobs")]
+        assert all(torch.equal(weights[0][key], weights[1][key]) for key in weights[0])
+
+
+def test_a_failed_run_among_jobs_stops_no_other(paper_experiments, tmp_path):
+    paper_experiments("table2", *TINY, "--agents", "mpq", "--out", str(tmp_path))
+    for saved in (tmp_path / "checkpoints" / "mpq_h1_seed0").iterdir():
+        saved.unlink()  # mpq cannot be trained on to 2 episodes: refused in its worker
+    ran = paper_experiments_command("table2", *tiny_with(episodes="2"), "--jobs", "2", "--out", str(tmp_path))
+    assert ran.returncode != 0
+    assert "1 of 2 runs failed" in ran.stderr and "mpq_h1_seed0: SystemExit" in ran.stderr
+    assert "ask for --episodes 1" in ran.stderr
+    assert len(json.loads((tmp_path / "runs" / "mpq_dr_h1_seed0.json").read_text())["train_success"]) == 2
+
+
+def test_more_jobs_than_cores_is_refused(paper_experiments, tmp_path):
+    with pytest.raises(SystemExit, match=r"--jobs 10000 needs as many cores, this process may use \d+"):
+        paper_experiments("table2", *TINY, "--jobs", "10000", "--out", str(tmp_path))
+    with pytest.raises(SystemExit):
+        paper_experiments("table2", *TINY, "--jobs", "0", "--out", str(tmp_path))
 
 
 def test_an_agent_the_experiment_does_not_have_is_refused(paper_experiments, tmp_path):
