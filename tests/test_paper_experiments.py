@@ -68,7 +68,7 @@ def one_torch_thread():
     torch.set_num_threads(threads)
 
 
-def test_table2_runs_real_and_dr_apart_then_gathers_them(paper_experiments, one_torch_thread, tmp_path):
+def test_table2_runs_real_and_dr_apart_then_gathers_them(paper_experiments, tmp_path):
     for agent in ("mpq", "mpq_dr"):
         paper_experiments("table2", *TINY, "--agents", agent, "--out", str(tmp_path))
         assert (tmp_path / "runs" / f"{agent}_h1_seed0.json").is_file()
@@ -81,21 +81,27 @@ def test_table2_runs_real_and_dr_apart_then_gathers_them(paper_experiments, one_
         assert len(run["train_success"]) == 1 and run["train_success"][0] in (0.0, 1.0)  # one training episode
     assert (tmp_path / "table2.png").stat().st_size > 0
 
-    # As a user types it, one command: the same two runs at once, each in its own process. The same results and the
-    # same learned Q-networks.
+
+needs_two_cores = pytest.mark.skipif(len(load_example("paper_experiments").usable_cores()) < 2, reason="--jobs 2: 2 cores")
+
+
+@needs_two_cores
+def test_jobs_reproduce_the_runs_made_one_after_the_other(paper_experiments, one_torch_thread, tmp_path):
+    paper_experiments("table2", *TINY, "--out", str(tmp_path / "serial"))
+    # As a user types it: one command, the two runs at once, each in its own process.
     at_once = paper_experiments_command("table2", *TINY, "--jobs", "2", "--out", str(tmp_path / "jobs"))
     assert at_once.returncode == 0, at_once.stderr
     assert "mpq_h1_seed0: test success" in at_once.stdout and "mpq_dr_h1_seed0: test success" in at_once.stdout
-    for run in results["runs"]:
-        name = f"{run['agent']}_h1_seed0"
-        parallel = json.loads((tmp_path / "jobs" / "runs" / f"{name}.json").read_text())
-        without_clock = {key: value for key, value in run.items() if key not in ("wall_s", "curve")}
+    for name in ("mpq_h1_seed0", "mpq_dr_h1_seed0"):
+        serial, parallel = (json.loads((tmp_path / out / "runs" / f"{name}.json").read_text()) for out in ("serial", "jobs"))
+        without_clock = {key: value for key, value in serial.items() if key not in ("wall_s", "curve")}
         assert without_clock == {key: value for key, value in parallel.items() if key not in ("wall_s", "curve")}
-        assert [point[:3] for point in run["curve"]] == [point[:3] for point in parallel["curve"]]
-        weights = [MPQ.load(out / "checkpoints" / name / "model").policy.state_dict() for out in (tmp_path, tmp_path / "jobs")]
+        assert [point[:3] for point in serial["curve"]] == [point[:3] for point in parallel["curve"]]
+        weights = [MPQ.load(tmp_path / out / "checkpoints" / name / "model").policy.state_dict() for out in ("serial", "jobs")]
         assert all(torch.equal(weights[0][key], weights[1][key]) for key in weights[0])
 
 
+@needs_two_cores
 def test_a_failed_run_among_jobs_stops_no_other(paper_experiments, tmp_path):
     paper_experiments("table2", *TINY, "--agents", "mpq", "--out", str(tmp_path))
     for saved in (tmp_path / "checkpoints" / "mpq_h1_seed0").iterdir():
