@@ -62,6 +62,7 @@ from stable_baselines3 import SAC  # noqa: E402
 from stable_baselines3.common.callbacks import BaseCallback  # noqa: E402
 
 import mpq_envs  # noqa: E402, F401
+from mpq_envs.mujoco_model import usable_cores  # noqa: E402
 from sb3_mpq import MPPI, MPQ, SoftQ  # noqa: E402
 from sb3_mpq.defaults import planner_defaults  # noqa: E402
 from sb3_mpq.evaluation import evaluate_episodes  # noqa: E402
@@ -332,10 +333,6 @@ def runs_of(args: argparse.Namespace) -> list[tuple[str, int | None]]:
     return [(agent, long_horizon.get(agent)) for agent in agents]
 
 
-def usable_cores() -> list[int]:
-    return sorted(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else list(range(os.cpu_count() or 1))
-
-
 def _pin_worker(core_groups: multiprocessing.Queue) -> None:
     """A worker process takes a share of the cores: its model's rollout threads default to the cores it may use."""
     cores = core_groups.get()
@@ -364,14 +361,14 @@ def run_all(args: argparse.Namespace) -> list[dict[str, Any]]:
         core_groups.put([int(core) for core in group])
     with ProcessPoolExecutor(n_workers, mp_context=context, initializer=_pin_worker, initargs=(core_groups,)) as pool:
         futures = [pool.submit(_run_in_worker, args, *run) for run in runs]
-        outcomes = [(future.exception(), future) for future in futures]  # waits for all: one failure stops no other
-    failed = [f"{Run.name_of(*run)}: {error!r}" for run, (error, _) in zip(runs, outcomes, strict=True) if error]
+        errors = [future.exception() for future in futures]  # waits for all: one failure stops no other
+    failed = [f"{Run.name_of(*run)}: {error!r}" for run, error in zip(runs, errors, strict=True) if error]
     if failed:
         raise SystemExit(
             f"{len(failed)} of {len(runs)} runs failed (the others are saved; rerun the same command to resume):\n"
             + "\n".join(failed)
         )
-    return [future.result() for _, future in outcomes]
+    return [future.result() for future in futures]
 
 
 def summarize(results: list[dict], args: argparse.Namespace) -> dict[str, dict[str, Any]]:
