@@ -19,7 +19,10 @@ the Q-features); of table2: ``mpq`` and ``mpq_dr``; of fig3: ``mpq`` and ``mppi`
 them, e.g. two commands side by side that write into one ``--out``; a last command without it gathers them.
 
 ``--env-kwargs`` (a JSON dict) goes to the real system's env, for training and tests, e.g. FrankaDrawerOpen's
-``start_noise``; the planner's model is the task's own.
+``start_noise``; the planner's model is the task's own. SAC trains with SB3's defaults (one gradient step per env
+step, minibatches of 256) unless ``--sac-kwargs`` (a JSON dict of SAC arguments) says otherwise, e.g. MPQ's
+schedule for a comparison at equal gradient steps: ``'{"train_freq": [1, "episode"], "gradient_steps": 20,
+"batch_size": 64}'``.
 
 The paper's Algorithm 1 returns "theta_N or the best theta on validation": each learning run is tested twice, with
 its final model (``test_success``, the tables' numbers) and with the model of its best evaluation on the fixed
@@ -200,8 +203,11 @@ class Run:
             learning_starts=self.episode_steps,
             seed=self.seed,
         )
-        if self.agent == "sac":
-            return SAC("MlpPolicy", self.training_env(), seed=self.seed, learning_starts=self.episode_steps)
+        if self.agent == "sac":  # SB3's defaults (one gradient step per env step) unless --sac-kwargs says otherwise
+            sac_kwargs = {"learning_starts": self.episode_steps} | args.sac_kwargs
+            if isinstance(sac_kwargs.get("train_freq"), list):  # JSON has no tuples; SB3 takes (n, unit) as one only
+                sac_kwargs["train_freq"] = tuple(sac_kwargs["train_freq"])
+            return SAC("MlpPolicy", self.training_env(), seed=self.seed, **sac_kwargs)
         learner_kwargs = dict(policy_kwargs=args.policy_kwargs, **schedule, **self.planner_kwargs())
         if self.agent in ("mpq", "mpq_dr"):
             # The model env is named: MPQ-DR's training env is not the real system it is tested on.
@@ -494,6 +500,8 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--test-episodes", type=int, default=20)
     parser.add_argument("--checkpoint-every", type=int, default=5)
     parser.add_argument("--policy-kwargs", type=json.loads, default=None, help="JSON dict for MPQ's and SoftQ's policy")
+    parser.add_argument("--sac-kwargs", type=json.loads, default={}, help="JSON dict for SAC, e.g. Algorithm 1's schedule: "
+                        "'{\"train_freq\": [1, \"episode\"], \"gradient_steps\": 20, \"batch_size\": 64}'")  # fmt: skip
     parser.add_argument("--out", type=Path, default=None, help="default: runs/<experiment>_<task>")
     parser.add_argument("--jobs", type=int, default=1, help="runs at once, each in a process on its share of the cores")
     args = parser.parse_args(argv)

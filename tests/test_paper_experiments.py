@@ -155,6 +155,20 @@ def test_model_env_kwargs_reach_the_planners_model_only(paper_experiments, tmp_p
                           "--out", str(tmp_path / "wrong"))  # fmt: skip
 
 
+def test_sac_kwargs_give_sac_algorithm_1s_schedule(paper_experiments, tmp_path):
+    schedule = '{"train_freq": [1, "episode"], "gradient_steps": 3, "batch_size": 16}'
+    paper_experiments("fig2", *tiny_with(episodes="2"), "--agents", "sac", "--sac-kwargs", schedule,
+                      "--out", str(tmp_path / "algorithm1"))  # fmt: skip
+    paper_experiments("fig2", *tiny_with(episodes="2"), "--agents", "sac", "--out", str(tmp_path / "default"))
+    steps = {out: json.loads((tmp_path / out / "runs" / "sac_seed0.json").read_text())["gradient_steps"]
+             for out in ("algorithm1", "default")}  # fmt: skip
+    # Learning starts after episode 1: then 3 steps after episode 2, against SB3's one per env step of episode 2.
+    assert steps == {"algorithm1": 3, "default": 200}
+    with pytest.raises(TypeError, match="gradient_step"):
+        paper_experiments("fig2", *TINY, "--agents", "sac", "--sac-kwargs", '{"gradient_step": 3}',
+                          "--out", str(tmp_path / "wrong"))  # fmt: skip
+
+
 def test_an_interrupted_run_resumes_from_its_checkpoint(paper_experiments, tmp_path):
     paper_experiments("table2", *TINY, "--agents", "mpq", "--out", str(tmp_path))
     (tmp_path / "runs" / "mpq_h1_seed0.json").unlink()  # as if stopped after its last checkpoint (episode 1)
