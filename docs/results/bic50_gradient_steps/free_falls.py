@@ -6,10 +6,13 @@ test starts are reset(seed=2000 + i). This replays both with zero actions, then 
 paper_experiments result files, its wins on the other starts (catches) and the free falls it lost.
 
     .venv/bin/python docs/results/bic50_gradient_steps/free_falls.py docs/results/fig2_bic50/results.json ...
+
+With ``--plot PATH`` it also draws each learner's catches so far against training episodes (mean over its seeds).
 """
 
+import argparse
 import json
-import sys
+from collections import defaultdict
 
 import gymnasium as gym
 import numpy as np
@@ -32,8 +35,12 @@ def zero_action_wins(env: gym.Env, reset_seeds: list[int | None]) -> set[int]:
     return wins
 
 
+parser = argparse.ArgumentParser()
+parser.add_argument("results", nargs="+", help="paper_experiments results.json files")
+parser.add_argument("--plot", default=None, help="PNG of the catches so far, per learner")
+args = parser.parse_args()
 env = gym.make("MPQ/BallInCupSparse-v0")
-runs = [run | {"file": path.split("/")[-2]} for path in sys.argv[1:] for run in json.loads(open(path).read())["runs"]]
+runs = [run | {"file": path.split("/")[-2]} for path in args.results for run in json.loads(open(path).read())["runs"]]
 episodes = max(len(run["train_success"]) for run in runs)
 tests = max(run["test_episodes"] for run in runs)
 test_falls = zero_action_wins(env, [TEST_SEED + i for i in range(tests)])
@@ -49,3 +56,27 @@ for run in runs:
         f"{run['file']:14} {run['agent']:16} {run['seed']:4} {run['gradient_steps']:15}   {training:34}"
         f"{len(test_won):3} {len(test_won - test_falls):3} {len(test_falls - test_won):3}"
     )
+
+if args.plot:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    curves = defaultdict(list)  # (folder, agent, gradient steps) -> per seed, catches so far after each episode
+    for run in runs:
+        if run["train_success"]:
+            falls = train_falls[run["seed"]]
+            caught = [bool(success) and i not in falls for i, success in enumerate(run["train_success"])]
+            curves[(run["file"], run["agent"], run["gradient_steps"])].append(np.cumsum(caught))
+    fig, ax = plt.subplots(figsize=(7, 4.5))
+    for (folder, agent, steps), per_seed in curves.items():
+        mean = np.mean(per_seed, axis=0)
+        ax.plot(np.arange(1, len(mean) + 1), mean, label=f"{agent}, {steps} gradient steps ({folder}, {len(per_seed)} seeds)")
+    ax.set_xlabel("training episode")
+    ax.set_ylabel("catches so far (mean over seeds)")
+    ax.set_title("BallInCupSparse: training wins that were not free falls")
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(args.plot, dpi=120)
+    print(f"Wrote {args.plot}")
