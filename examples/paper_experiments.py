@@ -500,7 +500,7 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--test-episodes", type=int, default=20)
     parser.add_argument("--checkpoint-every", type=int, default=5)
     parser.add_argument("--policy-kwargs", type=json.loads, default=None, help="JSON dict for MPQ's and SoftQ's policy")
-    parser.add_argument("--sac-kwargs", type=json.loads, default={}, help="JSON dict for SAC, e.g. Algorithm 1's schedule: "
+    parser.add_argument("--sac-kwargs", type=json.loads, default={}, help="JSON dict for SAC, e.g. MPQ's schedule: "
                         "'{\"train_freq\": [1, \"episode\"], \"gradient_steps\": 20, \"batch_size\": 64}'")  # fmt: skip
     parser.add_argument("--out", type=Path, default=None, help="default: runs/<experiment>_<task>")
     parser.add_argument("--jobs", type=int, default=1, help="runs at once, each in a process on its share of the cores")
