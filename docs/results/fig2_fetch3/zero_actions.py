@@ -8,24 +8,25 @@ import gymnasium as gym
 import numpy as np
 
 import mpq_envs  # noqa: F401  (registers MPQ/FetchPushBlock-v0)
+from sb3_mpq.evaluation import evaluate_episodes
 
 
-def zero_action_episode(env: gym.Env, seed: int) -> tuple[float, bool]:
-    env.reset(seed=seed)
-    cost, info, done = 0.0, {}, False
-    while not done:
-        _, reward, terminated, truncated, info = env.step(np.zeros(env.action_space.shape, dtype=env.action_space.dtype))
-        cost -= float(reward)
-        done = terminated or truncated
-    return cost, bool(info["is_success"])
+class ZeroActions:
+    """An agent for :func:`evaluate_episodes` that always does nothing."""
+
+    def __init__(self, action_space: gym.spaces.Box):
+        self.action = np.zeros(action_space.shape, dtype=action_space.dtype)
+
+    def predict(self, obs, state=None, episode_start=None):
+        return self.action, state
 
 
 if __name__ == "__main__":
     env = gym.make("MPQ/FetchPushBlock-v0")
     for name, seeds in (("test", range(2000, 2020)), ("evaluation", range(1000, 1005))):
-        results = [zero_action_episode(env, seed) for seed in seeds]
-        costs = [round(cost, 2) for cost, _ in results]
-        won = [seed for seed, (_, success) in zip(seeds, results, strict=True) if success]
+        episode_costs, successes = evaluate_episodes(ZeroActions(env.action_space), env, seeds)
+        costs = [round(float(cost), 2) for cost in episode_costs]
+        won = [seed for seed, success in zip(seeds, successes, strict=True) if success]
         print(f"{name} starts {seeds.start}-{seeds.stop - 1}: won {won}; costs {costs}")
         means = ", ".join(f"first {n}: {np.mean(costs[:n]):.2f}" for n in (5, 10, 20) if n <= len(costs))
         print(f"  mean cost of the {means}")
