@@ -377,9 +377,21 @@ def run_all(args: argparse.Namespace) -> list[dict[str, Any]]:
     return [future.result() for future in futures]
 
 
-def summarize(results: list[dict], args: argparse.Namespace) -> dict[str, dict[str, Any]]:
+def env_reports_success(env_id: str, env_kwargs: dict[str, Any]) -> bool:
+    """Whether the env says ``info["is_success"]`` (at its reset or first step): PendulumSwingup, like the paper,
+    has no success criterion, and its tables and plots show costs only instead of a success rate of zero."""
+    env = gym.make(env_id, **env_kwargs)
+    _, info = env.reset(seed=0)
+    if "is_success" not in info:
+        _, _, _, _, info = env.step((env.action_space.low + env.action_space.high) / 2)
+    env.close()
+    return "is_success" in info
+
+
+def summarize(results: list[dict], args: argparse.Namespace, reports_success: bool = True) -> dict[str, dict[str, Any]]:
     """Per agent and horizon: the seeds' test success and cost, and the test episodes won over all seeds with the
-    standard error of that pooled rate (the binomial sqrt(p (1 - p) / n)), which says what a difference can resolve."""
+    standard error of that pooled rate (the binomial sqrt(p (1 - p) / n)), which says what a difference can resolve.
+    Where the env reports no success (``reports_success`` False) the printed table has the costs only."""
     summary: dict[str, dict[str, Any]] = {}
     for result in results:
         label = f"{result['agent']} H={result['horizon']}"
@@ -397,22 +409,28 @@ def summarize(results: list[dict], args: argparse.Namespace) -> dict[str, dict[s
             best["cost"].append(result["best_validation"]["test_cost"])
             best["episode"].append(result["best_validation"]["episode"])
     print(f"\n{args.env}, {args.episodes} training episodes, {args.test_episodes} test episodes, seeds {args.seeds}:")
-    print(f"  {'agent':<24} {'success (mean, min-max)':<26} {'won (pooled, s.e.)':<24} {'cost':<10} wall-clock s")
+    if reports_success:
+        print(f"  {'agent':<24} {'success (mean, min-max)':<26} {'won (pooled, s.e.)':<24} {'cost':<10} wall-clock s")
+    else:
+        print("  (the env reports no info['is_success']: costs only)")
+        print(f"  {'agent':<24} {'cost (mean, min-max)':<26} wall-clock s")
     for label, entry in summary.items():
-        success = np.array(entry["success"])
+        success, cost = np.array(entry["success"]), np.array(entry["cost"])
         pooled = entry["won"] / entry["test_episodes"]
         entry["pooled_success_se"] = float(np.sqrt(pooled * (1 - pooled) / entry["test_episodes"]))
         won = f"{entry['won']}/{entry['test_episodes']} ({pooled:.2f}, {entry['pooled_success_se']:.2f})"
-        print(
-            f"  {label:<24} {success.mean():.2f} ({success.min():.2f}-{success.max():.2f}){'':<11} {won:<24} "
-            f"{np.mean(entry['cost']):<10.2f} {np.mean(entry['wall_s']):.0f}"
-        )
+        if reports_success:
+            print(
+                f"  {label:<24} {success.mean():.2f} ({success.min():.2f}-{success.max():.2f}){'':<11} {won:<24} "
+                f"{cost.mean():<10.2f} {np.mean(entry['wall_s']):.0f}"
+            )
+        else:
+            costs = f"{cost.mean():.2f} ({cost.min():.2f}-{cost.max():.2f})"
+            print(f"  {label:<24} {costs:<26} {np.mean(entry['wall_s']):.0f}")
         if "best_validation" in entry:
             best = entry["best_validation"]
-            print(
-                f"  {'':<4}its best evaluations' models (episodes {best['episode']}): won {best['won']}/"
-                f"{best['test_episodes']} ({best['won'] / best['test_episodes']:.2f}), cost {np.mean(best['cost']):.2f}"
-            )
+            won = f"won {best['won']}/{best['test_episodes']} ({best['won'] / best['test_episodes']:.2f}), " * reports_success
+            print(f"  {'':<4}its best evaluations' models (episodes {best['episode']}): {won}cost {np.mean(best['cost']):.2f}")
     return summary
 
 
@@ -432,45 +450,57 @@ def plot_training_success(ax, results: list[dict], agent: str, horizon: str, win
     ax.plot(episodes, np.mean(trailing, axis=0), ls=":", color=color, label=f"{label}, last {window} training episodes")
 
 
-def plot(results: list[dict], summary: dict, args: argparse.Namespace) -> Path:
+def plot(results: list[dict], summary: dict, args: argparse.Namespace, reports_success: bool = True) -> Path:
+    """Fig. 3: test success (test cost where the env reports no success) against H; otherwise evaluation success and
+    cost against training episodes (the cost panel alone where the env reports no success)."""
     path = args.out / f"{args.experiment}.png"
     if args.experiment == "fig3":
         fig, ax = plt.subplots(figsize=(6, 4))
         horizons = sorted(args.horizons)
+        measure = "test_success" if reports_success else "test_cost"
         for agent in dict.fromkeys(r["agent"] for r in results):  # the agents run, in their order
-            per_horizon = [[r["test_success"] for r in results if r["agent"] == agent and r["horizon"] == h] for h in horizons]
+            per_horizon = [[r[measure] for r in results if r["agent"] == agent and r["horizon"] == h] for h in horizons]
             means = np.array([np.mean(s) for s in per_horizon])
             spread = np.array([means - [min(s) for s in per_horizon], [max(s) for s in per_horizon] - means])
             ax.errorbar(horizons, means, yerr=spread, marker="o", capsize=3, label=agent.upper())
         ax.set_xscale("log", base=2)
         ax.set_xticks(horizons, [str(h) for h in horizons])
         ax.set_xlabel("horizon H")
-        ax.set_ylabel(f"test success, {args.test_episodes} episodes")
+        ax.set_ylabel(f"test {'success' if reports_success else 'mean episode cost'}, {args.test_episodes} episodes")
         ax.legend()
     else:
-        fig, (ax_success, ax_cost) = plt.subplots(1, 2, figsize=(11, 4))
+        # Panels by the curve column they show: 1 success (where the env reports it: else a line at zero), 2 cost.
+        if reports_success:
+            fig, (ax_success, ax_cost) = plt.subplots(1, 2, figsize=(11, 4))
+            panels = {1: ax_success, 2: ax_cost}
+        else:
+            fig, ax_cost = plt.subplots(figsize=(6.5, 4))
+            panels = {2: ax_cost}
+        measured = {1: "success", 2: "cost"}
         for index, label in enumerate(summary):
             agent, horizon = label.split(" H=")
-            color = f"C{index}"  # one color per agent, in both panels
+            color = f"C{index}"  # one color per agent, in every panel
             curves = [np.array(r["curve"]) for r in results if r["agent"] == agent and str(r["horizon"]) == horizon]
             curves = [c for c in curves if len(c)]
             if curves:
                 n = min(len(c) for c in curves)
                 stacked = np.stack([c[:n] for c in curves])  # (seeds, points, 4)
-                for ax, column in ((ax_success, 1), (ax_cost, 2)):
+                for column, ax in panels.items():
                     mean = stacked[:, :, column].mean(0)
                     ax.plot(stacked[0, :, 0], mean, marker="o", label=label, color=color)
                     low, high = stacked[:, :, column].min(0), stacked[:, :, column].max(0)
                     ax.fill_between(stacked[0, :, 0], low, high, alpha=0.2, color=color)
-                plot_training_success(ax_success, results, agent, horizon, args.eval_every, label, color)
+                if 1 in panels:
+                    plot_training_success(panels[1], results, agent, horizon, args.eval_every, label, color)
             else:  # MPPI: no training, its test result as a line
-                ax_success.axhline(np.mean(summary[label]["success"]), ls="--", label=label, color=color)
-                ax_cost.axhline(np.mean(summary[label]["cost"]), ls="--", color=color)
-        ax_success.set_ylabel(f"success rate, {args.eval_episodes} fixed starts (dotted: training episodes)")
-        ax_cost.set_ylabel("mean episode cost")
-        for ax in (ax_success, ax_cost):
+                for column, ax in panels.items():
+                    ax.axhline(np.mean(summary[label][measured[column]]), ls="--", label=label, color=color)
+        ax_cost.set_ylabel(f"mean episode cost, {args.eval_episodes} fixed starts (dashed: test)")
+        if 1 in panels:
+            panels[1].set_ylabel(f"success rate, {args.eval_episodes} fixed starts (dotted: training episodes)")
+        for ax in panels.values():
             ax.set_xlabel("training episodes")
-        ax_success.legend(fontsize=7)
+        next(iter(panels.values())).legend(fontsize=7)
     env = args.env + (f" {args.env_kwargs}" if args.env_kwargs else "")
     fig.suptitle(f"{args.experiment}: {env}, biased model, seeds {args.seeds} (mean, min-max)", fontsize=10)
     fig.tight_layout()
@@ -512,11 +542,13 @@ def main(argv: list[str] | None = None) -> None:
     args.out.mkdir(parents=True, exist_ok=True)
 
     results = run_all(args)
-    summary = summarize(results, args)
-    path = plot(results, summary, args)
+    reports_success = env_reports_success(args.env, args.env_kwargs)
+    summary = summarize(results, args, reports_success)
+    path = plot(results, summary, args, reports_success)
     machine = f"{platform.machine()}, {platform.python_version()}"
     (args.out / "results.json").write_text(json.dumps({"args": vars(args) | {"out": str(args.out)}, "machine": machine,
-                                                        "summary": summary, "runs": results}, indent=2))  # fmt: skip
+                                                        "reports_success": reports_success, "summary": summary,
+                                                        "runs": results}, indent=2))  # fmt: skip
     print(f"Wrote {args.out / 'results.json'} and {path}")
 
 

@@ -12,6 +12,7 @@ import os
 import subprocess
 import sys
 
+import matplotlib.pyplot as plt
 import numpy as np
 import pytest
 import torch
@@ -136,6 +137,19 @@ def test_fig3_of_mppi_alone_writes_its_table_and_plot(paper_experiments, tmp_pat
     assert summary["won"] == round(2 * sum(run["test_success"] for run in results["runs"]))
     assert 0.0 <= summary["pooled_success_se"] <= 0.25
     assert (tmp_path / "fig3.png").stat().st_size > 0
+    assert results["reports_success"]
+
+
+def test_a_task_without_success_flag_gets_costs_only(paper_experiments, tmp_path):
+    """PendulumSwingup says no ``info["is_success"]``: no success column of zeros, and the plot is the cost panel."""
+    printed = paper_experiments("fig2", "--env", "MPQ/PendulumSwingup-v0", "--agents", "mppi", "--seeds", "0",
+                                "--test-episodes", "1", "--out", str(tmp_path))  # fmt: skip
+    results = json.loads((tmp_path / "results.json").read_text())
+    assert not results["reports_success"]
+    assert "costs only" in printed and "won" not in printed
+    assert f"{results['summary']['mppi H=8']['cost'][0]:.2f}" in printed
+    height, width = plt.imread(tmp_path / "fig2.png").shape[:2]
+    assert width < 2 * height  # one panel (6.5 x 4 inches); with the success panel the figure is 11 x 4
 
 
 def test_env_kwargs_reach_the_real_system(paper_experiments, tmp_path):
