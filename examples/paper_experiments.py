@@ -6,8 +6,8 @@ real system (true parameters), except MPQ-DR, which learns from an env whose bia
 step and is then tested on the real system. Training follows the paper's Algorithm 1: after every episode,
 ``--minibatches`` gradient steps on minibatches of ``--batch-size``. Agents are evaluated every ``--eval-every``
 episodes on the same ``--eval-episodes`` seeded start states (seeds 1000, ...) and, at the end, on
-``--test-episodes`` other ones (seeds 2000, ...): success rate (``info["is_success"]`` at the episode's end) and
-mean episode cost.
+``--test-episodes`` other ones (seeds 2000, ...): success rate (``info["is_success"]`` at the episode's end; tables
+and plots leave it out for a task that reports none, PendulumSwingup) and mean episode cost.
 
     python examples/paper_experiments.py fig2 --env MPQ/BallInCupSparse-v0 --episodes 30 --seeds 0 1
     python examples/paper_experiments.py table2 --env MPQ/BallInCupSparse-v0 --horizons 4 1 --episodes 30
