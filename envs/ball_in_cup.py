@@ -17,7 +17,7 @@ import mujoco
 import numpy as np
 from gymnasium import spaces
 
-from mpq_envs.mujoco_model import MujocoModel, get_state, qpos_index, qvel_index, set_state
+from mpq_envs.mujoco_model import MujocoModel, get_state, qpos_index, qvel_index, reset_data
 from mpq_envs.parameters import EnvDynamics, Parameter, check_redraw_fraction
 
 FRAME_SKIP = 2  # physics steps of 0.01 s per env step of 0.02 s
@@ -196,11 +196,7 @@ class BallInCupSparseEnv(gym.Env):
 
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
         super().reset(seed=seed)
-        self.parameters.draw(self.np_random)
-        mujoco.mj_resetData(self.model, self.data)
-        if options is not None and "state" in options:
-            set_state(self.model, self.data, options["state"])
-        else:
+        if not reset_data(self.model, self.data, self.parameters, self.np_random, options):
             # The Control Suite's start: the ball anywhere in a box below the cup, not touching it.
             while True:
                 self.data.qpos[self.layout.ball - 1] = self.np_random.uniform([-0.2, 0.2], [0.2, 0.5])

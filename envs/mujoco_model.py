@@ -15,7 +15,7 @@ import numpy as np
 from gymnasium import spaces
 from mujoco import rollout
 
-from mpq_envs.parameters import ModelPool, Parameter, parse_dynamics, sample_parameters, write_parameters
+from mpq_envs.parameters import EnvDynamics, ModelPool, Parameter, parse_dynamics, sample_parameters, write_parameters
 
 STATE_SPEC = mujoco.mjtState.mjSTATE_FULLPHYSICS
 
@@ -30,6 +30,19 @@ def get_state(model: mujoco.MjModel, data: mujoco.MjData) -> np.ndarray:
 def set_state(model: mujoco.MjModel, data: mujoco.MjData, state: np.ndarray) -> None:
     mujoco.mj_setState(model, data, np.asarray(state, dtype=np.float64), STATE_SPEC)
     mujoco.mj_forward(model, data)
+
+
+def reset_data(
+    model: mujoco.MjModel, data: mujoco.MjData, parameters: EnvDynamics, rng: np.random.Generator, options: dict | None
+) -> bool:
+    """A task env's reset of its physics: the parameters drawn for the episode, MuJoCo's reset, then the start state
+    ``options["state"]`` where one is given (a chosen start). Returns whether it was; if not, the env draws its own."""
+    parameters.draw(rng)
+    mujoco.mj_resetData(model, data)
+    if options is not None and "state" in options:
+        set_state(model, data, options["state"])
+        return True
+    return False
 
 
 def qpos_index(model: mujoco.MjModel, joints: str | Sequence[str]) -> int | np.ndarray:

@@ -1,4 +1,5 @@
-"""Planner settings per env id: the paper's Table 3 (N, Sigma, lambda, alpha, gamma) and case-study horizons."""
+"""Settings per env id: the paper's Table 3 (N, Sigma, lambda, alpha, gamma), case-study horizons, and the training
+schedule of its Algorithm 1 for the MuJoCo tasks."""
 
 from __future__ import annotations
 
@@ -29,6 +30,23 @@ PAPER_PLANNER_DEFAULTS: dict[str, dict[str, Any]] = {
 GENERIC_PLANNER_DEFAULTS: dict[str, Any] = dict(
     horizon=10, n_samples=32, noise_cov=None, temperature=0.1, step_size=0.5, gamma=0.99, n_target_iters=3
 )
+
+
+# Algorithm 1: M minibatches of K after every episode (the paper gives no M and K; zoo_hyperparams/ uses these). On
+# MuJoCo a Q target is an MPPI run on the model, so a minibatch costs about as much as acting for a whole episode:
+# SB3's default of one gradient step per env step would make a MuJoCo task's training 10 to 100 times slower. The
+# pendulum's numpy model is cheap enough for a step per env step (the demo's and the zoo's schedule).
+MUJOCO_TASK_SCHEDULE: dict[str, Any] = dict(train_freq=(1, "episode"), gradient_steps=20, batch_size=64)
+TRAINING_DEFAULTS: dict[str, dict[str, Any]] = {
+    env_id: MUJOCO_TASK_SCHEDULE for env_id in ("MPQ/BallInCupSparse-v0", "MPQ/FetchPushBlock-v0", "MPQ/FrankaDrawerOpen-v0")
+}
+GENERIC_TRAINING_DEFAULTS: dict[str, Any] = dict(train_freq=1, gradient_steps=1, batch_size=128)
+
+
+def training_defaults(env_id: str | None) -> dict[str, Any]:
+    """``train_freq``, ``gradient_steps`` and ``batch_size`` for ``env_id``: Algorithm 1's per-episode schedule for the
+    paper's MuJoCo tasks, SB3's per-step one (with minibatches of 128) otherwise."""
+    return dict(TRAINING_DEFAULTS.get(env_id or "", GENERIC_TRAINING_DEFAULTS))
 
 
 def planner_defaults(env_id: str | None) -> dict[str, Any]:

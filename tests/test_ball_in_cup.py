@@ -165,7 +165,7 @@ def test_bad_dynamics():
 def test_paper_defaults_and_mpq_learn_save_load(tmp_path):
     defaults = planner_defaults(ENV_ID)
     assert (defaults["horizon"], defaults["n_samples"], defaults["noise_cov"]) == (4, 36, 4.0)
-    kwargs = dict(n_samples=8, learning_starts=20, batch_size=8)
+    kwargs = dict(n_samples=8, learning_starts=20, batch_size=8, train_freq=1, gradient_steps=1)
     model = MPQ("MlpPolicy", ENV_ID, seed=0, **kwargs).learn(60)
     assert model.horizon == 4 and model.planner.model.dynamics == "biased"
     model.save(tmp_path / "mpq")

@@ -139,6 +139,7 @@ def test_paper_defaults_and_mpq_learn_save_load(tmp_path):
     defaults = planner_defaults(ENV_ID)
     planner = (defaults["horizon"], defaults["n_samples"], defaults["temperature"], defaults["n_target_iters"])
     assert planner == (10, 36, 0.05, 1)
-    model = MPQ("MlpPolicy", ENV_ID, seed=0, horizon=3, n_samples=6, learning_starts=8, batch_size=4).learn(12)
+    kwargs = dict(horizon=3, n_samples=6, learning_starts=8, batch_size=4, train_freq=1, gradient_steps=1)
+    model = MPQ("MlpPolicy", ENV_ID, seed=0, **kwargs).learn(12)
     assert model.planner.model.dynamics == "biased"
     assert_load_plans_the_same(model, ENV_ID, tmp_path / "mpq")

@@ -47,6 +47,26 @@ def test_paper_defaults_and_model_env():
     assert true_mppi.planner.model.dynamics == "true" and true_mppi.planner.horizon == 32
 
 
+@pytest.mark.parametrize("algo", [MPQ, SoftQ])
+def test_the_papers_mujoco_tasks_train_after_every_episode_by_default(algo, tmp_path):
+    """Algorithm 1's schedule (20 minibatches of 64 after every episode) on the MuJoCo tasks, where a Q target is an
+    MPPI run: SB3's step-by-step default would take 10 to 100 times longer. The pendulum keeps SB3's; arguments win."""
+    model = algo("MlpPolicy", "MPQ/BallInCupSparse-v0")
+    assert (model.train_freq.frequency, model.train_freq.unit.value) == (1, "episode")
+    assert (model.gradient_steps, model.batch_size) == (20, 64)
+    model.save(tmp_path / "model")
+    loaded = algo.load(tmp_path / "model")
+    assert (loaded.train_freq, loaded.gradient_steps, loaded.batch_size) == (model.train_freq, 20, 64)
+    pendulum = algo("MlpPolicy", ENV_ID)
+    assert (pendulum.train_freq.frequency, pendulum.train_freq.unit.value, pendulum.gradient_steps) == (1, "step", 1)
+    assert pendulum.batch_size == 128
+    chosen = algo("MlpPolicy", "MPQ/BallInCupSparse-v0", train_freq=4, gradient_steps=2, batch_size=16)
+    assert (chosen.train_freq.frequency, chosen.train_freq.unit.value) == (4, "step")
+    assert (chosen.gradient_steps, chosen.batch_size) == (2, 16)
+    # MPPI learns nothing: learn(n) takes n steps, not to the end of an episode.
+    assert MPPI("MlpPolicy", "MPQ/BallInCupSparse-v0").learn(30).num_timesteps == 30
+
+
 def test_default_q_network_is_the_papers():
     model = MPQ("MlpPolicy", ENV_ID)
     layers = list(model.policy.q_net.net)

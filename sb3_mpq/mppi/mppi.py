@@ -76,6 +76,7 @@ class MPPI(MPQ):
             noise_smoothing=noise_smoothing,
             buffer_size=1,  # transitions are never replayed
             learning_starts=0,
+            train_freq=1,  # learn(n) then takes exactly n steps (an episode-based schedule would finish the episode)
             gradient_steps=0,
             stats_window_size=stats_window_size,
             tensorboard_log=tensorboard_log,

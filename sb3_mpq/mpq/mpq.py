@@ -19,7 +19,7 @@ from stable_baselines3.common.utils import polyak_update
 from stable_baselines3.common.vec_env import VecEnv, VecNormalize
 from torch.nn import functional as F
 
-from sb3_mpq.defaults import default_noise_cov, planner_defaults
+from sb3_mpq.defaults import default_noise_cov, planner_defaults, training_defaults
 from sb3_mpq.mpq.policies import MlpPolicy, MPQPolicy, QNetwork
 from sb3_mpq.planner import MPPIPlanner, PlanResult, TerminalCost
 
@@ -59,7 +59,9 @@ class MPQ(OffPolicyAlgorithm):
     simulator); the Q targets are free energies ``y = c + gamma * (1 - done) * F(s')`` from ``n_target_iters``
     cold-started MPPI iterations at ``s'``. The env must return Dict observations with ``"observation"`` (the
     Q-function input) and ``"state"`` (what the model is reset to). Costs are minus the env's rewards.
-    Planner settings left as None come from the paper's Table 3 for the env id (see :mod:`sb3_mpq.defaults`).
+    Planner settings left as None come from the paper's Table 3 for the env id, and the training schedule
+    (``train_freq``, ``gradient_steps``, ``batch_size``) left as None from its Algorithm 1 for the MuJoCo tasks (M
+    minibatches of K after every episode) or SB3's per-step schedule otherwise (see :mod:`sb3_mpq.defaults`).
 
     :param policy: the policy holding the Q-network (``"MlpPolicy"``)
     :param env: the real system: an env, a VecEnv or a registered id
@@ -78,10 +80,12 @@ class MPQ(OffPolicyAlgorithm):
     :param learning_rate: Adam learning rate of the Q-network, constant or a schedule of the remaining progress
     :param buffer_size: replay buffer size
     :param learning_starts: env steps to collect before the first gradient step (actions are planned from the start)
-    :param batch_size: minibatch size K of each gradient step
+    :param batch_size: minibatch size K of each gradient step (None: 64 for the paper's MuJoCo tasks, else 128)
     :param tau: Polyak coefficient of the target network (only with ``use_target_network``)
-    :param train_freq: update the model every ``train_freq`` steps, or a tuple such as ``(1, "episode")``
-    :param gradient_steps: gradient steps (minibatches M) per update, -1: as many as env steps collected
+    :param train_freq: update the model every ``train_freq`` steps, or a tuple such as ``(1, "episode")`` (None:
+        ``(1, "episode")`` for the paper's MuJoCo tasks, else 1)
+    :param gradient_steps: gradient steps (minibatches M) per update, -1: as many as env steps collected (None: 20
+        for the paper's MuJoCo tasks, else 1)
     :param use_target_network: compute targets with a Polyak-averaged Q-network; MPQ does not (the paper), SoftQ does
     :param action_noise: optional extra exploration noise on the planned (scaled) actions
     :param replay_buffer_class: replay buffer class (None: ``DictReplayBuffer``)
@@ -117,10 +121,10 @@ class MPQ(OffPolicyAlgorithm):
         learning_rate: float | Schedule = 1e-3,
         buffer_size: int = 1_000_000,
         learning_starts: int = 100,
-        batch_size: int = 128,
+        batch_size: int | None = None,
         tau: float = 0.005,
-        train_freq: int | tuple[int, str] = 1,
-        gradient_steps: int = 1,
+        train_freq: int | tuple[int, str] | None = None,
+        gradient_steps: int | None = None,
         use_target_network: bool = False,
         action_noise: ActionNoise | None = None,
         replay_buffer_class: type[ReplayBuffer] | None = None,
@@ -140,6 +144,7 @@ class MPQ(OffPolicyAlgorithm):
                 "Pass model_env='<registered env id>' (and model_env_kwargs) explicitly."
             )
         defaults = planner_defaults(model_env or (real_spec.id if real_spec else None))
+        schedule = training_defaults(real_spec.id if real_spec else model_env)
         env = maybe_make_env(env, verbose)  # SB3 would make it too; made here to check the bounds before SB3 asserts
         _check_action_bounds(getattr(env, "action_space", None), type(self).__name__)
         super().__init__(
@@ -149,11 +154,11 @@ class MPQ(OffPolicyAlgorithm):
             learning_rate,
             buffer_size=buffer_size,
             learning_starts=learning_starts,
-            batch_size=batch_size,
+            batch_size=schedule["batch_size"] if batch_size is None else batch_size,
             tau=tau,
             gamma=defaults["gamma"] if gamma is None else gamma,
-            train_freq=train_freq,
-            gradient_steps=gradient_steps,
+            train_freq=schedule["train_freq"] if train_freq is None else train_freq,
+            gradient_steps=schedule["gradient_steps"] if gradient_steps is None else gradient_steps,
             action_noise=action_noise,
             replay_buffer_class=replay_buffer_class,
             replay_buffer_kwargs=replay_buffer_kwargs,
