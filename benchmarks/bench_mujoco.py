@@ -36,6 +36,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import platform
 import time
 
@@ -156,17 +157,19 @@ def bench(
     timed = {"physics_limit": raw_rollout, "planner": lambda: planner.plan(states, None, terminal_cost)}
     if is_task:
         timed["parameter_draws"] = lambda: model.models_for(n_rollouts)
-        # The C part of the draws: the mj_setConst that a new mass or inertia needs, once per distinct model.
-        distinct = list({id(m): m for m in models}.values()) if model.dynamics == "biased" else []
+    if is_task and model.dynamics == "biased":
+        # The C part of the draws: the mj_setConst that a new mass or inertia needs, once per model redrawn in a call.
+        distinct = list({id(m): m for m in models}.values())
+        redrawn = distinct[: math.ceil(model.pool.redraw_fraction * len(distinct))]
         scratch = mujoco.MjData(model.model)
-        timed["set_const"] = lambda: [mujoco.mj_setConst(m, scratch) for m in distinct]
+        timed["set_const"] = lambda: [mujoco.mj_setConst(m, scratch) for m in redrawn]
     timed["q_network"] = lambda: terminal_cost(sample_features, actions[:, -1])
     with rollout.Rollout(nthread=n_threads if n_threads > 1 else 0) as pool:
         raw_rollout(skip_checks=False)  # the arguments checked once, as the planner does for each batch shape
         seconds = interleaved_seconds(timed, repeats, rounds)
     raw, planned = np.median(seconds["physics_limit"]), np.median(seconds["planner"])
     draws = np.median(seconds["parameter_draws"]) if is_task else 0.0
-    set_const = np.median(seconds["set_const"]) if is_task else 0.0
+    set_const = np.median(seconds.get("set_const", 0.0))
     q_network = np.median(seconds["q_network"])
 
     clone_and_step = np.nan
@@ -190,10 +193,10 @@ def bench(
             "planner": 1e3 * planned,
             "physics_limit": 1e3 * raw,
             "parameter_draws": 1e3 * draws,
-            "set_const": 1e3 * set_const,
             "q_network": 1e3 * q_network,
             "rest": 1e3 * (planned - raw - draws - q_network),
-        },
+        }
+        | ({"set_const": 1e3 * set_const} if "set_const" in seconds else {}),
     }
 
 
@@ -257,7 +260,7 @@ def main() -> None:
             f"    per call: planner {ms['planner']:.3f} ms = physics {ms['physics_limit']:.3f} + parameter draws "
             f"{ms['parameter_draws']:.3f} + Q-network {ms['q_network']:.3f} + rest {ms['rest']:.3f}"
         )
-        if ms["set_const"]:
+        if "set_const" in ms:
             print(
                 f"    the draws' mj_setConst alone {ms['set_const']:.3f} ms: with no Python at all the planner would be at "
                 f"{100 * row['ceiling_with_draws']:.0f} % of the limit"
