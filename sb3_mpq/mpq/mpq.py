@@ -143,8 +143,8 @@ class MPQ(OffPolicyAlgorithm):
                 "MPQ plans on a model env built from an env id, and this env has no registered spec. "
                 "Pass model_env='<registered env id>' (and model_env_kwargs) explicitly."
             )
-        defaults = planner_defaults(model_env or (real_spec.id if real_spec else None))
-        schedule = training_defaults(real_spec.id if real_spec else model_env)
+        model_env_id = model_env or (real_spec.id if real_spec else None)
+        defaults, schedule = planner_defaults(model_env_id), training_defaults(model_env_id)
         env = maybe_make_env(env, verbose)  # SB3 would make it too; made here to check the bounds before SB3 asserts
         _check_action_bounds(getattr(env, "action_space", None), type(self).__name__)
         super().__init__(
