@@ -169,7 +169,6 @@ def bench(
         seconds = interleaved_seconds(timed, repeats, rounds)
     raw, planned = np.median(seconds["physics_limit"]), np.median(seconds["planner"])
     draws = np.median(seconds["parameter_draws"]) if is_task else 0.0
-    set_const = np.median(seconds.get("set_const", 0.0))
     q_network = np.median(seconds["q_network"])
 
     clone_and_step = np.nan
@@ -177,17 +176,13 @@ def bench(
         fallback = EnvStepModel(env_id, n_threads=n_threads)
         clone_and_step = median_seconds(lambda: fallback.rollout(flat_states, actions), max(3, repeats // 5), warmup=1)
     model.close()
-    return {
+    row = {
         "threads": n_threads,
         "physics_steps_per_call": physics_per_call,
         "raw_rollout_steps_per_s": physics_per_call / raw,
         "planner_steps_per_s": physics_per_call / planned,
         "planner_over_raw": float(np.median(seconds["physics_limit"] / seconds["planner"])),
         "planner_states_per_s": n_states / planned,
-        # What the planner could reach with no Python at all, the draws' mj_setConst being work the physics limit lacks.
-        "ceiling_with_draws": float(
-            np.median(seconds["physics_limit"] / (seconds["physics_limit"] + seconds.get("set_const", 0.0)))
-        ),
         "clone_and_step_steps_per_s": physics_per_call / clone_and_step,
         "ms_per_call": {
             "planner": 1e3 * planned,
@@ -195,9 +190,15 @@ def bench(
             "parameter_draws": 1e3 * draws,
             "q_network": 1e3 * q_network,
             "rest": 1e3 * (planned - raw - draws - q_network),
-        }
-        | ({"set_const": 1e3 * set_const} if "set_const" in seconds else {}),
+        },
     }
+    if "set_const" in seconds:
+        row["ms_per_call"]["set_const"] = 1e3 * np.median(seconds["set_const"])
+        # What the planner could reach with no Python at all, the draws' mj_setConst being work the physics limit lacks.
+        row["ceiling_with_draws"] = float(
+            np.median(seconds["physics_limit"] / (seconds["physics_limit"] + seconds["set_const"]))
+        )
+    return row
 
 
 def main() -> None:

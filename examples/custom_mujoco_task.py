@@ -34,6 +34,7 @@ from gymnasium import spaces
 
 from mpq_envs.mujoco_model import MujocoModel, get_state, qpos_index, qvel_index, reset_data
 from mpq_envs.parameters import EnvDynamics, Parameter
+from mpq_envs.pendulum import pendulum_cost, pendulum_features
 from sb3_mpq import MPPI, MPQ
 from sb3_mpq.evaluation import evaluate_on_seeds
 
@@ -79,18 +80,17 @@ class PendulumLayout:
     def __init__(self, model: mujoco.MjModel):
         self.angle, self.angle_vel = qpos_index(model, "hinge"), qvel_index(model, "hinge")
 
+    # The paper's pendulum cost and features, those of MPQ/PendulumSwingup-v0 (your task writes its own here).
     def cost(self, states: np.ndarray) -> np.ndarray:
-        """The paper's pendulum cost: angle from upright (wrapped to [-pi, pi]) squared plus 0.1 its rate squared."""
-        angle = np.mod(states[..., self.angle] + np.pi, 2 * np.pi) - np.pi
-        return angle**2 + 0.1 * states[..., self.angle_vel] ** 2
+        """theta^2 (wrapped to [-pi, pi]) + 0.1 theta_dot^2, theta = 0 upright: (...,)."""
+        return pendulum_cost(states[..., self.angle], states[..., self.angle_vel])
 
     def features(self, states: np.ndarray) -> np.ndarray:
         """[cos, sin of the angle, its rate]: (..., 3)."""
-        angle = states[..., self.angle]
-        return np.stack([np.cos(angle), np.sin(angle), states[..., self.angle_vel]], -1)
+        return pendulum_features(states[..., self.angle], states[..., self.angle_vel])
 
 
-class PendulumModel(MujocoModel):
+class MujocoPendulumModel(MujocoModel):
     """The batched model: only the cost and the features are the task's."""
 
     def __init__(self, dynamics: str | dict[str, float] = "biased", **options):
@@ -127,9 +127,9 @@ class MujocoPendulumEnv(gym.Env):
             }
         )
 
-    def make_model(self, seed: int | None = None) -> PendulumModel:
+    def make_model(self, seed: int | None = None) -> MujocoPendulumModel:
         """What the planner rolls out: this env's dynamics setting (``"biased"`` in MPQ's model env)."""
-        return PendulumModel(self.parameters.dynamics, seed=seed)
+        return MujocoPendulumModel(self.parameters.dynamics, seed=seed)
 
     def _obs(self) -> dict[str, np.ndarray]:
         state = get_state(self.model, self.data)

@@ -429,8 +429,11 @@ def summarize(results: list[dict], args: argparse.Namespace, reports_success: bo
             print(f"  {label:<24} {costs:<26} {np.mean(entry['wall_s']):.0f}")
         if "best_validation" in entry:
             best = entry["best_validation"]
-            won = f"won {best['won']}/{best['test_episodes']} ({best['won'] / best['test_episodes']:.2f}), " * reports_success
-            print(f"  {'':<4}its best evaluations' models (episodes {best['episode']}): {won}cost {np.mean(best['cost']):.2f}")
+            won = f"won {best['won']}/{best['test_episodes']} ({best['won'] / best['test_episodes']:.2f}), "
+            print(
+                f"  {'':<4}its best evaluations' models (episodes {best['episode']}): "
+                f"{won if reports_success else ''}cost {np.mean(best['cost']):.2f}"
+            )
     return summary
 
 
