@@ -16,8 +16,8 @@ from gymnasium import spaces
 # terminal_cost(features (B, F), actions (B, A)) -> (B,): the cost-to-go Q(s_{H-1}, a_{H-1}).
 TerminalCost = Callable[[np.ndarray, np.ndarray], np.ndarray]
 
-# Finite stand-in for an infinite or NaN sample cost: the sample gets (numerically) zero weight, and when every
-# sample is non-finite the update is uniform and the free energy stays finite instead of NaN.
+# The free energy of a state whose every sample cost was inf or NaN: finite, so no NaN travels on (the planner flags
+# such states in PlanResult.all_nonfinite and MPQ drops their targets).
 NONFINITE_COST = 1e30
 
 
@@ -48,16 +48,24 @@ def softmin(sample_costs: np.ndarray, temperature: float) -> tuple[np.ndarray, n
     """MPPI's weights and free energy of sample costs S (E, N) at temperature lambda.
 
     Returns (w (E, N) = softmax(-S / lambda) per row, F (E,) = -lambda * log(1/N sum_n exp(-S_n / lambda)),
-    non-finite mask (E, N)). Non-finite costs count as NONFINITE_COST, so F is never NaN and the weights always form a
-    distribution (uniform when every sample is non-finite).
+    non-finite mask (E, N)). A sample with an inf or NaN cost gets zero weight; when every sample of a row has one, the
+    weights are uniform and F is NONFINITE_COST (the planner flags it), so F is never NaN and the weights always form a
+    distribution.
+
+    The exponent is shifted by each row's best cost before dividing by lambda, (S_n - S_min) / lambda >= 0, so that no
+    finite cost and no temperature down to the smallest positive float makes inf - inf: a gap that overflows gives
+    its sample zero weight, and the best sample always weighs the most.
     """
     nonfinite = ~np.isfinite(sample_costs)
-    log_weights = -np.where(nonfinite, NONFINITE_COST, sample_costs) / temperature  # (E, N)
-    max_log_weight = log_weights.max(axis=1, keepdims=True)  # (E, 1): shift so exp never overflows
-    unnormalized = np.exp(log_weights - max_log_weight)  # (E, N), the best sample is 1
+    every_sample = nonfinite.all(axis=1, keepdims=True)  # (E, 1): nothing to prefer, the stand-in for all of them
+    costs = np.where(nonfinite, np.where(every_sample, NONFINITE_COST, np.inf), sample_costs)  # (E, N)
+    best = costs.min(axis=1, keepdims=True)  # (E, 1), finite
+    with np.errstate(over="ignore"):  # a gap / lambda beyond the float range is +inf: a weight of exactly 0
+        gaps = (costs - best) / temperature  # (E, N), >= 0, 0 for the best sample
+    unnormalized = np.exp(-gaps)  # (E, N) in [0, 1], the best sample is 1
     total = unnormalized.sum(axis=1, keepdims=True)  # (E, 1), in [1, N]
-    log_mean_exp = max_log_weight[:, 0] + np.log(total[:, 0]) - np.log(sample_costs.shape[1])  # (E,)
-    return unnormalized / total, -temperature * log_mean_exp, nonfinite
+    free_energy = best[:, 0] - temperature * (np.log(total[:, 0]) - np.log(sample_costs.shape[1]))  # (E,)
+    return unnormalized / total, free_energy, nonfinite
 
 
 class MPPIPlanner:

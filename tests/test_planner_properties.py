@@ -117,3 +117,33 @@ def test_nan_q_values_are_survived_and_counted():
     assert result.n_nonfinite.tolist() == [8, 8]  # 4 of 8 samples per state, in each of 2 iterations
     assert not result.all_nonfinite.any() and np.all(np.isfinite(result.free_energy))
     assert np.all(np.isfinite(result.mean))
+
+
+extreme_costs = arrays(
+    np.float64,
+    st.tuples(st.integers(1, 3), st.integers(1, 16)),
+    elements=st.one_of(
+        st.floats(min_value=-1e308, max_value=1e308),
+        st.sampled_from([0.0, 1e-300, 1e307, -1e307, np.finfo(float).max, np.inf, -np.inf, np.nan]),
+    ),
+)
+
+
+@given(costs=extreme_costs, temperature=st.one_of(st.floats(5e-324, 1e3), st.sampled_from([5e-324, 1e-308, 1e-300])))
+def test_weights_and_free_energy_survive_costs_up_to_1e308_and_temperatures_down_to_the_smallest_float(costs, temperature):
+    weights, free_energy, nonfinite = softmin(costs, temperature)
+    assert np.all(np.isfinite(weights)) and np.all(weights >= 0)
+    np.testing.assert_allclose(weights.sum(axis=1), 1.0, rtol=1e-12)
+    assert not np.any(np.isnan(free_energy))
+    finite_rows = ~nonfinite.all(axis=1)
+    best = np.where(nonfinite, np.inf, costs).argmin(axis=1)
+    assert np.all(weights[finite_rows, best[finite_rows]] == weights[finite_rows].max(axis=1))  # the best weighs most
+
+
+def test_huge_finite_costs_or_a_tiny_temperature_plan_finite_actions():
+    for cost_values, temperature in (([1e307, 2e307], 0.15), ([1.0, 2.0], 1e-308), ([1e300, -1e300], 5e-324)):
+        model = RandomCostModel([-2.0], [2.0], cost_values)
+        planner = MPPIPlanner(model, 4, 16, 1.0, temperature=temperature, step_size=0.5, gamma=0.9, seed=0)
+        result = planner.plan(np.zeros((2, 1)), n_iters=2)
+        assert np.all(np.isfinite(result.mean)) and np.all(np.abs(result.mean) <= 2.0)
+        assert np.all(np.isfinite(result.free_energy)) and result.n_nonfinite.sum() == 0
