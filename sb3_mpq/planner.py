@@ -20,6 +20,9 @@ TerminalCost = Callable[[np.ndarray, np.ndarray], np.ndarray]
 # such states in PlanResult.all_nonfinite and MPQ drops their targets).
 NONFINITE_COST = 1e30
 
+# MPPIPlanner's options beyond the paper's Table 3: the details of its authors' public MPPI code.
+PLANNER_OPTIONS = ("clip_samples", "noise_filter", "discount_control_cost", "fresh_free_energy")
+
 
 class BatchedModel(Protocol):
     """What the planner needs from a model of the system (implemented by the envs, duck-typed)."""
@@ -92,6 +95,18 @@ class MPPIPlanner:
         eps_t = beta eps_{t-1} + sqrt(1 - beta^2) w_t, with the same per-step covariance Sigma. 0 (the default) is
         the paper's white noise; smooth noise explores sparse-cost tasks better (docs/RESULTS.md, BallInCupSparse)
     :param seed: seed of the sampling noise
+
+    Four details of the paper's authors' public MPPI (mohakbhardwaj/mjmpc), each off by default (the paper's
+    equations) and measured in docs/RESULTS.md ("The authors' MPPI details"):
+
+    :param clip_samples: True (the default): samples are clipped to the bounds and eps is the noise actually applied.
+        False (mjmpc): the rollouts still apply clipped actions (the actuator's limit) but the mean update and the
+        control cost use the unclipped noise
+    :param noise_filter: mjmpc's ``filter_coeffs`` (b0, b1, b2): eps_t <- b0 eps_t + b1 eps_{t-1} + b2 eps_{t-2} for
+        t >= 2, in place, so correlated and not variance-preserving (mjmpc's tuned configs: (0.25, 0.8, 0)); None: off
+    :param discount_control_cost: discount the control cost along the horizon by gamma^t, as mjmpc does
+    :param fresh_free_energy: the free energy from N fresh samples around the updated mean (one more rollout
+        batch), as mjmpc's value estimate, instead of from the last iteration's samples
     """
 
     def __init__(
@@ -105,7 +120,17 @@ class MPPIPlanner:
         gamma: float,
         noise_smoothing: float = 0.0,
         seed: int | None = None,
+        clip_samples: bool = True,
+        noise_filter: tuple[float, float, float] | None = None,
+        discount_control_cost: bool = False,
+        fresh_free_energy: bool = False,
     ):
+        if noise_filter is not None:
+            noise_filter = tuple(float(c) for c in noise_filter)
+            if len(noise_filter) != 3 or not all(np.isfinite(noise_filter)):
+                raise ValueError(f"noise_filter must be three finite coefficients (b0, b1, b2), got {noise_filter}")
+            if noise_smoothing:
+                raise ValueError("noise_filter and noise_smoothing both shape the noise in time: give one of them")
         if not 0 <= noise_smoothing < 1:
             raise ValueError(f"noise_smoothing (the AR(1) coefficient of the noise) must be in [0, 1), got {noise_smoothing}")
         if int(horizon) != horizon or horizon < 1:
@@ -143,6 +168,10 @@ class MPPIPlanner:
         self.low = space.low.astype(np.float64).reshape(-1)
         self.high = space.high.astype(np.float64).reshape(-1)
         self.discounts = self.gamma ** np.arange(self.horizon)  # (H,)
+        self.clip_samples = bool(clip_samples)
+        self.noise_filter = noise_filter
+        self.discount_control_cost = bool(discount_control_cost)
+        self.fresh_free_energy = bool(fresh_free_energy)
         self.rng = np.random.default_rng(seed)
 
     def seed(self, seed: int | None = None) -> None:
@@ -168,6 +197,10 @@ class MPPIPlanner:
             innovation_scale = np.sqrt(1 - beta**2)
             for t in range(1, shape[2]):  # H steps: a short loop over time, vectorized over samples
                 noise[:, :, t] = beta * noise[:, :, t - 1] + innovation_scale * noise[:, :, t]
+        if self.noise_filter is not None:
+            b0, b1, b2 = self.noise_filter
+            for t in range(2, shape[2]):
+                noise[:, :, t] = b0 * noise[:, :, t] + b1 * noise[:, :, t - 1] + b2 * noise[:, :, t - 2]
         return noise * self.noise_std
 
     def sample_costs(
@@ -177,8 +210,8 @@ class MPPIPlanner:
         repeated N times, and return (S (E, N), applied noise eps (E, N, H, A))."""
         n_states, horizon, action_dim = mean.shape
         noise = self.sample_noise((n_states, self.n_samples, horizon, action_dim))
-        actions = np.clip(mean[:, None] + noise, self.low, self.high)  # (E, N, H, A)
-        eps = actions - mean[:, None]  # (E, N, H, A)
+        actions = np.clip(mean[:, None] + noise, self.low, self.high)  # (E, N, H, A): what the actuators apply
+        eps = actions - mean[:, None] if self.clip_samples else noise  # (E, N, H, A)
         flat_actions = actions.reshape(n_states * self.n_samples, horizon, action_dim)
         costs, features = self.model.rollout(flat_states, flat_actions)  # (E * N, H), (E * N, F)
         with np.errstate(invalid="ignore", over="ignore"):  # inf / NaN costs are expected faults: softmin handles them
@@ -187,7 +220,8 @@ class MPPIPlanner:
             else:
                 terminal = np.asarray(terminal_cost(features, flat_actions[:, -1]), dtype=np.float64).reshape(-1)
                 path_cost = costs[:, :-1] @ self.discounts[:-1] + self.discounts[-1] * terminal
-            control_cost = 0.5 * np.einsum("ehd,enhd->en", mean * self.inv_cov, mean[:, None] + 2 * eps)  # (E, N)
+            weights = self.discounts if self.discount_control_cost else np.ones(horizon)  # (H,)
+            control_cost = 0.5 * np.einsum("ehd,enhd,h->en", mean * self.inv_cov, mean[:, None] + 2 * eps, weights)
             return path_cost.reshape(n_states, self.n_samples) + self.temperature * control_cost, eps
 
     def plan(
@@ -196,8 +230,10 @@ class MPPIPlanner:
         mean: np.ndarray | None = None,
         terminal_cost: TerminalCost | None = None,
         n_iters: int = 1,
+        for_value: bool = False,
     ) -> PlanResult:
-        """Run ``n_iters`` MPPI updates from ``states`` (E, state_dim), starting at ``mean`` (E, H, A; None: cold)."""
+        """Run ``n_iters`` MPPI updates from ``states`` (E, state_dim), starting at ``mean`` (E, H, A; None: cold).
+        ``for_value``: the free energy is wanted (Q targets), so ``fresh_free_energy`` samples anew for it."""
         if n_iters < 1:
             raise ValueError(f"n_iters must be >= 1, got {n_iters}")
         states = np.asarray(states, dtype=np.float64)
@@ -213,8 +249,11 @@ class MPPIPlanner:
             weights, free_energy, nonfinite = softmin(sample_costs, self.temperature)
             n_nonfinite += nonfinite.sum(axis=1)
             mean = np.clip(mean + self.step_size * np.einsum("en,enhd->ehd", weights, eps), self.low, self.high)
+        if self.fresh_free_energy and for_value:
+            _, free_energy, nonfinite = softmin(self.sample_costs(flat_states, mean, terminal_cost)[0], self.temperature)
+            n_nonfinite += nonfinite.sum(axis=1)
         return PlanResult(mean=mean, free_energy=free_energy, n_nonfinite=n_nonfinite, all_nonfinite=nonfinite.all(axis=1))
 
     def free_energy(self, states: np.ndarray, terminal_cost: TerminalCost | None = None, n_iters: int = 1) -> np.ndarray:
         """F(s) (E,) after ``n_iters`` cold-started iterations: the soft value used in MPQ's Q targets."""
-        return self.plan(states, None, terminal_cost, n_iters).free_energy
+        return self.plan(states, None, terminal_cost, n_iters, for_value=True).free_energy

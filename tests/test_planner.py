@@ -161,3 +161,55 @@ def test_smoothed_noise_keeps_sigma_and_correlates_along_the_horizon():
     assert abs(np.corrcoef(white[:, 0], white[:, 1])[0, 1]) < 0.03
     with pytest.raises(ValueError, match="noise_smoothing"):
         make_planner(model, noise_smoothing=1.0)
+
+
+def test_the_authors_noise_filter_correlates_the_noise_in_time_without_preserving_its_variance():
+    planner = make_planner(QuadraticModel([0.0]), horizon=6, noise_cov=4.0, noise_filter=(0.25, 0.8, 0.0))
+    noise = planner.sample_noise((1, 20000, 6, 1))[0, :, :, 0]  # (N, H)
+    std = noise.std(axis=0)
+    np.testing.assert_allclose(std[:2], 2.0, rtol=0.03)  # t = 0, 1 untouched (mjmpc filters from index 2)
+    assert std[-1] < 0.8 * std[0]  # 0.25 w_t + 0.8 eps_{t-1}: the variance shrinks towards 0.0625 / 0.36 of Sigma
+    correlation = np.corrcoef(noise[:, 4], noise[:, 5])[0, 1]
+    assert correlation > 0.8  # white noise: 0
+    with pytest.raises(ValueError, match="give one of them"):
+        make_planner(QuadraticModel([0.0]), noise_filter=(0.25, 0.8, 0.0), noise_smoothing=0.5)
+    with pytest.raises(ValueError, match="three finite coefficients"):
+        make_planner(QuadraticModel([0.0]), noise_filter=(0.25, 0.8))
+
+
+def test_unclipped_samples_still_roll_out_within_the_bounds_and_move_the_mean_by_the_unclipped_noise():
+    # The cost is lowest beyond the upper bound: clipped noise can never push the mean past it in one step, the
+    # unclipped noise of samples that hit the bound moves it further towards the bound.
+    moves = {}
+    for clip in (True, False):
+        model = QuadraticModel([5.0], bound=1.0)
+        planner = make_planner(model, horizon=2, noise_cov=4.0, step_size=1.0, temperature=0.5, clip_samples=clip)
+        moves[clip] = planner.plan(np.zeros((1, 1))).mean[0, 0, 0]
+        assert np.abs(np.concatenate(model.calls)).max() <= 1.0  # the actuator's limit holds either way
+    assert moves[False] > moves[True]
+
+
+def test_a_discounted_control_cost_weighs_later_steps_less():
+    model = QuadraticModel([0.0])
+    mean = np.array([[[1.0], [1.0], [1.0]]])  # (E, H, A)
+    costs = {}
+    for discount in (False, True):
+        planner = make_planner(model, horizon=3, gamma=0.5, n_samples=4, discount_control_cost=discount)
+        planner.seed(0)
+        costs[discount], eps = planner.sample_costs(np.zeros((4, 1)), mean, None)
+    per_step = 0.5 * (1.0 + 2 * eps[0, :, :, 0])  # lambda = 1, Sigma = 1: 1/2 u (u + 2 eps) per step, (N, H)
+    np.testing.assert_allclose(costs[True] - costs[False], (per_step * ([1, 0.5, 0.25] - np.ones(3))).sum(axis=1)[None])
+
+
+def test_a_fresh_free_energy_samples_again_after_the_update_only_for_values():
+    model = QuadraticModel([1.0])
+    planner = make_planner(model, horizon=2, n_samples=50, fresh_free_energy=True)
+    planner.plan(np.zeros((3, 1)), n_iters=2)
+    assert len(model.calls) == 2  # acting: no extra batch
+    planner.free_energy(np.zeros((3, 1)), n_iters=2)
+    assert len(model.calls) == 5  # a value: one more batch of samples, around the updated mean
+    np.testing.assert_allclose(
+        planner.free_energy(np.zeros((1, 1)), n_iters=3),
+        make_planner(QuadraticModel([1.0]), horizon=2, n_samples=50).free_energy(np.zeros((1, 1)), n_iters=3),
+        rtol=0.2,
+    )  # the same quantity, estimated from other samples
