@@ -8,27 +8,29 @@ from typing import Any
 import numpy as np
 from gymnasium import spaces
 
-PLANNER_ARGS = ("horizon", "n_samples", "noise_cov", "temperature", "step_size", "gamma", "n_target_iters")
+PLANNER_ARGS = ("horizon", "n_samples", "noise_cov", "temperature", "step_size", "gamma", "n_iters", "n_target_iters")
 
 PAPER_PLANNER_DEFAULTS: dict[str, dict[str, Any]] = {
-    # The paper gives no pendulum horizon; 8 (0.4 s) is too short for MPPI alone to swing up.
+    # The paper gives no pendulum horizon; 8 (0.4 s) is too short for MPPI alone to swing up. Two MPPI iterations per
+    # env step (the paper gives none) bring MPQ within 10 % of MPPI at H = 32 on the true dynamics on held-out seeds
+    # (docs/RESULTS.md, "Two MPPI iterations per step"); the MPPI baseline keeps one, the paper's.
     "MPQ/PendulumSwingup-v0": dict(
-        horizon=8, n_samples=24, noise_cov=4.0, temperature=0.15, step_size=0.5, gamma=0.9, n_target_iters=3
+        horizon=8, n_samples=24, noise_cov=4.0, temperature=0.15, step_size=0.5, gamma=0.9, n_iters=2, n_target_iters=3
     ),
     "MPQ/BallInCupSparse-v0": dict(
-        horizon=4, n_samples=36, noise_cov=4.0, temperature=0.15, step_size=0.55, gamma=0.9, n_target_iters=3
+        horizon=4, n_samples=36, noise_cov=4.0, temperature=0.15, step_size=0.55, gamma=0.9, n_iters=1, n_target_iters=3
     ),
     "MPQ/FetchPushBlock-v0": dict(
-        horizon=10, n_samples=36, noise_cov=3.0, temperature=0.01, step_size=0.5, gamma=0.9, n_target_iters=3
+        horizon=10, n_samples=36, noise_cov=3.0, temperature=0.01, step_size=0.5, gamma=0.9, n_iters=1, n_target_iters=3
     ),
     "MPQ/FrankaDrawerOpen-v0": dict(
-        horizon=10, n_samples=36, noise_cov=4.0, temperature=0.05, step_size=0.55, gamma=0.9, n_target_iters=1
+        horizon=10, n_samples=36, noise_cov=4.0, temperature=0.05, step_size=0.55, gamma=0.9, n_iters=1, n_target_iters=1
     ),
 }
 
 # For env ids the paper does not cover; noise_cov None means a std of a quarter of each action's range.
 GENERIC_PLANNER_DEFAULTS: dict[str, Any] = dict(
-    horizon=10, n_samples=32, noise_cov=None, temperature=0.1, step_size=0.5, gamma=0.99, n_target_iters=3
+    horizon=10, n_samples=32, noise_cov=None, temperature=0.1, step_size=0.5, gamma=0.99, n_iters=1, n_target_iters=3
 )
 
 

@@ -37,7 +37,9 @@ def test_learn_and_predict(model_class):
 def test_paper_defaults_and_model_env():
     model = MPQ("MlpPolicy", ENV_ID)
     assert (model.horizon, model.n_samples, model.noise_cov, model.temperature, model.step_size) == (8, 24, 4.0, 0.15, 0.5)
-    assert model.gamma == 0.9 and model.n_target_iters == 3 and model.n_iters == 1
+    assert model.gamma == 0.9 and model.n_target_iters == 3
+    assert model.n_iters == 2 and MPPI("MlpPolicy", ENV_ID).n_iters == 1  # the pendulum's MPQ; the paper's MPPI
+    assert MPQ("MlpPolicy", "MPQ/BallInCupSparse-v0").n_iters == 1 and MPQ("MlpPolicy", ENV_ID, n_iters=3).n_iters == 3
     assert model.model_env == ENV_ID and model.model_env_kwargs == {"dynamics": "biased"}
     assert model.planner.model.dynamics == "biased"
     assert model.policy.q_net_target is None  # MPQ uses no target network
@@ -83,10 +85,12 @@ def test_training_logs_q_loss_and_free_energy(tmp_path):
     model.learn(600, log_interval=1)
     with open(tmp_path / "progress.csv") as file:
         rows = list(csv.DictReader(file))
-    for column in ["train/q_loss", "train/free_energy", "rollout/ep_rew_mean", "time/total_timesteps"]:
+    columns = ["train/q_loss", "train/free_energy", "train/q_value", "train/q_target", "train/grad_norm"]
+    for column in [*columns, "rollout/ep_rew_mean", "time/total_timesteps"]:
         assert rows[-1][column] != "", column
-    assert np.isfinite(float(rows[-1]["train/q_loss"]))
+    assert np.isfinite(float(rows[-1]["train/q_loss"])) and float(rows[-1]["train/grad_norm"]) > 0
     assert float(rows[-1]["train/free_energy"]) > 0  # costs are positive, so is their soft value
+    assert float(rows[-1]["train/q_target"]) > 0  # a cost plus the discounted free energy
 
 
 def test_train_regresses_q_on_free_energy_targets():
@@ -96,7 +100,8 @@ def test_train_regresses_q_on_free_energy_targets():
     next_states = buffer.next_observations["state"][: buffer.pos, 0]
     calls = []
 
-    def fake_plan(states, mean, terminal_cost, n_iters):
+    def fake_plan(states, mean, terminal_cost, n_iters, for_value=False):
+        assert for_value  # a target is a value: the planner may sample afresh for it (fresh_free_energy)
         calls.append((states, mean, n_iters))
         n_states = len(states)
         free_energy = np.sin(states[:, 0]) * 5.0 + 10.0  # a known function of s'
@@ -194,6 +199,21 @@ def test_noise_smoothing_reaches_the_planner_and_survives_save_load(tmp_path):
     model.save(tmp_path / "mppi")
     assert MPPI.load(tmp_path / "mppi").planner.noise_smoothing == 0.8
     assert MPQ("MlpPolicy", ENV_ID, **SMALL).planner.noise_smoothing == 0.0  # the paper's white noise by default
+
+
+@pytest.mark.parametrize("model_class", [MPQ, MPPI])
+def test_the_authors_planner_options_reach_the_planner_and_survive_save_load(tmp_path, model_class):
+    options = dict(clip_samples=False, noise_filter=[0.25, 0.8, 0.0], discount_control_cost=True, fresh_free_energy=True)
+    model = model_class("MlpPolicy", ENV_ID, horizon=4, n_samples=8, planner_kwargs=options)
+    model.save(tmp_path / "model")
+    for planner in (model.planner, model_class.load(tmp_path / "model").planner):
+        assert not planner.clip_samples and planner.noise_filter == (0.25, 0.8, 0.0)
+        assert planner.discount_control_cost and planner.fresh_free_energy
+    default = MPQ("MlpPolicy", ENV_ID, **SMALL).planner  # the paper's equations by default
+    assert default.clip_samples and default.noise_filter is None
+    assert not default.discount_control_cost and not default.fresh_free_energy
+    with pytest.raises(ValueError, match=r"Unknown planner_kwargs \['clip'\]"):
+        model_class("MlpPolicy", ENV_ID, planner_kwargs={"clip": False})
 
 
 def test_cost_traces_are_the_rewards_of_the_episodes():

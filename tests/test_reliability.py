@@ -123,7 +123,7 @@ def test_one_planner_call_per_step_for_all_envs():
     model.planner.model = CountingModel(model.planner.model)
     model.learn(30)
     assert model.num_timesteps == 30  # 10 steps of 3 envs
-    assert model.planner.model.calls == [(3 * 8, 4, 1)] * 10
+    assert model.n_iters == 2 and model.planner.model.calls == [(3 * 8, 4, 1)] * 10 * 2  # a batch per iteration
 
 
 def test_each_envs_warm_start_resets_when_its_episode_ends():
@@ -288,7 +288,7 @@ def test_nan_q_network_does_not_poison_the_plan():
     with pytest.warns(RuntimeWarning, match="zero weight"):
         action, _ = model.predict(obs)
     assert np.isfinite(action).all() and np.abs(action).max() <= 2.0
-    assert model.n_nonfinite_samples["rollout"] == 8
+    assert model.n_nonfinite_samples["rollout"] == 8 * model.n_iters  # every sample of every iteration
 
 
 # 7. Interrupts

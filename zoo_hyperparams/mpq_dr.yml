@@ -18,7 +18,7 @@ MPQ/PendulumSwingup-v0:
   temperature: 0.15
   step_size: 0.5
   gamma: 0.9
-  n_iters: 1
+  n_iters: 2  # two MPPI iterations per step: within 10 % of MPPI H = 32 on the true dynamics (docs/RESULTS.md)
   n_target_iters: 3
   learning_rate: 0.001
   learning_starts: 100

@@ -32,6 +32,7 @@ class MPPI(MPQ):
     :param gamma: discount factor of the planned costs
     :param n_iters: MPPI iterations per env step (warm-started)
     :param noise_smoothing: AR(1) coefficient of the sampling noise along the horizon (0: white, the paper's)
+    :param planner_kwargs: the authors' MPPI details (:class:`~sb3_mpq.planner.MPPIPlanner`); None: the paper's
     :param stats_window_size: episodes averaged in the rollout logs
     :param tensorboard_log: tensorboard log folder (None: no logging)
     :param verbose: 0 no output, 1 info, 2 debug
@@ -54,6 +55,7 @@ class MPPI(MPQ):
         gamma: float | None = None,
         n_iters: int = 1,
         noise_smoothing: float = 0.0,
+        planner_kwargs: dict[str, Any] | None = None,
         stats_window_size: int = 100,
         tensorboard_log: str | None = None,
         verbose: int = 0,
@@ -74,6 +76,7 @@ class MPPI(MPQ):
             gamma=gamma,
             n_iters=n_iters,
             noise_smoothing=noise_smoothing,
+            planner_kwargs=planner_kwargs,
             buffer_size=1,  # transitions are never replayed
             learning_starts=0,
             train_freq=1,  # learn(n) then takes exactly n steps (an episode-based schedule would finish the episode)

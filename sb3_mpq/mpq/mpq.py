@@ -21,7 +21,7 @@ from torch.nn import functional as F
 
 from sb3_mpq.defaults import default_noise_cov, planner_defaults, training_defaults
 from sb3_mpq.mpq.policies import MlpPolicy, MPQPolicy, QNetwork
-from sb3_mpq.planner import MPPIPlanner, PlanResult, TerminalCost
+from sb3_mpq.planner import PLANNER_OPTIONS, MPPIPlanner, PlanResult, TerminalCost
 
 SelfMPQ = TypeVar("SelfMPQ", bound="MPQ")
 
@@ -75,7 +75,10 @@ class MPQ(OffPolicyAlgorithm):
     :param gamma: discount factor, used by the planner and the Q targets
     :param noise_smoothing: AR(1) coefficient beta in [0, 1) of the sampling noise along the horizon; 0 is the
         paper's white noise (see :class:`~sb3_mpq.planner.MPPIPlanner`)
-    :param n_iters: MPPI iterations per env step (warm-started)
+    :param planner_kwargs: the planner's options beyond Table 3, the paper's authors' MPPI details
+        (``clip_samples``, ``noise_filter``, ``discount_control_cost``, ``fresh_free_energy``: see
+        :class:`~sb3_mpq.planner.MPPIPlanner`); None: the paper's equations
+    :param n_iters: MPPI iterations per env step (warm-started; None: 2 for PendulumSwingup, else 1)
     :param n_target_iters: MPPI iterations per Q target (cold-started from ``s'``)
     :param learning_rate: Adam learning rate of the Q-network, constant or a schedule of the remaining progress
     :param buffer_size: replay buffer size
@@ -115,9 +118,10 @@ class MPQ(OffPolicyAlgorithm):
         temperature: float | None = None,
         step_size: float | None = None,
         gamma: float | None = None,
-        n_iters: int = 1,
+        n_iters: int | None = None,
         n_target_iters: int | None = None,
         noise_smoothing: float = 0.0,
+        planner_kwargs: dict[str, Any] | None = None,
         learning_rate: float | Schedule = 1e-3,
         buffer_size: int = 1_000_000,
         learning_starts: int = 100,
@@ -183,8 +187,12 @@ class MPQ(OffPolicyAlgorithm):
         self.noise_cov = defaults["noise_cov"] if noise_cov is None else noise_cov
         self.temperature = defaults["temperature"] if temperature is None else temperature
         self.step_size = defaults["step_size"] if step_size is None else step_size
-        self.n_iters = n_iters
+        self.n_iters = defaults["n_iters"] if n_iters is None else n_iters
         self.noise_smoothing = noise_smoothing
+        self.planner_kwargs = dict(planner_kwargs or {})
+        unknown = set(self.planner_kwargs) - set(PLANNER_OPTIONS)
+        if unknown:
+            raise ValueError(f"Unknown planner_kwargs {sorted(unknown)}; the planner's options are {list(PLANNER_OPTIONS)}")
         self.n_target_iters = defaults["n_target_iters"] if n_target_iters is None else n_target_iters
         self.policy_kwargs["use_target_network"] = use_target_network
         self.planner: MPPIPlanner | None = None
@@ -284,6 +292,7 @@ class MPQ(OffPolicyAlgorithm):
                     f"The model env {self.model_env!r} expects {key} of size {dim}, the real env's "
                     f"observation['{key}'] has shape {self.observation_space[key].shape}. Use a model of the same task."
                 )
+        self._check_time_step(model)
         noise_cov = default_noise_cov(self.action_space) if self.noise_cov is None else self.noise_cov
         self.planner = MPPIPlanner(
             model,
@@ -295,9 +304,26 @@ class MPQ(OffPolicyAlgorithm):
             self.gamma,
             # getattr: models saved before this setting existed load with the paper's white noise
             noise_smoothing=getattr(self, "noise_smoothing", 0.0),
+            **getattr(self, "planner_kwargs", {}),
         )
         self._rollout_mean = self._predict_mean = None
         self._seed_planner(self.seed)
+
+    def _check_time_step(self, model) -> None:
+        """Refuse a model whose env step lasts another time than the real env's (a ``control_step`` given to one)."""
+        model_dt = getattr(model, "dt", None)
+        if model_dt is None or self.env is None:
+            return
+        try:
+            real_dt = self.env.get_attr("dt", indices=[0])[0]
+        except AttributeError:
+            return
+        if not np.isclose(real_dt, model_dt):
+            raise ValueError(
+                f"The model env {self.model_env!r} steps {model_dt} s per action, the real env {real_dt} s: its plans would "
+                "be for another time scale. Give the model env the same control step, e.g. "
+                f"model_env_kwargs={{..., 'control_step': {real_dt}}}."
+            )
 
     def _seed_planner(self, seed: int | None) -> None:
         planner_seed, model_seed = np.random.SeedSequence(seed).spawn(2)
@@ -425,12 +451,12 @@ class MPQ(OffPolicyAlgorithm):
         self.policy.set_training_mode(True)
         self._update_learning_rate(self.policy.optimizer)
         target_cost = self._terminal_cost(use_target=True)
-        q_losses, free_energies = [], []
+        q_losses, free_energies, q_means, target_means, grad_norms = [], [], [], [], []
         for _ in range(gradient_steps):
             data = self.replay_buffer.sample(batch_size, env=self._vec_normalize_env)
             next_states = data.next_observations["state"].cpu().numpy()  # (K, state_dim)
             # All K next states in one batched planner call: K * N rollouts per iteration.
-            result = self.planner.plan(next_states, None, target_cost, self.n_target_iters)
+            result = self.planner.plan(next_states, None, target_cost, self.n_target_iters, for_value=True)
             self._count_nonfinite(result, "train")
             free_energy_th = th.as_tensor(result.free_energy, dtype=th.float32, device=self.device).unsqueeze(1)
             target = -data.rewards + (1 - data.dones) * self.gamma * free_energy_th  # (K, 1), cost units
@@ -443,16 +469,23 @@ class MPQ(OffPolicyAlgorithm):
             loss = F.mse_loss(q_values[valid], target[valid])
             self.policy.optimizer.zero_grad()
             loss.backward()
+            # The norm before the step (inf: no clipping), logged to tell a diverging fit from a moving target.
+            grad_norms.append(float(th.nn.utils.clip_grad_norm_(self.policy.q_net.parameters(), float("inf"))))
             self.policy.optimizer.step()
             if self.policy.q_net_target is not None:
                 polyak_update(self.policy.q_net.parameters(), self.policy.q_net_target.parameters(), self.tau)
             q_losses.append(loss.item())
+            q_means.append(float(q_values[valid].detach().mean()))
+            target_means.append(float(target[valid].mean()))
             free_energies.append(float(result.free_energy[~result.all_nonfinite].mean()))
         self._n_updates += gradient_steps
         self.logger.record("train/n_updates", self._n_updates, exclude="tensorboard")
         if q_losses:
             self.logger.record("train/q_loss", np.mean(q_losses))
             self.logger.record("train/free_energy", np.mean(free_energies))
+            self.logger.record("train/q_value", np.mean(q_means))
+            self.logger.record("train/q_target", np.mean(target_means))
+            self.logger.record("train/grad_norm", np.mean(grad_norms))
         self.logger.record("train/n_nonfinite_samples", self.n_nonfinite_samples["train"])
         self.logger.record("train/n_dropped_targets", self.n_dropped_targets)
 
