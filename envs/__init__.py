@@ -9,7 +9,8 @@ __all__ = ["PendulumModel", "PendulumSwingupEnv"]
 if "MPQ/PendulumSwingup-v0" not in registry:
     register(id="MPQ/PendulumSwingup-v0", entry_point="mpq_envs.pendulum:PendulumSwingupEnv", max_episode_steps=200)
 if "MPQ/BallInCupSparse-v0" not in registry:
-    register(id="MPQ/BallInCupSparse-v0", entry_point="mpq_envs.ball_in_cup:BallInCupSparseEnv", max_episode_steps=200)
+    # Its episodes are 4 s at any control_step: the env truncates them itself (episode_steps).
+    register(id="MPQ/BallInCupSparse-v0", entry_point="mpq_envs.ball_in_cup:BallInCupSparseEnv")
 if "MPQ/GymMujoco-v0" not in registry:
     # Any gymnasium.envs.mujoco env with a "state" entry: gym.make("MPQ/GymMujoco-v0", env_id="Hopper-v5").
     register(id="MPQ/GymMujoco-v0", entry_point="mpq_envs.gym_mujoco:GymMujocoStateEnv")

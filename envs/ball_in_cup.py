@@ -2,10 +2,24 @@
 string parameters (Table 1), and its batched mujoco.rollout model.
 
 A cup on two motorized slide joints (x, z) swings a ball hanging from it on a string (a length-limited spatial
-tendon, 0.3 m). Cost 1 every step, 0 while the ball is in the cup; 4 s episodes (200 steps of 0.02 s); the ball
-starts at a random position every episode. Differences from the Control Suite's model, for planning speed and for
-the paper's parameters: physics at 100 Hz (the Suite: 500 Hz), the ball's mass and inertia set explicitly, the ball
-rolls (a hinge about y, so its inertia matters in contact with the cup), and the string has a stiffness.
+tendon, 0.3 m). Cost 1 every step, 0 while the ball is in the cup; 4 s episodes (``control_step`` 0.05 s: 80 steps);
+the ball starts at a random position every episode, as in the Suite. Every departure from the Control Suite's
+``ball_in_cup.xml``:
+
+- physics at 0.01 s with ``implicitfast`` (the Suite: MuJoCo's default 0.002 s Euler), five times fewer physics
+  steps for the planner; on 200 starts with random 2 s action sequences it agrees with the Suite's physics on catch
+  or no catch in 96.5 % of them, with a median ball offset of 1.1 cm after 1 s
+  (``docs/results/bic_physics_step/probe.py``);
+- the control step: the paper does not give it. The Suite's is 0.02 s; the default 0.05 s (the authors' own
+  pendulum's, and this project's) is the one at which MPQ at H = 4 learned swing-ups and MPPI at H = 4 and soft Q
+  did not, on validation starts (docs/RESULTS.md, "BallInCupSparse's control step"); ``control_step`` takes any
+  multiple of 0.01 s;
+- the ball's mass and inertia set explicitly (Table 1's true values, 0.058 kg and 1.47e-5), and the ball rolls (a
+  hinge about y, so its inertia matters in contact with the cup);
+- the string has a stiffness (Table 1's third parameter, 0.05) and a width of 0.001 (the Suite: 0.003; drawing only);
+- no touch sensor, cameras or materials (nothing here reads them).
+
+The cup itself is the Suite's: five capsules of MuJoCo's default density, 0.065 kg together.
 """
 
 from __future__ import annotations
@@ -20,7 +34,9 @@ from gymnasium import spaces
 from mpq_envs.mujoco_model import MujocoModel, get_state, qpos_index, qvel_index, reset_data
 from mpq_envs.parameters import EnvDynamics, Parameter, check_redraw_fraction
 
-FRAME_SKIP = 2  # physics steps of 0.01 s per env step of 0.02 s
+PHYSICS_STEP = 0.01  # s; every control step is a whole number of them
+CONTROL_STEP = 0.05  # s, the default env step
+EPISODE_SECONDS = 4.0
 CUP_HEIGHT = 0.6  # world z of the cup body at cup_z = 0
 BALL_HEIGHT = 0.2  # world z of the ball body at ball_z = 0
 TARGET_OFFSET = -0.05  # target site below the cup body
@@ -29,12 +45,12 @@ BALL_RADIUS = 0.025
 
 BALL_IN_CUP_XML = f"""
 <mujoco model="ball in cup sparse">
-  <option timestep="0.01" integrator="implicitfast"/>
+  <option timestep="{PHYSICS_STEP}" integrator="implicitfast"/>
   <default>
     <motor ctrllimited="true" ctrlrange="-1 1" gear="5"/>
     <default class="cup">
       <joint type="slide" damping="3" stiffness="20"/>
-      <geom type="capsule" size=".008" mass=".05"/>
+      <geom type="capsule" size=".008"/>
     </default>
   </default>
   <worldbody>
@@ -85,6 +101,17 @@ def build_model() -> mujoco.MjModel:
     return mujoco.MjModel.from_xml_string(BALL_IN_CUP_XML)
 
 
+def frame_skip_of(control_step: float) -> int:
+    """Physics steps per env step: ``control_step`` must be a positive multiple of the physics step (0.01 s)."""
+    frame_skip = round(float(control_step) / PHYSICS_STEP) if np.isfinite(control_step) else 0
+    if frame_skip < 1 or abs(frame_skip * PHYSICS_STEP - control_step) > 1e-9:
+        raise ValueError(
+            f"control_step must be a positive multiple of the physics step {PHYSICS_STEP} s (0.02, 0.04, 0.05, ...), "
+            f"got {control_step}"
+        )
+    return frame_skip
+
+
 class StateLayout:
     """Indices of the full physics state [time, qpos (cup_x, cup_z, ball_x, ball_z, ball_roll), qvel (same), ...]."""
 
@@ -99,6 +126,10 @@ class StateLayout:
     def target_position(self, states: np.ndarray) -> np.ndarray:
         """World (x, z) of the target in the cup, (..., 2)."""
         return states[..., self.cup] + np.array([0.0, CUP_HEIGHT + TARGET_OFFSET])
+
+    def below_rim(self, states: np.ndarray) -> np.ndarray:
+        """The ball's centre lies below the cup's rim: it can only be caught after a swing up, (...,) bool."""
+        return self.ball_position(states)[..., 1] < states[..., self.cup[1]] + CUP_HEIGHT
 
     def in_cup(self, states: np.ndarray) -> np.ndarray:
         """The ball lies wholly inside the target box (the Control Suite's test), (...,) bool."""
@@ -128,11 +159,13 @@ class BallInCupModel(MujocoModel):
     """Batched ball-in-cup: cost 1 unless the reached state has the ball in the cup; a parameter draw per rollout
     when ``dynamics="biased"``.
 
+    :param control_step: seconds per env step, a multiple of 0.01 (the env's)
     ``options`` go to :class:`~mpq_envs.mujoco_model.MujocoModel`: ``n_threads``, ``seed``, ``redraw_fraction``."""
 
-    def __init__(self, dynamics: str | dict[str, float] = "biased", **options):
+    def __init__(self, dynamics: str | dict[str, float] = "biased", control_step: float = CONTROL_STEP, **options):
         model = build_model()
-        super().__init__(model, FRAME_SKIP, action_space(), 12, parameters=PARAMETERS, dynamics=dynamics, **options)
+        frame_skip = frame_skip_of(control_step)
+        super().__init__(model, frame_skip, action_space(), 12, parameters=PARAMETERS, dynamics=dynamics, **options)
         self.layout = StateLayout(model)
 
     def step_costs(self, next_states, next_sensordata, actions):
@@ -151,6 +184,10 @@ class BallInCupSparseEnv(gym.Env):
 
     Observations: ``"observation"`` the paper's 12 features, ``"state"`` MuJoCo's full physics state.
     ``info["is_success"]``: the ball is in the cup (read at the last step of an episode: success at its end).
+    ``info["ball_below_rim"]`` at reset: the ball starts below the cup's rim, so a catch needs a swing up.
+    Episodes end (truncated) after 4 s, ``episode_steps`` env steps.
+
+    :param control_step: seconds per env step, a multiple of the 0.01 s physics step (default 0.05: 80 steps)
 
     :param dynamics: ``"true"`` (the paper's true parameters, the default), ``"biased"`` (ball mass, inertia and
         string stiffness drawn from Table 1's biased ranges at every reset) or a dict such as ``{"ball_mass": 0.1}``
@@ -161,7 +198,7 @@ class BallInCupSparseEnv(gym.Env):
         reuses earlier draws, picked at random, and saves their ``mj_setConst`` (:class:`mpq_envs.parameters.ModelPool`)
     """
 
-    metadata = {"render_modes": ["rgb_array"], "render_fps": 50}
+    metadata = {"render_modes": ["rgb_array"], "render_fps": round(1 / CONTROL_STEP)}
 
     def __init__(
         self,
@@ -169,7 +206,14 @@ class BallInCupSparseEnv(gym.Env):
         render_mode: str | None = None,
         resample: str = "reset",
         redraw_fraction: float = 1.0,
+        control_step: float = CONTROL_STEP,
     ):
+        self.frame_skip = frame_skip_of(control_step)
+        self.control_step = float(control_step)
+        self.dt = self.frame_skip * PHYSICS_STEP
+        self.episode_steps = round(EPISODE_SECONDS / self.dt)
+        self.metadata = {**self.metadata, "render_fps": round(1 / self.dt)}
+        self._elapsed_steps = 0
         self.redraw_fraction = check_redraw_fraction(redraw_fraction)
         self.render_mode = render_mode
         self.model = build_model()
@@ -188,7 +232,7 @@ class BallInCupSparseEnv(gym.Env):
         self._renderer: mujoco.Renderer | None = None
 
     def make_model(self, seed: int | None = None) -> BallInCupModel:
-        return BallInCupModel(self.dynamics, seed=seed, redraw_fraction=self.redraw_fraction)
+        return BallInCupModel(self.dynamics, self.control_step, seed=seed, redraw_fraction=self.redraw_fraction)
 
     def _obs(self) -> dict[str, np.ndarray]:
         state = get_state(self.model, self.data)
@@ -203,15 +247,21 @@ class BallInCupSparseEnv(gym.Env):
                 mujoco.mj_forward(self.model, self.data)
                 if self.data.ncon == 0:
                     break
-        return self._obs(), {"is_success": bool(self.layout.in_cup(get_state(self.model, self.data)))}
+        self._elapsed_steps = 0
+        state = get_state(self.model, self.data)
+        return self._obs(), {
+            "is_success": bool(self.layout.in_cup(state)),
+            "ball_below_rim": bool(self.layout.below_rim(state)),
+        }
 
     def step(self, action):
         self.parameters.before_step(self.np_random)
         self.data.ctrl[:] = np.asarray(action, dtype=np.float64)
-        mujoco.mj_step(self.model, self.data, nstep=FRAME_SKIP)
+        mujoco.mj_step(self.model, self.data, nstep=self.frame_skip)
+        self._elapsed_steps += 1
         obs = self._obs()
         in_cup = bool(self.layout.in_cup(obs["state"]))
-        return obs, -float(not in_cup), False, False, {"is_success": in_cup}
+        return obs, -float(not in_cup), False, self._elapsed_steps >= self.episode_steps, {"is_success": in_cup}
 
     def render(self) -> np.ndarray | None:
         if self.render_mode != "rgb_array":

@@ -33,7 +33,7 @@ from mpq_envs.mujoco_model import (
     sensor_slices,
     set_state,
 )
-from mpq_envs.parameters import EnvDynamics, Parameter, check_redraw_fraction
+from mpq_envs.parameters import EnvDynamics, Parameter, check_redraw_fraction, with_convention
 
 PUSH_XML = os.path.join(os.path.dirname(gymnasium_robotics.envs.__file__), "assets", MODEL_XML_PATH)
 FRAME_SKIP = 20  # gymnasium-robotics' n_substeps: an env step is 0.04 s
@@ -59,8 +59,9 @@ SENSORS = (
     ("block_angvel", mujoco.mjtSensor.mjSENS_FRAMEANGVEL, mujoco.mjtObj.mjOBJ_SITE, "object0"),
 )
 
-# Table 1: every block parameter uniform with mean 0.35 x true and range +-0.45 x true about it, i.e. from -0.10 to
-# 0.80 x true. Floors: 1 % of the true mass, inertia and size (a block must have them), zero friction.
+# Table 1: every block parameter a uniform draw with bias 0.35 and sigma 0.45: by the authors' code (the default) from
+# 0.74 to 1.96 x true, by the caption from -0.10 to 0.80 x true (mpq_envs.parameters.scaled_range). Floors: 1 % of the
+# true mass, inertia and size (a block must have them), zero friction.
 BIAS, SIGMA = 0.35, 0.45
 PARAMETERS = (
     Parameter.scaled("block_mass", 2.0, BIAS, SIGMA, 0.02, "body_mass", ("body", "object0")),
@@ -138,11 +139,13 @@ class FetchPushModel(MujocoModel):
     H env steps are H ``mujoco.rollout`` calls (each threaded over the batch); cost = block-to-goal distance; a block
     parameter draw per rollout when ``dynamics="biased"``.
 
+    :param bias_convention: how Table 1's bias and sigma give the biased range: ``"code"`` or ``"caption"``
+        (:func:`mpq_envs.parameters.scaled_range`)
     ``options`` go to :class:`~mpq_envs.mujoco_model.MujocoModel`: ``n_threads``, ``seed``, ``redraw_fraction``."""
 
     control_spec = mujoco.mjtState.mjSTATE_MOCAP_POS.value | mujoco.mjtState.mjSTATE_MOCAP_QUAT.value
 
-    def __init__(self, dynamics: str | dict[str, float] = "biased", **options):
+    def __init__(self, dynamics: str | dict[str, float] = "biased", bias_convention: str = "code", **options):
         model = build_model()
         super().__init__(
             model,
@@ -150,7 +153,7 @@ class FetchPushModel(MujocoModel):
             action_space(),
             FEATURE_DIM,
             extra_state_dim=GOAL_DIM,
-            parameters=PARAMETERS,
+            parameters=with_convention(PARAMETERS, bias_convention),
             dynamics=dynamics,
             max_model_copies=MAX_MODEL_COPIES,
             **options,
@@ -219,6 +222,10 @@ class FetchPushBlockEnv(gym.Env):
     :param redraw_fraction: for the planner's model (:meth:`make_model`) under ``"biased"`` dynamics, the fraction
         of each planning call's parameter draws that are new: 1 (the default) a fresh draw for every rollout; less
         reuses earlier draws, picked at random, and saves their ``mj_setConst`` (:class:`mpq_envs.parameters.ModelPool`)
+    :param bias_convention: how Table 1's bias and sigma give the biased range, for the env and its model:
+        ``"code"`` (the default, the authors' code: mean (1 + bias) x true, uniform within mean x (1 +- sigma)) or
+        ``"caption"`` (the caption read literally: mean bias x true, range +-sigma x true about it), see
+        :func:`mpq_envs.parameters.scaled_range`
     """
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 25}
@@ -229,12 +236,14 @@ class FetchPushBlockEnv(gym.Env):
         resample: str = "reset",
         render_mode: str | None = None,
         redraw_fraction: float = 1.0,
+        bias_convention: str = "code",
     ):
         self.redraw_fraction = check_redraw_fraction(redraw_fraction)
         self.render_mode = render_mode
         self.fetch = _FetchPushWithSensors(reward_type="dense", render_mode=render_mode)
         self.model, self.data = self.fetch.model, self.fetch.data
-        self.parameters = EnvDynamics(self.model, PARAMETERS, dynamics, resample)
+        self.bias_convention = bias_convention
+        self.parameters = EnvDynamics(self.model, with_convention(PARAMETERS, bias_convention), dynamics, resample)
         self.dynamics, self.resample = self.parameters.dynamics, self.parameters.resample
         self.layout = FetchLayout(self.model)
         self.action_space = action_space()
@@ -246,7 +255,7 @@ class FetchPushBlockEnv(gym.Env):
         )
 
     def make_model(self, seed: int | None = None) -> FetchPushModel:
-        return FetchPushModel(self.dynamics, seed=seed, redraw_fraction=self.redraw_fraction)
+        return FetchPushModel(self.dynamics, self.bias_convention, seed=seed, redraw_fraction=self.redraw_fraction)
 
     def _state(self) -> np.ndarray:
         return np.concatenate([get_state(self.model, self.data), self.fetch.goal])

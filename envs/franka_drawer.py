@@ -35,7 +35,7 @@ from mpq_envs.mujoco_model import (
     sensor_slices,
     set_state,
 )
-from mpq_envs.parameters import EnvDynamics, Parameter, check_redraw_fraction, write_parameters
+from mpq_envs.parameters import EnvDynamics, Parameter, check_redraw_fraction, with_convention, write_parameters
 
 FRANKA_ASSETS = os.path.join(os.path.dirname(gymnasium_robotics.envs.__file__), "assets", "kitchen_franka", "franka_assets")
 FRAME_SKIP = 10
@@ -93,8 +93,9 @@ SENSORS = tuple(
     )
 )
 
-# Table 1: damping and frictionloss of the 7 arm joints and the drawer's, one draw each, uniform with mean
-# 0.1 x true and range +-10 x true about it (-0.99 to 1.01), clipped at the floor 0.
+# Table 1: damping and frictionloss of the 7 arm joints and the drawer's, one draw each, uniform with bias 0.1 and
+# sigma 10: by the authors' code (the default) from -0.99 to 1.21, by the caption from -0.99 to 1.01
+# (mpq_envs.parameters.scaled_range); clipped at the floor 0 either way.
 JOINTS = (*ARM_JOINTS, "drawer")
 PARAMETERS = (
     Parameter.scaled("damping", 0.1, 0.1, 10.0, 0.0, "dof_damping", ("joint", JOINTS)),
@@ -210,16 +211,18 @@ class FrankaDrawerModel(MujocoModel):
     """Batched FrankaDrawerOpen, open loop in one ``mujoco.rollout`` call; a damping and frictionloss draw per
     rollout when ``dynamics="biased"``.
 
+    :param bias_convention: how Table 1's bias and sigma give the biased range: ``"code"`` or ``"caption"``
+        (:func:`mpq_envs.parameters.scaled_range`)
     ``options`` go to :class:`~mpq_envs.mujoco_model.MujocoModel`: ``n_threads``, ``seed``, ``redraw_fraction``."""
 
-    def __init__(self, dynamics: str | dict[str, float] = "biased", **options):
+    def __init__(self, dynamics: str | dict[str, float] = "biased", bias_convention: str = "code", **options):
         model = build_model()
         super().__init__(
             model,
             FRAME_SKIP,
             action_space(),
             FEATURE_DIM,
-            parameters=PARAMETERS,
+            parameters=with_convention(PARAMETERS, bias_convention),
             dynamics=dynamics,
             max_model_copies=MAX_MODEL_COPIES,
             **options,
@@ -251,6 +254,10 @@ class FrankaDrawerOpenEnv(gym.Env):
     :param redraw_fraction: for the planner's model (:meth:`make_model`) under ``"biased"`` dynamics, the fraction
         of each planning call's parameter draws that are new: 1 (the default) a fresh draw for every rollout; less
         reuses earlier draws, picked at random, and saves their ``mj_setConst`` (:class:`mpq_envs.parameters.ModelPool`)
+    :param bias_convention: how Table 1's bias and sigma give the biased range, for the env and its model:
+        ``"code"`` (the default, the authors' code: mean (1 + bias) x true, uniform within mean x (1 +- sigma)) or
+        ``"caption"`` (the caption read literally: mean bias x true, range +-sigma x true about it), see
+        :func:`mpq_envs.parameters.scaled_range`
     """
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 25}
@@ -262,6 +269,7 @@ class FrankaDrawerOpenEnv(gym.Env):
         render_mode: str | None = None,
         start_noise: float = START_NOISE,
         redraw_fraction: float = 1.0,
+        bias_convention: str = "code",
     ):
         if not 0 <= start_noise <= np.pi:
             raise ValueError(f"start_noise (rad, about the nominal arm pose) must be in [0, pi], got {start_noise}")
@@ -270,7 +278,8 @@ class FrankaDrawerOpenEnv(gym.Env):
         self.render_mode = render_mode
         self.model = build_model()
         self.data = mujoco.MjData(self.model)
-        self.parameters = EnvDynamics(self.model, PARAMETERS, dynamics, resample)
+        self.bias_convention = bias_convention
+        self.parameters = EnvDynamics(self.model, with_convention(PARAMETERS, bias_convention), dynamics, resample)
         self.dynamics, self.resample = self.parameters.dynamics, self.parameters.resample
         self.layout = FrankaLayout(self.model)
         self.action_space = action_space()
@@ -284,7 +293,7 @@ class FrankaDrawerOpenEnv(gym.Env):
         self._renderer: mujoco.Renderer | None = None
 
     def make_model(self, seed: int | None = None) -> FrankaDrawerModel:
-        return FrankaDrawerModel(self.dynamics, seed=seed, redraw_fraction=self.redraw_fraction)
+        return FrankaDrawerModel(self.dynamics, self.bias_convention, seed=seed, redraw_fraction=self.redraw_fraction)
 
     def _obs(self) -> dict[str, np.ndarray]:
         state = get_state(self.model, self.data)

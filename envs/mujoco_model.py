@@ -152,6 +152,11 @@ class MujocoModel:
         self._outputs: dict[tuple[int, int], tuple[np.ndarray, np.ndarray]] = {}
         self._checked_shapes: set[tuple[int, ...]] = set()
 
+    @property
+    def dt(self) -> float:
+        """Seconds per env step: what the real env's ``dt`` must be for the model's plans to mean the same."""
+        return self.frame_skip * float(self.model.opt.timestep)
+
     # What a task defines -----------------------------------------------------------------------------------------
 
     def step_costs(self, next_states: np.ndarray, next_sensordata: np.ndarray | None, actions: np.ndarray) -> np.ndarray:

@@ -8,6 +8,7 @@ clipped to the floor.
 from __future__ import annotations
 
 import copy
+import dataclasses
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -37,14 +38,30 @@ class Parameter:
     field: str
     element: tuple[str, str | tuple[str, ...]]
     column: int | None = None
+    bias_sigma: tuple[float, float] | None = None  # Table 1's (bias, sigma) where the range is given by them
 
     @classmethod
     def scaled(
-        cls, name: str, true: float, bias: float, sigma: float, floor: float, field: str, element: tuple, column=None
+        cls,
+        name: str,
+        true: float,
+        bias: float,
+        sigma: float,
+        floor: float,
+        field: str,
+        element: tuple,
+        column=None,
+        convention: str = "code",
     ) -> Parameter:
-        """The paper's Table 1 form for FetchPushBlock and FrankaDrawerOpen: uniform with mean ``bias * true`` and
-        range ``[-sigma, sigma] * true`` about it."""
-        return cls(name, true, (true * (bias - sigma), true * (bias + sigma)), floor, field, element, column)
+        """The paper's Table 1 form for FetchPushBlock and FrankaDrawerOpen, a uniform draw given by a bias and a
+        sigma, read by ``convention`` (:func:`scaled_range`)."""
+        return cls(name, true, scaled_range(true, bias, sigma, convention), floor, field, element, column, (bias, sigma))
+
+    def with_convention(self, convention: str) -> Parameter:
+        """The same parameter with its biased range read by ``convention`` (unchanged without a bias and sigma)."""
+        if self.bias_sigma is None:
+            return self
+        return dataclasses.replace(self, biased_range=scaled_range(self.true, *self.bias_sigma, convention))
 
     def row(self, model: mujoco.MjModel) -> int | np.ndarray:
         kind, names = self.element
@@ -52,6 +69,33 @@ class Parameter:
         if self.field.startswith("dof_"):
             ids = model.jnt_dofadr[ids]
         return int(ids[0]) if isinstance(names, str) else ids
+
+
+BIAS_CONVENTIONS = ("code", "caption")
+
+
+def scaled_range(true: float, bias: float, sigma: float, convention: str = "code") -> tuple[float, float]:
+    """The uniform range of Table 1's (bias, sigma) parameters, read one of two ways the paper's sources disagree on:
+
+    - ``"code"``, the default, the authors' public MPPI code (mjmpc's ``gym_env_wrapper.py``): mean ``(1 + bias) *
+      true``, uniform within ``mean * (1 +- sigma)``; FetchPushBlock's block: 0.74 to 1.96 x true;
+    - ``"caption"``, Table 1's caption read literally: mean ``bias * true``, range ``[-sigma, sigma] * true`` about
+      it; FetchPushBlock's block: -0.10 to 0.80 x true, so 12 % of its masses and sizes fall on the floor (1 % of true).
+    """
+    if convention == "code":
+        mean = (1 + bias) * true
+        return mean * (1 - sigma), mean * (1 + sigma)
+    if convention == "caption":
+        return true * (bias - sigma), true * (bias + sigma)
+    raise ValueError(
+        f"bias_convention must be one of {BIAS_CONVENTIONS} (see mpq_envs.parameters.scaled_range), got {convention!r}"
+    )
+
+
+def with_convention(parameters: Sequence[Parameter], convention: str) -> tuple[Parameter, ...]:
+    """A task's parameters with their biased ranges read by ``convention`` (``"code"`` or ``"caption"``)."""
+    scaled_range(1.0, 0.0, 0.0, convention)  # checks the name even for tasks without scaled parameters
+    return tuple(p.with_convention(convention) for p in parameters)
 
 
 def check_dynamics(dynamics: str | dict[str, float], names: Sequence[str]) -> str | dict[str, float]:

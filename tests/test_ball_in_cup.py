@@ -46,9 +46,49 @@ def test_observation_and_state_sizes_and_env_checker():
     env = gym.make(ENV_ID)
     obs, info = env.reset(seed=0)
     assert obs["observation"].shape == (12,) and obs["state"].shape == (11,)  # time, qpos (5), qvel (5)
-    assert env.spec.max_episode_steps == 200 and env.unwrapped.model.opt.timestep * 2 == pytest.approx(0.02)
-    assert info["is_success"] is False
+    assert env.unwrapped.model.opt.timestep == 0.01 and env.unwrapped.dt == pytest.approx(0.05)
+    assert info["is_success"] is False and info["ball_below_rim"] in (True, False)
     check_env(env.unwrapped, skip_render_check=True)
+
+
+@pytest.mark.parametrize("control_step, steps", [(0.02, 200), (0.04, 100), (0.05, 80)])
+def test_episodes_last_4_s_at_any_control_step_and_the_model_steps_as_the_env(control_step, steps):
+    env = gym.make(ENV_ID, control_step=control_step)
+    env.reset(seed=0)
+    for step in range(1, steps + 1):
+        _, _, terminated, truncated, _ = env.step(env.action_space.sample())
+        assert not terminated and truncated == (step == steps)
+    assert env.unwrapped.data.time == pytest.approx(4.0)
+    model = env.unwrapped.make_model()
+    assert model.frame_skip == round(control_step / 0.01) and model.dt == pytest.approx(control_step)
+    actions = np.random.default_rng(1).uniform(-1, 1, size=(3, 10, 2))
+    starts, costs, features = env_rollouts(gym.make(ENV_ID, control_step=control_step), range(3), actions)
+    model_costs, model_features = BallInCupModel("true", control_step, n_threads=1).rollout(starts, actions)
+    np.testing.assert_array_equal(model_costs, costs)
+    np.testing.assert_array_equal(model_features, features)
+
+
+def test_a_control_step_off_the_physics_grid_is_refused_and_so_is_a_model_of_another_time_scale():
+    for bad in (0.025, 0.0, -0.02, float("nan")):
+        with pytest.raises(ValueError, match="control_step must be a positive multiple of the physics step"):
+            gym.make(ENV_ID, control_step=bad)
+    real = gym.make(ENV_ID, control_step=0.02)
+    assert MPQ("MlpPolicy", real).planner.model.dt == pytest.approx(0.02)  # the model env from the real env's spec
+    with pytest.raises(ValueError, match=r"steps 0.05 s per action, the real env 0.02 s"):
+        MPQ("MlpPolicy", real, model_env=ENV_ID)
+
+
+def test_the_cup_is_the_control_suites_and_starts_below_its_rim_need_a_swing():
+    env = BallInCupSparseEnv()
+    cup = env.model.body("cup").id
+    assert env.model.body_subtreemass[cup] == pytest.approx(0.065, abs=0.002)  # five capsules of density 1000
+    below = []
+    for seed in range(40):
+        obs, info = env.reset(seed=seed)
+        ball_z = env.layout.ball_position(obs["state"])[1]
+        assert info["ball_below_rim"] == (ball_z < 0.6)  # the rim: the cup body's origin, at z = 0.6 at rest
+        below.append(info["ball_below_rim"])
+    assert 0.3 < np.mean(below) < 0.9  # the Suite's start box spans the rim
 
 
 def ball_in_cup_state(env: BallInCupSparseEnv) -> np.ndarray:

@@ -86,8 +86,9 @@ def test_block_and_goal_are_randomized_and_success_is_within_5_cm():
         assert info["is_success"] is success and reward == pytest.approx(-offset, abs=1e-3)
 
 
-def test_biased_draws_follow_table_1():
-    model = FetchPushModel("biased", seed=0)
+@pytest.mark.parametrize("convention", ["code", "caption"])
+def test_biased_draws_follow_table_1(convention):
+    model = FetchPushBlockEnv(dynamics="biased", bias_convention=convention).make_model(seed=0)
     block_body, block_geom = model.model.body("object0").id, model.model.geom("object0").id
     masses, sliding, sizes = [], [], []
     for _ in range(8):  # 8 planning steps of 50 rollouts: the copies are reused with fresh draws
@@ -96,11 +97,30 @@ def test_biased_draws_follow_table_1():
         sliding += [m.geom_friction[block_geom, 0] for m in copies]
         sizes += [m.geom_size[block_geom].copy() for m in copies]
     masses, sliding, sizes = np.array(masses), np.array(sliding), np.array(sizes)
-    # Uniform with mean 0.35 x true, +-0.45 x true about it ([-0.1, 0.8] x true), clipped at the floors.
-    assert masses.min() == pytest.approx(0.02) and 1.4 < masses.max() <= 1.6
-    assert sliding.min() == 0.0 and 0.7 < sliding.max() <= 0.8
-    assert (sizes[:, 0] == sizes[:, 1]).all() and sizes.max() <= 0.8 * 0.025
-    assert 0.6 < np.mean(masses) < 0.8  # 2 kg x 0.35, lifted a little by the floor
+    assert (sizes[:, 0] == sizes[:, 1]).all()
+    if convention == "code":  # mean 1.35 x true, uniform within mean x (1 +- 0.45): [0.7425, 1.9575] x true
+        for values, true in ((masses, 2.0), (sliding, 1.0), (sizes[:, 0], 0.025)):
+            assert 0.7425 * true <= values.min() < 0.8 * true and 1.9 * true < values.max() <= 1.9575 * true
+        assert 2.55 < np.mean(masses) < 2.85  # 2 kg x 1.35: no draw on a floor
+    else:  # mean 0.35 x true, +-0.45 x true about it ([-0.1, 0.8] x true), clipped at the floors
+        assert masses.min() == pytest.approx(0.02) and 1.4 < masses.max() <= 1.6
+        assert sliding.min() == 0.0 and 0.7 < sliding.max() <= 0.8
+        assert sizes.max() <= 0.8 * 0.025
+        assert 0.6 < np.mean(masses) < 0.8  # 2 kg x 0.35, lifted a little by the floor
+        assert 0.07 < np.mean(masses == 0.02) < 0.2  # (0.02 + 0.2) / 1.8 = 12 % of the masses on the floor
+
+
+def test_the_env_draws_by_its_convention_too_and_refuses_an_unknown_one():
+    env = FetchPushBlockEnv(dynamics="biased")
+    block = env.model.body("object0").id
+    masses = []
+    for seed in range(20):
+        env.reset(seed=seed)
+        masses.append(float(env.model.body_mass[block]))
+    assert 0.7425 * 2 <= min(masses) and max(masses) <= 1.9575 * 2
+    with pytest.raises(ValueError, match="bias_convention must be one of"):
+        FetchPushBlockEnv(bias_convention="paper")
+
     assert {p.name for p in PARAMETERS} == {
         "block_mass",
         "block_inertia",

@@ -101,8 +101,9 @@ def test_success_is_the_drawer_within_1_cm_of_the_target():
         assert info["is_success"] is success
 
 
-def test_damping_and_frictionloss_draws_follow_table_1():
-    model = FrankaDrawerModel("biased", seed=0)
+@pytest.mark.parametrize("convention, high", [("code", 1.21), ("caption", 1.01)])
+def test_damping_and_frictionloss_draws_follow_table_1(convention, high):
+    model = FrankaDrawerOpenEnv(dynamics="biased", bias_convention=convention).make_model(seed=0)
     dofs = model.model.jnt_dofadr[[model.model.joint(name).id for name in JOINTS]]
     damping, friction = [], []
     for _ in range(5):
@@ -111,9 +112,10 @@ def test_damping_and_frictionloss_draws_follow_table_1():
             damping.append(copy.dof_damping[dofs[0]])
             friction.append(copy.dof_frictionloss[dofs[0]])
     damping, friction = np.array(damping), np.array(friction)
-    # Uniform with mean 0.1 x 0.1 and range +-10 x 0.1 about it: [-0.99, 1.01], clipped at 0 (about half the draws).
-    assert damping.min() == 0.0 and 0.9 < damping.max() <= 1.01
-    assert 0.4 < np.mean(damping == 0.0) < 0.6 and 0.4 < np.mean(friction == 0.0) < 0.6
+    # code: mean 1.1 x 0.1, uniform within mean x (1 +- 10): [-0.99, 1.21]; caption: mean 0.1 x 0.1, +-10 x 0.1 about
+    # it: [-0.99, 1.01]. Clipped at 0 either way (about half the draws).
+    assert damping.min() == 0.0 and high - 0.1 < damping.max() <= high and friction.max() <= high
+    assert 0.35 < np.mean(damping == 0.0) < 0.6 and 0.35 < np.mean(friction == 0.0) < 0.6
 
 
 @pytest.mark.parametrize("parameter", ["damping", "frictionloss"])

@@ -79,9 +79,9 @@ def test_ctrl_c_during_zoo_training_saves_the_model(tmp_path):
 
 def test_zoo_logs_success_rates_and_plots_curves(tmp_path):
     bic = "MPQ/BallInCupSparse-v0"
-    subprocess.run(
-        [*ZOO, "train", "--algo", "mpq", "--env", bic, "-f", str(tmp_path), "--seed", "0", "-n", "400",
-         "--eval-freq", "200", "--eval-episodes", "2", "-params", "n_samples:8", "gradient_steps:2", "batch_size:16"],
+    subprocess.run(  # two 80-step episodes, an evaluation after each
+        [*ZOO, "train", "--algo", "mpq", "--env", bic, "-f", str(tmp_path), "--seed", "0", "-n", "160",
+         "--eval-freq", "80", "--eval-episodes", "2", "-params", "n_samples:8", "gradient_steps:2", "batch_size:16"],
         check=True,
         timeout=300,
     )  # fmt: skip

@@ -30,7 +30,7 @@ MPQ/BallInCupSparse-v0:
   env_kwargs:
     dynamics: biased
     resample: step
-  n_timesteps: 70000  # 350 episodes of 200 steps, as Table 2
+  n_timesteps: 28000  # 350 episodes of 80 steps (4 s of 0.05 s), as Table 2
   policy: MlpPolicy
   model_env_kwargs:
     dynamics: biased
@@ -42,7 +42,7 @@ MPQ/BallInCupSparse-v0:
   gamma: 0.9
   n_target_iters: 3
   learning_rate: 0.001
-  learning_starts: 200
+  learning_starts: 80
   batch_size: 64
   train_freq: [1, "episode"]
   gradient_steps: 20

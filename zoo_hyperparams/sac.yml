@@ -11,7 +11,7 @@ MPQ/PendulumSwingup-v0:
 
 # The MuJoCo tasks: SAC sees the same Q-features as MPQ (12, 33 and 39 entries), the same episode budgets.
 MPQ/BallInCupSparse-v0:
-  n_timesteps: 70000
+  n_timesteps: 28000  # 350 episodes of 80 steps
   policy: MlpPolicy
   learning_starts: 1000
   env_wrapper:

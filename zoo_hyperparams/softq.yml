@@ -17,7 +17,7 @@ MPQ/PendulumSwingup-v0:
 
 # The MuJoCo tasks: Table 3's samples and temperature at H = 1, the MPQ schedule (M minibatches after each episode).
 MPQ/BallInCupSparse-v0:
-  n_timesteps: 70000
+  n_timesteps: 28000  # 350 episodes of 80 steps
   policy: MlpPolicy
   model_env_kwargs:
     dynamics: biased
@@ -28,7 +28,7 @@ MPQ/BallInCupSparse-v0:
   gamma: 0.9
   n_target_iters: 3
   learning_rate: 0.001
-  learning_starts: 200
+  learning_starts: 80
   batch_size: 64
   train_freq: [1, "episode"]
   gradient_steps: 20
