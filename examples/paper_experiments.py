@@ -68,7 +68,7 @@ import mpq_envs  # noqa: E402, F401
 from mpq_envs.mujoco_model import usable_cores  # noqa: E402
 from sb3_mpq import MPPI, MPQ, SoftQ  # noqa: E402
 from sb3_mpq.defaults import planner_defaults  # noqa: E402
-from sb3_mpq.evaluation import evaluate_episodes  # noqa: E402
+from sb3_mpq.evaluation import EpisodeRecords, evaluate_records  # noqa: E402
 
 EVAL_SEED, TEST_SEED = 1000, 2000
 LEARNER_CLASSES = {"sac": SAC, "mpq": MPQ, "mpq_dr": MPQ, "softq": SoftQ}
@@ -107,9 +107,10 @@ class Curve(BaseCallback):
         curve = self.progress.curve
         if curve and curve[-1][0] == episodes:
             return
-        successes, costs = self.run.evaluate(self.model, self.run.eval_seeds)
-        success, cost = float(successes.mean()), float(costs.mean())
+        records = self.run.evaluate(self.model, self.run.eval_seeds)
+        success, cost = float(records.successes.mean()), float(records.costs.mean())
         curve.append((episodes, success, cost, self.wall_s()))
+        self.progress.evaluations.append({"episode": episodes, **episode_fields(records)})
         if self.progress.improves_on_best(success, cost):
             self.run.save_best(self.model, episodes)
             self.progress.best = [episodes, success, cost]
@@ -144,13 +145,15 @@ class Curve(BaseCallback):
 class Progress:
     """What a run has measured so far: the evaluation curve, training-episode successes, training wall-clock, and
     its best evaluation (episode, success, cost), chosen among the evaluations from episode ``best_from`` on (later
-    than 0 for a run resumed from a checkpoint of a version that kept no best model)."""
+    than 0 for a run resumed from a checkpoint of a version that kept no best model); ``evaluations``: each
+    evaluation's episodes (:func:`episode_fields`)."""
 
     curve: list = field(default_factory=list)
     train_success: list = field(default_factory=list)
     wall_s: float = 0.0
     best: list = field(default_factory=list)
     best_from: int = 0
+    evaluations: list = field(default_factory=list)
 
     def improves_on_best(self, success: float, cost: float) -> bool:
         return not self.best or (success, -cost) > (self.best[1], -self.best[2])
@@ -162,27 +165,29 @@ class Run:
     def __init__(self, args: argparse.Namespace, agent: str, horizon: int | None, seed: int):
         self.args, self.agent, self.horizon, self.seed = args, agent, horizon, seed
         self.name = self.name_of(agent, horizon, seed)
-        self.episode_steps = gym.spec(args.env).max_episode_steps
+        self.true_env = gym.make(args.env, **args.env_kwargs)
+        # BallInCupSparse truncates its own 4 s episodes, at any control step; the others have a registered limit.
+        self.episode_steps = self.true_env.spec.max_episode_steps or self.true_env.unwrapped.episode_steps
         self.eval_seeds = range(EVAL_SEED, EVAL_SEED + args.eval_episodes)
-        self.test_seeds = range(TEST_SEED, TEST_SEED + args.test_episodes)
+        self.test_seeds = range(args.test_seed, args.test_seed + args.test_episodes)
         self.result_path = args.out / "runs" / f"{self.name}.json"
         self.checkpoint_dir = args.out / "checkpoints" / self.name
-        self.true_env = gym.make(args.env, **args.env_kwargs)
 
     @staticmethod
     def name_of(agent: str, horizon: int | None, seed: int) -> str:
         return f"{agent}" + ("" if horizon is None else f"_h{horizon}") + f"_seed{seed}"
 
-    def evaluate(self, agent: Any, seeds) -> tuple[np.ndarray, np.ndarray]:
+    def evaluate(self, agent: Any, seeds) -> EpisodeRecords:
         env = features_only(self.true_env) if self.agent == "sac" else self.true_env
-        costs, successes = evaluate_episodes(agent, env, seeds)
-        return successes, costs
+        return evaluate_records(agent, env, seeds)
 
     def planner_kwargs(self) -> dict[str, Any]:
         kwargs: dict[str, Any] = {} if self.horizon is None else {"horizon": self.horizon}
         if self.agent.endswith("_true") or self.args.model_env_kwargs:
             dynamics = "true" if self.agent.endswith("_true") else "biased"
             kwargs["model_env_kwargs"] = {"dynamics": dynamics, **self.args.model_env_kwargs}
+        if self.args.planner_kwargs:
+            kwargs["planner_kwargs"] = self.args.planner_kwargs
         if self.args.n_target_iters is not None and self.agent in ("mpq", "mpq_dr", "softq"):
             kwargs["n_target_iters"] = self.args.n_target_iters
         return kwargs
@@ -214,7 +219,9 @@ class Run:
             return MPQ("MlpPolicy", self.training_env(), model_env=args.env, **learner_kwargs)
         if self.agent == "softq":
             return SoftQ("MlpPolicy", self.training_env(), **learner_kwargs)
-        return MPPI("MlpPolicy", args.env, seed=self.seed, **self.planner_kwargs())
+        # The real system's env (its control step checked against the model's), the task's model env.
+        env = gym.make(args.env, **args.env_kwargs)
+        return MPPI("MlpPolicy", env, model_env=args.env, seed=self.seed, **self.planner_kwargs())
 
     @property
     def has_checkpoint(self) -> bool:
@@ -243,17 +250,16 @@ class Run:
         """The test of the model saved at the run's best evaluation (the paper's "best theta on validation")."""
         episode, eval_success, eval_cost = progress.best
         model = LEARNER_CLASSES[self.agent].load(self.best_model_path(episode), env=self.training_env())
-        successes, costs = self.evaluate(model, self.test_seeds)
-        print(f"  {self.name}: best evaluation at episode {episode}: test success {successes.mean():.2f}", flush=True)
+        records = self.evaluate(model, self.test_seeds)
+        print(f"  {self.name}: best evaluation at episode {episode}: test success {records.successes.mean():.2f}", flush=True)
         return {
             "episode": episode,
             "chosen_from_episode": progress.best_from,
             "eval_success": eval_success,
             "eval_cost": eval_cost,
-            "test_success": float(successes.mean()),
-            "test_cost": float(costs.mean()),
-            "test_episode_successes": successes.tolist(),
-            "test_episode_costs": costs.tolist(),
+            "test_success": float(records.successes.mean()),
+            "test_cost": float(records.costs.mean()),
+            **episode_fields(records, "test_"),
         }
 
     def resume(self) -> tuple[Any, Progress]:
@@ -268,7 +274,8 @@ class Run:
         unrecorded = [np.nan] * (model.num_timesteps // self.episode_steps)  # checkpoints of older versions kept none
         best_from = saved.get("best_from", model.num_timesteps // self.episode_steps + 1)  # older checkpoints: none
         train_success = saved.get("train_success", unrecorded)
-        return model, Progress(curve, train_success, saved["wall_s"], saved.get("best", []), best_from)
+        evaluations = saved.get("evaluations", [])
+        return model, Progress(curve, train_success, saved["wall_s"], saved.get("best", []), best_from, evaluations)
 
     def run(self) -> dict[str, Any]:
         if self.result_path.is_file():
@@ -285,7 +292,7 @@ class Run:
         if self.agent.startswith("mppi"):  # nothing learned: one evaluation
             start = time.perf_counter()
             model = self.build()
-            successes, costs = self.evaluate(model, self.test_seeds)
+            records = self.evaluate(model, self.test_seeds)
             progress = Progress()
         else:
             model, progress = self.resume()
@@ -296,7 +303,7 @@ class Run:
             callback.evaluate()
             callback.checkpoint()  # the trained model, from which more --episodes continue
             start = time.perf_counter() - callback.wall_s()
-            successes, costs = self.evaluate(model, self.test_seeds)
+            records = self.evaluate(model, self.test_seeds)
         wall_s = time.perf_counter() - start  # training, evaluations and the final model's test
         result = {
             "agent": self.agent,
@@ -304,20 +311,60 @@ class Run:
             "seed": self.seed,
             "curve": progress.curve,
             "train_success": progress.train_success,
-            "test_success": float(successes.mean()),
-            "test_cost": float(costs.mean()),
-            "test_episodes": len(successes),
-            "test_episode_successes": successes.tolist(),  # per start state, in the order of the test seeds
-            "test_episode_costs": costs.tolist(),
+            "evaluations": progress.evaluations,
+            "dt": getattr(self.true_env.unwrapped, "dt", None),
+            "test_success": float(np.mean(records.successes)) if self.test_seeds else float("nan"),
+            "test_cost": float(np.mean(records.costs)) if self.test_seeds else float("nan"),
+            "test_episodes": len(records.successes),
+            **episode_fields(records, "test_"),  # per start state, in the order of the test seeds
             "gradient_steps": getattr(model, "_n_updates", 0),
             "wall_s": wall_s,
         }
-        if progress.best:
+        if progress.best and self.test_seeds:
             result["best_validation"] = self.test_best(progress)
         self.result_path.parent.mkdir(parents=True, exist_ok=True)
         self.result_path.write_text(json.dumps(result))
         print(f"  {self.name}: test success {result['test_success']:.2f}, cost {result['test_cost']:.2f}", flush=True)
         return result
+
+
+def episode_fields(records: EpisodeRecords, prefix: str = "") -> dict[str, list]:
+    """Per-episode lists of a result file: successes, costs, first-success steps (-1: never) and the starts' boolean
+    reset flags (BallInCupSparse's ``ball_below_rim``), keys prefixed ``prefix`` (``"test_"``)."""
+    flags = {key for info in records.start_infos for key, value in info.items() if isinstance(value, bool)} - {"is_success"}
+    return {
+        f"{prefix}episode_successes": records.successes.tolist(),
+        f"{prefix}episode_costs": records.costs.tolist(),
+        f"{prefix}first_success_steps": records.first_success_steps.tolist(),
+        **{f"{prefix}start_{key}": [bool(info.get(key, False)) for info in records.start_infos] for key in sorted(flags)},
+    }
+
+
+def catch_report(episodes: dict[str, list], dt: float, prefix: str = "", late_s: float = 0.5) -> dict[str, float] | None:
+    """BallInCupSparse's swing-up metrics of one set of episodes (:func:`episode_fields`), None for other tasks:
+    the share of wins whose first catch comes after ``late_s`` seconds (a swing up, not a ball nudged in as it falls),
+    the share of wins from starts with the ball below the cup's rim, and the success rate on those "swing" starts and
+    on the others."""
+    below = episodes.get(f"{prefix}start_ball_below_rim")
+    if below is None or not below:
+        return None
+    won = np.array(episodes[f"{prefix}episode_successes"], dtype=bool)
+    first = np.array(episodes[f"{prefix}first_success_steps"])
+    below = np.array(below, dtype=bool)
+    late = won & (first * dt > late_s)
+
+    def share(mask: np.ndarray, of: np.ndarray) -> float:
+        return float(mask[of].mean()) if of.any() else float("nan")
+
+    return {
+        "wins": int(won.sum()),
+        "late_catch_wins": int(late.sum()),
+        "late_catch_share_of_wins": share(late, won),
+        "below_rim_share_of_wins": share(below, won),
+        "success_below_rim": share(won, below),
+        "success_above_rim": share(won, ~below),
+        "n_below_rim": int(below.sum()),
+    }
 
 
 EXPERIMENT_AGENTS = {
@@ -399,6 +446,11 @@ def summarize(results: list[dict], args: argparse.Namespace, reports_success: bo
         entry["success"].append(result["test_success"])
         entry["cost"].append(result["test_cost"])
         entry["wall_s"].append(result["wall_s"])
+        pooled_episodes = entry.setdefault("test_episodes_pooled", {})
+        for key, values in result.items():
+            if key.startswith("test_") and isinstance(values, list):
+                pooled_episodes.setdefault(key, []).extend(values)
+        entry["dt"] = result.get("dt")
         n_test = result.get("test_episodes", args.test_episodes)  # results of older versions: the command's
         entry["won"] += round(result["test_success"] * n_test)
         entry["test_episodes"] += n_test
@@ -427,6 +479,15 @@ def summarize(results: list[dict], args: argparse.Namespace, reports_success: bo
         else:
             costs = f"{cost.mean():.2f} ({cost.min():.2f}-{cost.max():.2f})"
             print(f"  {label:<24} {costs:<26} {np.mean(entry['wall_s']):.0f}")
+        catches = catch_report(entry.pop("test_episodes_pooled"), entry["dt"] or 0.0, "test_")
+        if catches is not None:
+            entry["catches"] = catches
+            print(
+                f"  {'':<4}swing-up catches (first catch after 0.5 s): {catches['late_catch_wins']} of {catches['wins']} "
+                "wins; "
+                f"success from below the rim {catches['success_below_rim']:.2f} ({catches['n_below_rim']} starts), "
+                f"from above {catches['success_above_rim']:.2f}"
+            )
         if "best_validation" in entry:
             best = entry["best_validation"]
             won = f"won {best['won']}/{best['test_episodes']} ({best['won'] / best['test_episodes']:.2f}), "
@@ -531,7 +592,11 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--eval-every", type=int, default=5)
     parser.add_argument("--eval-episodes", type=int, default=10)
     parser.add_argument("--test-episodes", type=int, default=20)
+    parser.add_argument("--test-seed", type=int, default=TEST_SEED, help="first test start's seed; a study choosing "
+                        f"settings tests on the evaluation starts ({EVAL_SEED}), never the test starts")  # fmt: skip
     parser.add_argument("--checkpoint-every", type=int, default=5)
+    parser.add_argument("--planner-kwargs", type=json.loads, default={}, help="JSON dict of the planners' options (every "
+                        "agent but SAC), the authors' MPPI details, e.g. '{\"noise_filter\": [0.25, 0.8, 0]}'")  # fmt: skip
     parser.add_argument("--policy-kwargs", type=json.loads, default=None, help="JSON dict for MPQ's and SoftQ's policy")
     parser.add_argument("--sac-kwargs", type=json.loads, default={}, help="JSON dict for SAC, e.g. MPQ's schedule: "
                         "'{\"train_freq\": [1, \"episode\"], \"gradient_steps\": 20, \"batch_size\": 64}'")  # fmt: skip

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from collections.abc import Sequence
+from dataclasses import dataclass, field
 from typing import Any
 
 import gymnasium as gym
@@ -10,31 +11,62 @@ import numpy as np
 from tqdm.auto import tqdm
 
 
-def evaluate_cost_traces(
-    agent: Any, env: gym.Env, seeds: Sequence[int], progress: bool = False
-) -> tuple[np.ndarray, np.ndarray]:
-    """Per-step costs (minus the rewards) and successes (``info["is_success"]`` at the last step, False when the
-    env does not say) of ``agent`` on ``env``, one episode per ``env.reset(seed=seed)``.
+@dataclass
+class EpisodeRecords:
+    """What happened in each evaluation episode, in the order of the seeds.
 
-    Returns ``(costs, successes)``: costs of shape (n_episodes, longest episode), zero after an episode's end.
+    :param traces: per-step costs (minus the rewards) (n_episodes, longest episode), zero after an episode's end
+    :param successes: ``info["is_success"]`` at each episode's last step (False where the env does not say)
+    :param first_success_steps: the first env step (1-based) whose ``info["is_success"]`` was true, -1 for none: when
+        the task was first solved, which a success at the end does not tell (a ball nudged into the cup as it falls,
+        or caught after a swing)
+    :param start_infos: each reset's ``info`` (e.g. BallInCupSparse's ``"ball_below_rim"``)
+    """
+
+    traces: np.ndarray
+    successes: np.ndarray
+    first_success_steps: np.ndarray
+    start_infos: list[dict] = field(default_factory=list)
+
+    @property
+    def costs(self) -> np.ndarray:
+        """Episode costs (n_episodes,): the summed per-step costs."""
+        return self.traces.sum(axis=1)
+
+
+def evaluate_records(agent: Any, env: gym.Env, seeds: Sequence[int], progress: bool = False) -> EpisodeRecords:
+    """Play one episode of ``agent`` per ``env.reset(seed=seed)`` and record it (:class:`EpisodeRecords`).
+
     ``agent`` is anything with SB3's ``predict(obs, state=None, episode_start=None)``; its returned ``state`` is
     passed back, as ``evaluate_policy`` does.
     """
-    traces, successes = [], np.zeros(len(seeds), dtype=bool)
+    traces, start_infos = [], []
+    successes, first_success = np.zeros(len(seeds), dtype=bool), np.full(len(seeds), -1)
     for episode, seed in enumerate(tqdm(seeds, desc="evaluating", disable=not progress, leave=False)):
-        obs, _ = env.reset(seed=int(seed))
+        obs, start_info = env.reset(seed=int(seed))
+        start_infos.append(start_info)
         state, episode_start, done, costs = None, np.array([True]), False, []
         while not done:
             action, state = agent.predict(obs, state=state, episode_start=episode_start)
             obs, reward, terminated, truncated, info = env.step(action)
             costs.append(-float(reward))
+            if first_success[episode] < 0 and info.get("is_success", False):
+                first_success[episode] = len(costs)
             episode_start, done = np.array([False]), terminated or truncated
         traces.append(costs)
         successes[episode] = bool(info.get("is_success", False))
     padded = np.zeros((len(traces), max((len(t) for t in traces), default=0)))
     for episode, costs in enumerate(traces):
         padded[episode, : len(costs)] = costs
-    return padded, successes
+    return EpisodeRecords(padded, successes, first_success, start_infos)
+
+
+def evaluate_cost_traces(
+    agent: Any, env: gym.Env, seeds: Sequence[int], progress: bool = False
+) -> tuple[np.ndarray, np.ndarray]:
+    """Per-step costs (n_episodes, longest episode) and successes of :func:`evaluate_records`."""
+    records = evaluate_records(agent, env, seeds, progress)
+    return records.traces, records.successes
 
 
 def discounted_costs(traces: np.ndarray, gamma: float) -> np.ndarray:

@@ -178,7 +178,7 @@ def test_sac_kwargs_give_sac_algorithm_1s_schedule(paper_experiments, tmp_path):
     steps = {out: json.loads((tmp_path / out / "runs" / "sac_seed0.json").read_text())["gradient_steps"]
              for out in ("algorithm1", "default")}  # fmt: skip
     # Learning starts after episode 1: then 3 steps after episode 2, against SB3's one per env step of episode 2.
-    assert steps == {"algorithm1": 3, "default": 200}
+    assert steps == {"algorithm1": 3, "default": 80}
     with pytest.raises(TypeError, match="gradient_step"):
         paper_experiments("fig2", *TINY, "--agents", "sac", "--sac-kwargs", '{"gradient_step": 3}',
                           "--out", str(tmp_path / "wrong"))  # fmt: skip
@@ -188,7 +188,7 @@ def test_an_interrupted_run_resumes_from_its_checkpoint(paper_experiments, tmp_p
     paper_experiments("table2", *TINY, "--agents", "mpq", "--out", str(tmp_path))
     (tmp_path / "runs" / "mpq_h1_seed0.json").unlink()  # as if stopped after its last checkpoint (episode 1)
     resumed = paper_experiments("table2", *tiny_with(episodes="2"), "--agents", "mpq", "--out", str(tmp_path))
-    assert "mpq_h1_seed0: resuming at 200 steps" in resumed
+    assert "mpq_h1_seed0: resuming at 80 steps" in resumed
     run = json.loads((tmp_path / "runs" / "mpq_h1_seed0.json").read_text())
     assert [point[0] for point in run["curve"]] == [0, 1, 2] and len(run["train_success"]) == 2
     assert run["best_validation"]["episode"] == best_episode(run["curve"])  # over the evaluations of both commands
@@ -200,7 +200,7 @@ def test_a_run_trained_on_in_two_commands_takes_the_gradient_steps_of_one_straig
         split = paper_experiments(
             "table2", *tiny_with(episodes=str(episodes)), "--agents", "mpq", "--out", str(tmp_path / "split")
         )
-    assert "mpq_h1_seed0: resuming at 400 steps" in split
+    assert "mpq_h1_seed0: resuming at 160 steps" in split
     runs = [json.loads((tmp_path / out / "runs" / "mpq_h1_seed0.json").read_text()) for out in ("straight", "split")]
     assert runs[0]["gradient_steps"] == runs[1]["gradient_steps"] == 2 * 2  # after episodes 2 and 3: learning starts after 1
     assert [point[0] for point in runs[1]["curve"]] == [0, 1, 2, 3] and len(runs[1]["train_success"]) == 3
@@ -231,5 +231,36 @@ def test_a_learning_run_is_tested_with_its_best_evaluations_model_too(paper_expe
     assert np.isfinite(best["test_cost"]) and np.mean(best["test_episode_costs"]) == best["test_cost"]
     best_models = list((tmp_path / "checkpoints" / "mpq_h1_seed0").glob("best_model*"))
     assert [path.name for path in best_models] == [f"best_model_episode{best['episode']}.zip"]  # earlier bests go
-    assert MPQ.load(best_models[0]).num_timesteps == best["episode"] * 200  # the model as it was at that evaluation
+    assert MPQ.load(best_models[0]).num_timesteps == best["episode"] * 80  # the model as it was at that evaluation
     assert "its best evaluations' models (episodes [" in printed
+
+
+def test_every_episode_is_kept_with_its_first_success_and_ball_in_cup_reports_swing_up_catches(paper_experiments, tmp_path):
+    out = paper_experiments("fig3", *tiny_with(test_episodes="6", eval_episodes="3"), "--agents", "mpq", "mppi",
+                            "--out", str(tmp_path))  # fmt: skip
+    assert "swing-up catches (first catch after 0.5 s)" in out
+    results = json.loads((tmp_path / "results.json").read_text())
+    for run in results["runs"]:
+        first, won = np.array(run["test_first_success_steps"]), np.array(run["test_episode_successes"])
+        assert len(first) == len(won) == len(run["test_episode_costs"]) == len(run["test_start_ball_below_rim"]) == 6
+        assert np.all(first[won] >= 1) and run["dt"] == 0.05  # a win was in the cup at some step
+    mpq = next(run for run in results["runs"] if run["agent"] == "mpq")
+    assert [e["episode"] for e in mpq["evaluations"]] == [point[0] for point in mpq["curve"]]
+    assert all(len(e["first_success_steps"]) == 3 and len(e["start_ball_below_rim"]) == 3 for e in mpq["evaluations"])
+    assert set(results["summary"]["mppi H=1"]["catches"]) >= {"late_catch_wins", "success_below_rim", "success_above_rim"}
+
+
+def test_the_catch_report_counts_late_catches_and_swing_starts():
+    example = load_example("paper_experiments")
+    episodes = {  # 5 episodes of 0.05 s steps: wins at steps 3 (0.15 s) and 20 (1 s) and 11 (0.55 s); 2 losses
+        "episode_successes": [True, True, True, False, False],
+        "first_success_steps": [3, 20, 11, 5, -1],  # the 4th was in the cup once, and lost it
+        "start_ball_below_rim": [False, True, True, True, False],
+    }
+    report = example.catch_report(episodes, 0.05)
+    assert report["wins"] == 3 and report["late_catch_wins"] == 2
+    assert report["late_catch_share_of_wins"] == pytest.approx(2 / 3)
+    assert report["below_rim_share_of_wins"] == pytest.approx(2 / 3)
+    assert report["success_below_rim"] == pytest.approx(2 / 3) and report["success_above_rim"] == pytest.approx(1 / 2)
+    assert example.catch_report({"episode_successes": [True], "first_success_steps": [1]}, 0.05) is None  # other tasks
+
