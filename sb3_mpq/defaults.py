@@ -12,13 +12,18 @@ PLANNER_ARGS = ("horizon", "n_samples", "noise_cov", "temperature", "step_size",
 
 PAPER_PLANNER_DEFAULTS: dict[str, dict[str, Any]] = {
     # The paper gives no pendulum horizon; 8 (0.4 s) is too short for MPPI alone to swing up. Two MPPI iterations per
-    # env step (the paper gives none) bring MPQ within 10 % of MPPI at H = 32 on the true dynamics on held-out seeds
-    # (docs/RESULTS.md, "Two MPPI iterations per step"); the MPPI baseline keeps one, the paper's.
+    # env step came within 10 % of MPPI at H = 32 on the true dynamics on held-out seeds on average, but 2 of the 6
+    # three-seed groups measured had a seed that fails to swing up in some episodes (the demo's seed 2: 1552 and 1417),
+    # so the default stays the paper's one (docs/RESULTS.md, "Two MPPI iterations per step").
     "MPQ/PendulumSwingup-v0": dict(
-        horizon=8, n_samples=24, noise_cov=4.0, temperature=0.15, step_size=0.5, gamma=0.9, n_iters=2, n_target_iters=3
+        horizon=8, n_samples=24, noise_cov=4.0, temperature=0.15, step_size=0.5, gamma=0.9, n_iters=1, n_target_iters=3
     ),
+    # Unclipped samples (the authors' MPPI: only the actuator clips) took MPQ at H = 4 from 0.50 to 0.97 on 40
+    # validation starts after 75 episodes, and MPPI alone from 0.20 to 0.28 (docs/RESULTS.md, "The authors' MPPI
+    # details"). The other tasks keep the paper's equations until measured.
     "MPQ/BallInCupSparse-v0": dict(
-        horizon=4, n_samples=36, noise_cov=4.0, temperature=0.15, step_size=0.55, gamma=0.9, n_iters=1, n_target_iters=3
+        horizon=4, n_samples=36, noise_cov=4.0, temperature=0.15, step_size=0.55, gamma=0.9, n_iters=1, n_target_iters=3,
+        planner_kwargs={"clip_samples": False},
     ),
     "MPQ/FetchPushBlock-v0": dict(
         horizon=10, n_samples=36, noise_cov=3.0, temperature=0.01, step_size=0.5, gamma=0.9, n_iters=1, n_target_iters=3
@@ -52,8 +57,9 @@ def training_defaults(env_id: str | None) -> dict[str, Any]:
 
 
 def planner_defaults(env_id: str | None) -> dict[str, Any]:
-    """The paper's planner settings for ``env_id``, or generic ones (``noise_cov`` None: see :func:`default_noise_cov`)."""
-    return dict(PAPER_PLANNER_DEFAULTS.get(env_id or "", GENERIC_PLANNER_DEFAULTS))
+    """The paper's planner settings for ``env_id``, or generic ones (``noise_cov`` None: see :func:`default_noise_cov`),
+    with the planner's options (``planner_kwargs``, empty: the paper's equations)."""
+    return {"planner_kwargs": {}} | dict(PAPER_PLANNER_DEFAULTS.get(env_id or "", GENERIC_PLANNER_DEFAULTS))
 
 
 def default_noise_cov(action_space: spaces.Box) -> np.ndarray:

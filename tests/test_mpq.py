@@ -38,8 +38,8 @@ def test_paper_defaults_and_model_env():
     model = MPQ("MlpPolicy", ENV_ID)
     assert (model.horizon, model.n_samples, model.noise_cov, model.temperature, model.step_size) == (8, 24, 4.0, 0.15, 0.5)
     assert model.gamma == 0.9 and model.n_target_iters == 3
-    assert model.n_iters == 2 and MPPI("MlpPolicy", ENV_ID).n_iters == 1  # the pendulum's MPQ; the paper's MPPI
-    assert MPQ("MlpPolicy", "MPQ/BallInCupSparse-v0").n_iters == 1 and MPQ("MlpPolicy", ENV_ID, n_iters=3).n_iters == 3
+    assert model.n_iters == 1 and MPPI("MlpPolicy", ENV_ID).n_iters == 1  # the paper's one iteration per step
+    assert MPQ("MlpPolicy", ENV_ID, n_iters=3).n_iters == 3
     assert model.model_env == ENV_ID and model.model_env_kwargs == {"dynamics": "biased"}
     assert model.planner.model.dynamics == "biased"
     assert model.policy.q_net_target is None  # MPQ uses no target network
@@ -212,6 +212,11 @@ def test_the_authors_planner_options_reach_the_planner_and_survive_save_load(tmp
     default = MPQ("MlpPolicy", ENV_ID, **SMALL).planner  # the paper's equations by default
     assert default.clip_samples and default.noise_filter is None
     assert not default.discount_control_cost and not default.fresh_free_energy
+    # BallInCupSparse declares unclipped samples (measured); a caller's options are added to it, and can undo it.
+    assert not model_class("MlpPolicy", "MPQ/BallInCupSparse-v0").planner.clip_samples
+    mixed = model_class("MlpPolicy", "MPQ/BallInCupSparse-v0", planner_kwargs={"discount_control_cost": True}).planner
+    assert not mixed.clip_samples and mixed.discount_control_cost
+    assert model_class("MlpPolicy", "MPQ/BallInCupSparse-v0", planner_kwargs={"clip_samples": True}).planner.clip_samples
     with pytest.raises(ValueError, match=r"Unknown planner_kwargs \['clip'\]"):
         model_class("MlpPolicy", ENV_ID, planner_kwargs={"clip": False})
 

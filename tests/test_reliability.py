@@ -123,7 +123,7 @@ def test_one_planner_call_per_step_for_all_envs():
     model.planner.model = CountingModel(model.planner.model)
     model.learn(30)
     assert model.num_timesteps == 30  # 10 steps of 3 envs
-    assert model.n_iters == 2 and model.planner.model.calls == [(3 * 8, 4, 1)] * 10 * 2  # a batch per iteration
+    assert model.planner.model.calls == [(3 * 8, 4, 1)] * 10 * model.n_iters  # one batch per iteration
 
 
 def test_each_envs_warm_start_resets_when_its_episode_ends():

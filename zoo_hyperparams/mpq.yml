@@ -11,7 +11,7 @@ MPQ/PendulumSwingup-v0:
   temperature: 0.15
   step_size: 0.5
   gamma: 0.9
-  n_iters: 2  # two MPPI iterations per step: within 10 % of MPPI H = 32 on the true dynamics (docs/RESULTS.md)
+  n_iters: 1
   n_target_iters: 3
   learning_rate: 0.001
   learning_starts: 100
@@ -30,6 +30,8 @@ MPQ/BallInCupSparse-v0:
   noise_cov: 4.0
   temperature: 0.15
   step_size: 0.55
+  planner_kwargs:  # unclipped samples, as the authors' MPPI (docs/RESULTS.md)
+    clip_samples: false
   gamma: 0.9
   n_target_iters: 3
   learning_rate: 0.001

@@ -25,6 +25,8 @@ MPQ/BallInCupSparse-v0:
   noise_cov: 4.0
   temperature: 0.15
   step_size: 0.55
+  planner_kwargs:  # unclipped samples, as the authors' MPPI (docs/RESULTS.md)
+    clip_samples: false
   gamma: 0.9
   n_target_iters: 3
   learning_rate: 0.001

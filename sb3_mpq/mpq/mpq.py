@@ -77,8 +77,9 @@ class MPQ(OffPolicyAlgorithm):
         paper's white noise (see :class:`~sb3_mpq.planner.MPPIPlanner`)
     :param planner_kwargs: the planner's options beyond Table 3, the paper's authors' MPPI details
         (``clip_samples``, ``noise_filter``, ``discount_control_cost``, ``fresh_free_energy``: see
-        :class:`~sb3_mpq.planner.MPPIPlanner`); None: the paper's equations
-    :param n_iters: MPPI iterations per env step (warm-started; None: 2 for PendulumSwingup, else 1)
+        :class:`~sb3_mpq.planner.MPPIPlanner`), added to the task's own (BallInCupSparse: ``clip_samples=False``);
+        None: the task's, the paper's equations for the others
+    :param n_iters: MPPI iterations per env step (warm-started; None: the task's, 1 for the paper's tasks)
     :param n_target_iters: MPPI iterations per Q target (cold-started from ``s'``)
     :param learning_rate: Adam learning rate of the Q-network, constant or a schedule of the remaining progress
     :param buffer_size: replay buffer size
@@ -189,7 +190,8 @@ class MPQ(OffPolicyAlgorithm):
         self.step_size = defaults["step_size"] if step_size is None else step_size
         self.n_iters = defaults["n_iters"] if n_iters is None else n_iters
         self.noise_smoothing = noise_smoothing
-        self.planner_kwargs = dict(planner_kwargs or {})
+        # The task's declared options (BallInCupSparse: unclipped samples), then the caller's on top.
+        self.planner_kwargs = {**defaults["planner_kwargs"], **(planner_kwargs or {})}
         unknown = set(self.planner_kwargs) - set(PLANNER_OPTIONS)
         if unknown:
             raise ValueError(f"Unknown planner_kwargs {sorted(unknown)}; the planner's options are {list(PLANNER_OPTIONS)}")
