@@ -17,7 +17,11 @@ import json
 import shutil
 from pathlib import Path
 
+import gymnasium as gym
 import yaml
+
+import mpq_envs  # noqa: F401  (the MPQ/... ids the model's planner is rebuilt from)
+from sb3_mpq import MPQ
 
 ZOO_ALGO = {"mpq": "mpq", "mpq_dr": "mpq", "softq": "softq", "sac": "sac"}
 SETTINGS = ("horizon", "n_samples", "noise_cov", "temperature", "step_size", "gamma", "n_iters", "n_target_iters",
@@ -36,8 +40,6 @@ def plain(value):
 
 def export(out: Path, run_name: str, folder: Path) -> Path:
     """Export run ``run_name`` of the experiment folder ``out``; returns the new experiment folder."""
-    from sb3_mpq import MPQ
-
     results = json.loads((out / "results.json").read_text())
     run = json.loads((out / "runs" / f"{run_name}.json").read_text())
     args = results["args"]
@@ -46,18 +48,21 @@ def export(out: Path, run_name: str, folder: Path) -> Path:
         raise SystemExit(f"{model_path} is missing: only learning runs with their checkpoints can be exported")
     env_id, algo = args["env"], ZOO_ALGO[run["agent"]]
     env_name = env_id.replace("/", "-")
+    model = MPQ.load(model_path, device="cpu") if algo != "sac" else None  # loads before anything is written
     base = folder / algo
     base.mkdir(parents=True, exist_ok=True)
     ids = [int(p.name.rsplit("_", 1)[1]) for p in base.glob(f"{env_name}_*") if p.name.rsplit("_", 1)[1].isdigit()]
     target = base / f"{env_name}_{max(ids, default=0) + 1}"
     (target / env_name).mkdir(parents=True)
     shutil.copy(model_path, target / f"{env_name}.zip")
-    model = MPQ.load(model_path, device="cpu") if algo != "sac" else None
     config = {"policy": "MlpPolicy", "n_timesteps": len(run["train_success"]) * round(run_steps(run, args))}
     if model is not None:
         config |= {name: plain(getattr(model, name)) for name in SETTINGS if hasattr(model, name)}
         config["train_freq"] = plain([model.train_freq.frequency, model.train_freq.unit.value])
     env_kwargs = dict(args["env_kwargs"])
+    env = gym.make(env_id, **env_kwargs).unwrapped
+    if hasattr(env, "control_step"):  # written out, so that a later change of the env's default cannot change it
+        env_kwargs.setdefault("control_step", env.control_step)
     if run["agent"] == "mpq_dr":  # trained on the randomized env, tested (and enjoyed) on the real system
         config["training_env_kwargs"] = env_kwargs | {"dynamics": "biased", "resample": "step"}
     config["env_kwargs"] = env_kwargs
@@ -71,10 +76,6 @@ def export(out: Path, run_name: str, folder: Path) -> Path:
 
 def run_steps(run: dict, args: dict) -> float:
     """Env steps per training episode of the run's env."""
-    import gymnasium as gym
-
-    import mpq_envs  # noqa: F401
-
     env = gym.make(args["env"], **args["env_kwargs"])
     return env.spec.max_episode_steps or env.unwrapped.episode_steps
 
