@@ -55,14 +55,15 @@ def export(out: Path, run_name: str, folder: Path) -> Path:
     target = base / f"{env_name}_{max(ids, default=0) + 1}"
     (target / env_name).mkdir(parents=True)
     shutil.copy(model_path, target / f"{env_name}.zip")
-    config = {"policy": "MlpPolicy", "n_timesteps": len(run["train_success"]) * round(run_steps(run, args))}
+    env = gym.make(env_id, **args["env_kwargs"])
+    episode_steps = env.spec.max_episode_steps or env.unwrapped.episode_steps
+    config = {"policy": "MlpPolicy", "n_timesteps": len(run["train_success"]) * episode_steps}
     if model is not None:
         config |= {name: plain(getattr(model, name)) for name in SETTINGS if hasattr(model, name)}
         config["train_freq"] = plain([model.train_freq.frequency, model.train_freq.unit.value])
     env_kwargs = dict(args["env_kwargs"])
-    env = gym.make(env_id, **env_kwargs).unwrapped
-    if hasattr(env, "control_step"):  # written out, so that a later change of the env's default cannot change it
-        env_kwargs.setdefault("control_step", env.control_step)
+    if hasattr(env.unwrapped, "control_step"):  # written out, so that a later change of the env's default cannot change it
+        env_kwargs.setdefault("control_step", env.unwrapped.control_step)
     if run["agent"] == "mpq_dr":  # trained on the randomized env, tested (and enjoyed) on the real system
         config["training_env_kwargs"] = env_kwargs | {"dynamics": "biased", "resample": "step"}
     config["env_kwargs"] = env_kwargs
@@ -72,12 +73,6 @@ def export(out: Path, run_name: str, folder: Path) -> Path:
     summary |= {"source": f"{out}/runs/{run_name}.json", "command_args": args}
     (target / "result.json").write_text(json.dumps(summary, indent=2))
     return target
-
-
-def run_steps(run: dict, args: dict) -> float:
-    """Env steps per training episode of the run's env."""
-    env = gym.make(args["env"], **args["env_kwargs"])
-    return env.spec.max_episode_steps or env.unwrapped.episode_steps
 
 
 def main(argv: list[str] | None = None) -> None:

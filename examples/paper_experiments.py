@@ -220,8 +220,7 @@ class Run:
         if self.agent == "softq":
             return SoftQ("MlpPolicy", self.training_env(), **learner_kwargs)
         # The real system's env (its control step checked against the model's), the task's model env.
-        env = gym.make(args.env, **args.env_kwargs)
-        return MPPI("MlpPolicy", env, model_env=args.env, seed=self.seed, **self.planner_kwargs())
+        return MPPI("MlpPolicy", self.true_env, model_env=args.env, seed=self.seed, **self.planner_kwargs())
 
     @property
     def has_checkpoint(self) -> bool:

@@ -22,7 +22,14 @@ PAPER_PLANNER_DEFAULTS: dict[str, dict[str, Any]] = {
     # validation starts after 75 episodes, and MPPI alone from 0.20 to 0.28 (docs/RESULTS.md, "The authors' MPPI
     # details"). The other tasks keep the paper's equations until measured.
     "MPQ/BallInCupSparse-v0": dict(
-        horizon=4, n_samples=36, noise_cov=4.0, temperature=0.15, step_size=0.55, gamma=0.9, n_iters=1, n_target_iters=3,
+        horizon=4,
+        n_samples=36,
+        noise_cov=4.0,
+        temperature=0.15,
+        step_size=0.55,
+        gamma=0.9,
+        n_iters=1,
+        n_target_iters=3,
         planner_kwargs={"clip_samples": False},
     ),
     "MPQ/FetchPushBlock-v0": dict(

@@ -171,6 +171,9 @@ class MPPIPlanner:
         self.clip_samples = bool(clip_samples)
         self.noise_filter = noise_filter
         self.discount_control_cost = bool(discount_control_cost)
+        # Per-step weights of the control cost, folded into Sigma^-1 once: no extra work per call.
+        control_weights = self.discounts if self.discount_control_cost else np.ones(self.horizon)  # (H,)
+        self.weighted_inv_cov = control_weights[:, None] * self.inv_cov  # (H, A)
         self.fresh_free_energy = bool(fresh_free_energy)
         self.rng = np.random.default_rng(seed)
 
@@ -220,8 +223,7 @@ class MPPIPlanner:
             else:
                 terminal = np.asarray(terminal_cost(features, flat_actions[:, -1]), dtype=np.float64).reshape(-1)
                 path_cost = costs[:, :-1] @ self.discounts[:-1] + self.discounts[-1] * terminal
-            weights = self.discounts if self.discount_control_cost else np.ones(horizon)  # (H,)
-            control_cost = 0.5 * np.einsum("ehd,enhd,h->en", mean * self.inv_cov, mean[:, None] + 2 * eps, weights)
+            control_cost = 0.5 * np.einsum("ehd,enhd->en", mean * self.weighted_inv_cov, mean[:, None] + 2 * eps)  # (E, N)
             return path_cost.reshape(n_states, self.n_samples) + self.temperature * control_cost, eps
 
     def plan(
