@@ -17,11 +17,24 @@ from concurrent.futures import ThreadPoolExecutor
 from typing import Any
 
 import gymnasium as gym
+import mujoco
 import numpy as np
 from gymnasium import spaces
 from gymnasium.envs.mujoco import MujocoEnv
 
-from mpq_envs.mujoco_model import default_thread_count, get_state, set_state
+from mpq_envs.mujoco_model import MujocoWarnings, default_thread_count, get_state, set_state
+
+# MuJoCo's warnings for a state it resets because the simulation diverged (mj_checkPos / Vel / Acc).
+DIVERGENCE_WARNINGS = (
+    mujoco.mjtWarning.mjWARN_BADQPOS,
+    mujoco.mjtWarning.mjWARN_BADQVEL,
+    mujoco.mjtWarning.mjWARN_BADQACC,
+)
+
+
+def divergence_count(data: mujoco.MjData) -> int:
+    """How often MuJoCo has reset ``data`` because its simulation diverged (the counters survive the reset)."""
+    return sum(data.warning[kind].number for kind in DIVERGENCE_WARNINGS)
 
 
 def mujoco_env_of(env: gym.Env, env_id: str) -> MujocoEnv:
@@ -41,7 +54,10 @@ class EnvStepModel:
     """Batched model of a Gymnasium MuJoCo env by stepping private copies of it (see the module docstring).
 
     Costs are minus the rewards of ``env.step``; after a termination the rollout stays where it ended at cost 0
-    (nothing more is earned or paid). Features are the env's observation at s_{H-1}.
+    (nothing more is earned or paid). Features are the env's observation at s_{H-1}. A rollout whose simulation
+    diverged, which MuJoCo silently resets to the model's initial state, gets NaN costs from that step on (and NaN
+    features if it diverged before s_{H-1}), as :class:`~mpq_envs.mujoco_model.MujocoModel`'s do: the planner gives
+    it zero weight and counts it.
     """
 
     def __init__(self, env_id: str, env_kwargs: dict[str, Any] | None = None, n_threads: int | None = None):
@@ -53,6 +69,8 @@ class EnvStepModel:
         self.state_dim = len(get_state(template.model, template.data))
         self.feature_dim = int(np.prod(template.observation_space.shape))
         self._executor = ThreadPoolExecutor(self.n_threads) if self.n_threads > 1 else None
+        self.n_warnings = 0  # MuJoCo warnings (diverged rollouts) raised during this model's rollouts
+        MujocoWarnings.install()
 
     def seed(self, seed: int | None = None) -> None:
         pass  # deterministic: no parameter draws
@@ -63,8 +81,14 @@ class EnvStepModel:
             set_state(env.model, env.data, states[i])
             features[i] = env._get_obs()
             costs[i] = 0.0
+            divergences = divergence_count(env.data)
             for t in range(horizon):
                 observation, reward, terminated, _, _ = env.step(actions[i, t])
+                if divergence_count(env.data) != divergences:  # MuJoCo reset the state: the rest is not this rollout's
+                    costs[i, t:] = np.nan
+                    if t < horizon - 1:
+                        features[i] = np.nan
+                    break
                 costs[i, t] = -reward
                 if terminated or t < horizon - 1:
                     features[i] = observation  # ends as the observation of s_{H-1}, or of the terminal state
@@ -85,11 +109,13 @@ class EnvStepModel:
             self._rollout_chunk(env, states[idx], actions[idx], chunk_costs, chunk_features)
             costs[idx], features[idx] = chunk_costs, chunk_features
 
+        warnings_before = MujocoWarnings.count
         if self._executor is None:
             for job in jobs:
                 run(job)
         else:
             list(self._executor.map(run, jobs))
+        self.n_warnings += MujocoWarnings.count - warnings_before
         return costs, features
 
 

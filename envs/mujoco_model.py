@@ -8,6 +8,7 @@ qpos, qvel, act, mocap, ...), the same vector the env returns as ``observation["
 from __future__ import annotations
 
 import os
+import warnings
 from collections.abc import Sequence
 
 import mujoco
@@ -18,6 +19,35 @@ from mujoco import rollout
 from mpq_envs.parameters import EnvDynamics, ModelPool, Parameter, parse_dynamics, sample_parameters, write_parameters
 
 STATE_SPEC = mujoco.mjtState.mjSTATE_FULLPHYSICS
+
+
+class MujocoWarnings:
+    """MuJoCo's warnings counted instead of printed: by default MuJoCo writes each to the terminal and appends it to
+    ``MUJOCO_LOG.TXT`` in the working directory, and a diverging biased model in a planner raises one per diverged
+    rollout, thousands a second (megabytes of log). Installed by the models (:meth:`install`) unless the process has
+    a handler of its own; the first warning of each kind still reaches the user, as a Python ``RuntimeWarning``.
+    Models attribute the warnings raised during their rollouts to themselves (``n_warnings``)."""
+
+    count = 0
+    _seen_kinds: set[str] = set()
+
+    @classmethod
+    def install(cls) -> None:
+        if mujoco.get_mju_user_warning() is None:
+            mujoco.set_mju_user_warning(cls._handle)
+
+    @classmethod
+    def _handle(cls, message: str) -> None:
+        cls.count += 1
+        kind = message.split(" at ")[0].split(". ")[0]  # the message without its DOF number and time
+        if kind not in cls._seen_kinds:
+            cls._seen_kinds.add(kind)
+            warnings.warn(
+                f"MuJoCo: {message} Further MuJoCo warnings are counted (the planner gives diverged rollouts zero "
+                "weight), not printed: see the model's n_warnings, logged by MPQ as rollout/n_model_warnings.",
+                RuntimeWarning,
+                stacklevel=2,
+            )
 
 
 def get_state(model: mujoco.MjModel, data: mujoco.MjData) -> np.ndarray:
@@ -151,6 +181,8 @@ class MujocoModel:
         self._pool: rollout.Rollout | None = None
         self._outputs: dict[tuple[int, int], tuple[np.ndarray, np.ndarray]] = {}
         self._checked_shapes: set[tuple[int, ...]] = set()
+        self.n_warnings = 0  # MuJoCo warnings (diverged rollouts) raised during this model's rollouts
+        MujocoWarnings.install()
 
     @property
     def dt(self) -> float:
@@ -215,6 +247,7 @@ class MujocoModel:
         out_states, out_sensordata = self._output_arrays(n_rollouts, n_physics_steps)
         # mujoco.rollout's argument checks cost about 0.3 ms a call (two mj_stateSize per model): done once per shape.
         shape = (n_rollouts, n_physics_steps, controls.shape[2], states.shape[1])
+        warnings_before = MujocoWarnings.count
         self._pool.rollout(
             models,
             self._datas,
@@ -227,6 +260,7 @@ class MujocoModel:
             sensordata=out_sensordata,
         )
         self._checked_shapes.add(shape)
+        self.n_warnings += MujocoWarnings.count - warnings_before
         return out_states, (out_sensordata if self.model.nsensordata else None)
 
     def env_step_trajectory(self, states: np.ndarray, actions: np.ndarray) -> tuple[np.ndarray, np.ndarray | None]:

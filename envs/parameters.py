@@ -1,8 +1,13 @@
 """Dynamics parameters of MuJoCo tasks: true values, the paper's biased distributions (Table 1), per-rollout draws.
 
 A task lists its :class:`Parameter` s; ``dynamics`` is then ``"true"``, ``"biased"`` (uniform over each biased range)
-or a dict of explicit values. Draws below a parameter's physical floor (a mass or damping can not be negative) are
-clipped to the floor.
+or a dict of explicit values.
+
+One rule for values below a parameter's physical floor (a small positive mass, inertia or size; zero for a damping,
+friction or stiffness), on every task: an explicit value must be finite and at or above the floor, or it is refused
+with an error that names the parameter and its valid range (:func:`check_values`); biased draws below it, which
+Table 1's wide ranges make (the caption's reading of FetchPushBlock's, say), are clipped to the floor, a property of
+the distribution and documented with it.
 """
 
 from __future__ import annotations
@@ -24,7 +29,7 @@ class Parameter:
     :param name: what ``dynamics={name: value}`` sets
     :param true: the real system's value
     :param biased_range: (low, high) of the uniform biased distribution
-    :param floor: physical lower bound; draws and explicit values below it are clipped to it
+    :param floor: physical lower bound: biased draws below it are clipped to it, explicit values below it refused
     :param field: the MjModel array that holds it, e.g. ``"body_mass"``
     :param element: which row of that array: (element kind, name), e.g. ``("body", "ball")``, or (kind, names) for
         one value shared by several rows; for ``dof_`` fields the kind is ``"joint"`` (its degree of freedom)
@@ -129,12 +134,30 @@ def check_redraw_fraction(redraw_fraction: float) -> float:
     return float(redraw_fraction)
 
 
+def check_values(values: dict[str, object], floors: dict[str, float]) -> dict[str, float]:
+    """Explicit parameter values as floats, each finite and at or above its physical floor (``floors``, by name);
+    anything else is refused with the parameter's name and valid range."""
+    checked = {}
+    for name, value in values.items():
+        try:
+            number = float(value)  # type: ignore[arg-type]
+        except (TypeError, ValueError):
+            number = math.nan
+        if not (math.isfinite(number) and number >= floors[name]):
+            raise ValueError(
+                f"dynamics[{name!r}] must be a finite number >= {floors[name]:g} (its physical floor), got {value!r}"
+            )
+        checked[name] = number
+    return checked
+
+
 def parse_dynamics(dynamics: str | dict[str, float], parameters: Sequence[Parameter]) -> str | dict[str, float]:
-    """Check ``dynamics`` and return ``"true"``, ``"biased"`` or the full dict of explicit values (floored)."""
+    """Check ``dynamics`` and return ``"true"``, ``"biased"`` or the full dict of explicit values (:func:`check_values`)."""
     dynamics = check_dynamics(dynamics, [p.name for p in parameters])
     if isinstance(dynamics, str):
         return dynamics
-    return {p.name: max(float(dynamics.get(p.name, p.true)), p.floor) for p in parameters}
+    values = {p.name: dynamics.get(p.name, p.true) for p in parameters}
+    return check_values(values, {p.name: p.floor for p in parameters})
 
 
 def sample_parameters(

@@ -8,7 +8,7 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
-from mpq_envs.parameters import check_dynamics, check_resample
+from mpq_envs.parameters import check_dynamics, check_resample, check_values
 
 GRAVITY = 10.0
 DT = 0.05
@@ -17,6 +17,8 @@ MAX_SPEED = 8.0
 TRUE_PARAMS = {"m": 1.0, "l": 1.0}
 # Table 1 of the paper: each biased rollout draws m and l uniformly from this range.
 BIASED_RANGES = {"m": (0.9, 1.5), "l": (0.9, 1.5)}
+# Explicit m and l below 1 % of the true ones are refused, the MuJoCo tasks' rule (mpq_envs.parameters).
+PHYSICAL_FLOORS = {"m": 0.01, "l": 0.01}
 
 
 def angle_normalize(theta: np.ndarray) -> np.ndarray:
@@ -62,10 +64,7 @@ def _parse_dynamics(dynamics: str | dict[str, float]) -> str | dict[str, float]:
     dynamics = check_dynamics(dynamics, sorted(TRUE_PARAMS))
     if isinstance(dynamics, str):
         return dynamics
-    params = {**TRUE_PARAMS, **{k: float(v) for k, v in dynamics.items()}}
-    if min(params.values()) <= 0:
-        raise ValueError(f"Pendulum mass and length must be positive, got {params}")
-    return params
+    return check_values({**TRUE_PARAMS, **dynamics}, PHYSICAL_FLOORS)
 
 
 def _sample_params(dynamics: str | dict[str, float], rng: np.random.Generator, size: int | None) -> dict[str, Any]:

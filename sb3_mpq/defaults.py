@@ -51,15 +51,18 @@ GENERIC_PLANNER_DEFAULTS: dict[str, Any] = dict(
 # SB3's default of one gradient step per env step would make a MuJoCo task's training 10 to 100 times slower. The
 # pendulum's numpy model is cheap enough for a step per env step (the demo's and the zoo's schedule).
 MUJOCO_TASK_SCHEDULE: dict[str, Any] = dict(train_freq=(1, "episode"), gradient_steps=20, batch_size=64)
+# Any stock Gymnasium MuJoCo env (MPQ/GymMujoco-v0) too: its clone-and-step model makes a per-step target batch cost
+# seconds (12 s an env step on Hopper-v5).
 TRAINING_DEFAULTS: dict[str, dict[str, Any]] = {
-    env_id: MUJOCO_TASK_SCHEDULE for env_id in ("MPQ/BallInCupSparse-v0", "MPQ/FetchPushBlock-v0", "MPQ/FrankaDrawerOpen-v0")
+    env_id: MUJOCO_TASK_SCHEDULE
+    for env_id in ("MPQ/BallInCupSparse-v0", "MPQ/FetchPushBlock-v0", "MPQ/FrankaDrawerOpen-v0", "MPQ/GymMujoco-v0")
 }
 GENERIC_TRAINING_DEFAULTS: dict[str, Any] = dict(train_freq=1, gradient_steps=1, batch_size=128)
 
 
 def training_defaults(env_id: str | None) -> dict[str, Any]:
     """``train_freq``, ``gradient_steps`` and ``batch_size`` for ``env_id``: Algorithm 1's per-episode schedule for the
-    paper's MuJoCo tasks, SB3's per-step one (with minibatches of 128) otherwise."""
+    MuJoCo tasks (the paper's and ``MPQ/GymMujoco-v0``), SB3's per-step one (with minibatches of 128) otherwise."""
     return dict(TRAINING_DEFAULTS.get(env_id or "", GENERIC_TRAINING_DEFAULTS))
 
 

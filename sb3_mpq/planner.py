@@ -16,8 +16,8 @@ from gymnasium import spaces
 # terminal_cost(features (B, F), actions (B, A)) -> (B,): the cost-to-go Q(s_{H-1}, a_{H-1}).
 TerminalCost = Callable[[np.ndarray, np.ndarray], np.ndarray]
 
-# The free energy of a state whose every sample cost was inf or NaN: finite, so no NaN travels on (the planner flags
-# such states in PlanResult.all_nonfinite and MPQ drops their targets).
+# The free energy of a state whose every sample cost was inf or NaN, or whose free energy overflowed: finite, so no
+# NaN travels on (the planner flags such states in PlanResult.invalid_free_energy and MPQ drops their targets).
 NONFINITE_COST = 1e30
 
 # MPPIPlanner's options beyond the paper's Table 3: the details of its authors' public MPPI code.
@@ -44,7 +44,9 @@ class PlanResult:
     mean: np.ndarray  # (E, H, A) the updated control means
     free_energy: np.ndarray  # (E,) from the samples of the last iteration
     n_nonfinite: np.ndarray  # (E,) samples, over all iterations, whose cost was inf or NaN (given zero weight)
-    all_nonfinite: np.ndarray  # (E,) bool: every sample of the last iteration was inf or NaN, the free energy is junk
+    # (E,) bool: every sample of the last iteration was inf or NaN, or the free energy overflowed; it is then the
+    # stand-in NONFINITE_COST, junk for a target
+    invalid_free_energy: np.ndarray
 
 
 def softmin(sample_costs: np.ndarray, temperature: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -67,8 +69,18 @@ def softmin(sample_costs: np.ndarray, temperature: float) -> tuple[np.ndarray, n
         gaps = (costs - best) / temperature  # (E, N), >= 0, 0 for the best sample
     unnormalized = np.exp(-gaps)  # (E, N) in [0, 1], the best sample is 1
     total = unnormalized.sum(axis=1, keepdims=True)  # (E, 1), in [1, N]
-    free_energy = best[:, 0] - temperature * (np.log(total[:, 0]) - np.log(sample_costs.shape[1]))  # (E,)
+    with np.errstate(over="ignore"):  # a huge best cost and temperature overflow to inf: the planner flags it
+        free_energy = best[:, 0] - temperature * (np.log(total[:, 0]) - np.log(sample_costs.shape[1]))  # (E,)
     return unnormalized / total, free_energy, nonfinite
+
+
+def check_count(value: object, name: str, meaning: str) -> int:
+    """``value`` as an int if it is a whole number >= 1 (an int or an integral float), else an error naming the
+    argument ``name`` and what it means."""
+    whole = isinstance(value, (int, np.integer)) or (isinstance(value, (float, np.floating)) and float(value).is_integer())
+    if isinstance(value, bool) or not whole or value < 1:  # type: ignore[operator]
+        raise ValueError(f"{name} must be an integer >= 1 ({meaning}), got {value!r}")
+    return int(value)  # type: ignore[arg-type]
 
 
 class MPPIPlanner:
@@ -133,10 +145,8 @@ class MPPIPlanner:
                 raise ValueError("noise_filter and noise_smoothing both shape the noise in time: give one of them")
         if not 0 <= noise_smoothing < 1:
             raise ValueError(f"noise_smoothing (the AR(1) coefficient of the noise) must be in [0, 1), got {noise_smoothing}")
-        if int(horizon) != horizon or horizon < 1:
-            raise ValueError(f"horizon must be an integer >= 1 (1 is soft Q-learning), got {horizon}")
-        if int(n_samples) != n_samples or n_samples < 1:
-            raise ValueError(f"n_samples must be an integer >= 1, got {n_samples}")
+        horizon = check_count(horizon, "horizon", "actions per planned sequence; 1 is soft Q-learning")
+        n_samples = check_count(n_samples, "n_samples", "sampled sequences per state")
         if not np.isfinite(temperature) or temperature <= 0:
             raise ValueError(f"temperature (lambda) must be > 0, got {temperature}; the paper uses 0.01 to 0.15")
         if not np.isfinite(step_size) or step_size <= 0:
@@ -151,9 +161,19 @@ class MPPIPlanner:
                 f"MPPI clips samples to the action bounds, which must be finite: low={space.low}, high={space.high}"
             )
         action_dim = int(np.prod(space.shape))
-        cov = np.broadcast_to(np.asarray(noise_cov, dtype=np.float64), (action_dim,)).copy()
-        if not np.all(np.isfinite(cov)) or np.any(cov <= 0):
-            raise ValueError(f"noise_cov (the diagonal of Sigma) must be positive and finite, got {noise_cov}")
+        cov = np.asarray(noise_cov, dtype=np.float64)
+        if cov.ndim > 1 or cov.size not in (1, action_dim):
+            raise ValueError(
+                f"noise_cov (the diagonal of Sigma) must be a scalar or one value per action dimension ({action_dim}), "
+                f"got {noise_cov}"
+            )
+        cov = np.broadcast_to(cov.reshape(-1), (action_dim,)).copy()
+        with np.errstate(divide="ignore", over="ignore"):
+            inverse_overflows = not np.all(np.isfinite(1.0 / cov))
+        if not np.all(np.isfinite(cov)) or np.any(cov <= 0) or inverse_overflows:
+            raise ValueError(
+                f"noise_cov (the diagonal of Sigma) must be positive and finite, with a finite inverse, got {noise_cov}"
+            )
 
         self.model = model
         self.horizon = int(horizon)
@@ -236,25 +256,33 @@ class MPPIPlanner:
     ) -> PlanResult:
         """Run ``n_iters`` MPPI updates from ``states`` (E, state_dim), starting at ``mean`` (E, H, A; None: cold).
         ``for_value``: the free energy is wanted (Q targets), so ``fresh_free_energy`` samples anew for it."""
-        if n_iters < 1:
-            raise ValueError(f"n_iters must be >= 1, got {n_iters}")
+        n_iters = check_count(n_iters, "n_iters", "MPPI iterations")
         states = np.asarray(states, dtype=np.float64)
         if states.ndim != 2:
             raise ValueError(f"states must have shape (n_states, state_dim), got {states.shape}")
         mean = self.initial_mean(len(states)) if mean is None else np.array(mean, dtype=np.float64)
         if mean.shape != (len(states), self.horizon, self.action_dim):
             raise ValueError(f"mean must have shape {(len(states), self.horizon, self.action_dim)}, got {mean.shape}")
+        if not np.all(np.isfinite(mean)):  # np.clip passes NaN through: a NaN mean would be a NaN action
+            raise ValueError("mean (the warm start) must be finite; pass None for the cold start")
         flat_states = np.repeat(states, self.n_samples, axis=0)  # (E * N, state_dim)
         n_nonfinite = np.zeros(len(states), dtype=np.int64)
         for _ in range(n_iters):
             sample_costs, eps = self.sample_costs(flat_states, mean, terminal_cost)
             weights, free_energy, nonfinite = softmin(sample_costs, self.temperature)
             n_nonfinite += nonfinite.sum(axis=1)
-            mean = np.clip(mean + self.step_size * np.einsum("en,enhd->ehd", weights, eps), self.low, self.high)
+            with np.errstate(over="ignore"):  # a step that overflows ends at the bound it heads for
+                mean = np.clip(mean + self.step_size * np.einsum("en,enhd->ehd", weights, eps), self.low, self.high)
         if self.fresh_free_energy and for_value:
             _, free_energy, nonfinite = softmin(self.sample_costs(flat_states, mean, terminal_cost)[0], self.temperature)
             n_nonfinite += nonfinite.sum(axis=1)
-        return PlanResult(mean=mean, free_energy=free_energy, n_nonfinite=n_nonfinite, all_nonfinite=nonfinite.all(axis=1))
+        invalid = nonfinite.all(axis=1) | ~np.isfinite(free_energy)  # a finite best minus lambda * log(1/N) can overflow
+        return PlanResult(
+            mean=mean,
+            free_energy=np.where(invalid, NONFINITE_COST, free_energy),
+            n_nonfinite=n_nonfinite,
+            invalid_free_energy=invalid,
+        )
 
     def free_energy(self, states: np.ndarray, terminal_cost: TerminalCost | None = None, n_iters: int = 1) -> np.ndarray:
         """F(s) (E,) after ``n_iters`` cold-started iterations: the soft value used in MPQ's Q targets."""

@@ -7,12 +7,13 @@
 The first word is rl-zoo3's script (train or enjoy), whose flags are rl-zoo3's own and work as documented there,
 or ``plot`` (:mod:`sb3_mpq.zoo_plot`: success and cost curves from the log folder, matplotlib only). Two defaults
 differ from plain rl-zoo3, only when the flag is not given: ``-conf`` is this project's
-``zoo_hyperparams/<algo>.yml`` (when that file exists), and ``--gym-packages`` is ``mpq_envs`` (when installed), so
-that the ``MPQ/...`` ids are registered.
+``zoo_hyperparams/<algo>.yml`` (when that file exists; a wheel installs them as ``sb3_mpq.hyperparams``), and
+``--gym-packages`` is ``mpq_envs`` (when installed), so that the ``MPQ/...`` ids are registered.
 """
 
 from __future__ import annotations
 
+import importlib.resources
 import importlib.util
 import sys
 from pathlib import Path
@@ -22,7 +23,8 @@ from sb3_mpq import MPPI, MPQ, SoftQ
 ZOO_ALGOS = {"mpq": MPQ, "mppi": MPPI, "softq": SoftQ}
 DEFAULT_GYM_PACKAGE = "mpq_envs"
 ZOO_SCRIPTS = {"train": "rl_zoo3.train", "enjoy": "rl_zoo3.enjoy"}
-HYPERPARAMS_FOLDER = Path(__file__).resolve().parents[1] / "zoo_hyperparams"
+# zoo_hyperparams/ of the source tree, mapped to this name by pyproject.toml: a folder in editable and wheel installs.
+HYPERPARAMS_FOLDER = Path(str(importlib.resources.files("sb3_mpq.hyperparams")))
 
 
 def register_algorithms() -> None:

@@ -107,7 +107,7 @@ def test_planner_survives_diverged_rollouts():
     model = DivergingBoxModel()
     planner = MPPIPlanner(model, horizon=20, n_samples=4, noise_cov=0.1, temperature=1.0, step_size=0.5, gamma=0.99)
     result = planner.plan(diverging_and_resting_states(model))
-    assert result.n_nonfinite.tolist() == [4, 0] and result.all_nonfinite.tolist() == [True, False]
+    assert result.n_nonfinite.tolist() == [4, 0] and result.invalid_free_energy.tolist() == [True, False]
     assert np.isfinite(result.mean).all() and np.isfinite(result.free_energy[1])
 
 
@@ -149,7 +149,8 @@ def test_any_gym_mujoco_env_trains_mpq(tmp_path):
     obs, _ = env.reset(seed=0)
     assert obs["state"].shape == (5,) and obs["observation"].shape == (4,)
     kwargs = dict(model_env_kwargs={"dynamics": "true"}, horizon=3, n_samples=8, learning_starts=20, batch_size=8)
-    model = MPQ("MlpPolicy", env, seed=0, **kwargs).learn(80)
+    # SB3's per-step schedule, so that learn(80) stops at 80 steps (the default, per episode, ends the episode).
+    model = MPQ("MlpPolicy", env, seed=0, train_freq=1, gradient_steps=1, **kwargs).learn(80)
     assert model.num_timesteps == 80 and isinstance(model.planner.model, EnvStepModel)
     model.save(tmp_path / "mpq")
     loaded = MPQ.load(tmp_path / "mpq", env=env)

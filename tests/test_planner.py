@@ -91,7 +91,7 @@ def test_free_energy_is_finite_for_huge_and_infinite_costs():
     assert np.all(np.isfinite(huge)) and np.all(huge > 1e7)
     result = planner.plan(np.zeros((2, 1)), terminal_cost=lambda f, a: np.full(len(a), np.inf))
     assert np.all(np.isfinite(result.free_energy)) and np.all(np.isfinite(result.mean))
-    assert result.n_nonfinite.tolist() == [8, 8] and result.all_nonfinite.all()
+    assert result.n_nonfinite.tolist() == [8, 8] and result.invalid_free_energy.all()
 
 
 def test_samples_and_mean_stay_within_action_bounds():

@@ -2,6 +2,7 @@
 numerical faults: inf / NaN costs or Q values, and every sample equally bad."""
 
 import numpy as np
+import pytest
 from gymnasium import spaces
 from hypothesis import given, settings
 from hypothesis import strategies as st
@@ -115,7 +116,7 @@ def test_nan_q_values_are_survived_and_counted():
 
     result = planner.plan(np.zeros((2, 1)), None, half_nan_q, n_iters=2)
     assert result.n_nonfinite.tolist() == [8, 8]  # 4 of 8 samples per state, in each of 2 iterations
-    assert not result.all_nonfinite.any() and np.all(np.isfinite(result.free_energy))
+    assert not result.invalid_free_energy.any() and np.all(np.isfinite(result.free_energy))
     assert np.all(np.isfinite(result.mean))
 
 
@@ -147,3 +148,60 @@ def test_huge_finite_costs_or_a_tiny_temperature_plan_finite_actions():
         result = planner.plan(np.zeros((2, 1)), n_iters=2)
         assert np.all(np.isfinite(result.mean)) and np.all(np.abs(result.mean) <= 2.0)
         assert np.all(np.isfinite(result.free_energy)) and result.n_nonfinite.sum() == 0
+
+
+class FaultyModel(RandomCostModel):
+    """:class:`RandomCostModel` whose features may be inf or NaN too, for a Q-function that sees them."""
+
+    def rollout(self, states, actions):
+        costs, _ = super().rollout(states, actions)
+        return costs, self.rng.choice(self.cost_values, size=(len(actions), 1))
+
+
+magnitudes = st.sampled_from([0.0, 5e-324, 1.0, -1.0, 1e150, -1e150, 1e307, -1e307, 1e308, -1e308, np.inf, -np.inf, np.nan])
+
+
+@settings(max_examples=200, deadline=None)
+@given(
+    action_bounds=st.lists(bounds, min_size=1, max_size=2),
+    noise_cov=st.sampled_from([1e-150, 1e-4, 1.0, 1e4, 1e150]),
+    temperature=st.sampled_from([5e-324, 1e-308, 1e-3, 1.0, 1e150, 1e308]),
+    step_size=st.sampled_from([1e-300, 0.5, 1.0, 1e308]),
+    horizon=st.integers(1, 4),
+    cost_values=st.lists(magnitudes, min_size=1, max_size=4),
+    q_values=st.lists(magnitudes, min_size=1, max_size=4),
+    nonfinite_states=st.booleans(),
+    options=st.fixed_dictionaries(
+        {"clip_samples": st.booleans(), "discount_control_cost": st.booleans(), "fresh_free_energy": st.booleans()}
+    ),
+)
+def test_fault_suite_actions_stay_finite_and_in_bounds_and_free_energies_finite_or_flagged(
+    action_bounds, noise_cov, temperature, step_size, horizon, cost_values, q_values, nonfinite_states, options
+):
+    """Any accepted settings, costs and Q-values from 0 to 1e308, inf and NaN, NaN start states: every action the
+    planner returns is finite and within the bounds, and every free energy finite, flagged where it is junk."""
+    low, high = np.array(action_bounds).T
+    model = FaultyModel(low, high, cost_values)
+    planner = MPPIPlanner(model, horizon, 8, noise_cov, temperature, step_size, gamma=0.9, seed=0, **options)
+    q_rng = np.random.default_rng(1)
+    states = np.full((3, 1), np.nan if nonfinite_states else 0.0)
+    warm = np.random.default_rng(2).uniform(low, high, size=(3, horizon, len(low)))
+    for mean in (None, warm):
+        result = planner.plan(states, mean, lambda f, a: q_rng.choice(q_values, size=len(a)), n_iters=2, for_value=True)
+        assert np.all(np.isfinite(result.mean)) and np.all(result.mean >= low) and np.all(result.mean <= high)
+        assert np.all(np.isfinite(result.free_energy))
+        all_samples_failed = result.n_nonfinite == 8 * (3 if options["fresh_free_energy"] else 2)
+        assert np.all(result.invalid_free_energy[all_samples_failed])
+
+
+def test_a_nonfinite_warm_start_is_refused():
+    planner = MPPIPlanner(RandomCostModel([-1.0], [1.0], [1.0]), 3, 8, 1.0, temperature=0.1, step_size=0.5, gamma=0.9)
+    for bad in (np.nan, np.inf):
+        with pytest.raises(ValueError, match="mean .* must be finite"):
+            planner.plan(np.zeros((1, 1)), np.full((1, 3, 1), bad))
+
+
+@pytest.mark.parametrize("noise_cov", [5e-324, 1e-320])
+def test_a_noise_cov_whose_inverse_overflows_is_refused(noise_cov):
+    with pytest.raises(ValueError, match="finite inverse"):
+        MPPIPlanner(RandomCostModel([-1.0], [1.0], [1.0]), 3, 8, noise_cov, temperature=0.1, step_size=0.5, gamma=0.9)

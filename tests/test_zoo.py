@@ -154,3 +154,54 @@ def test_zoo_dr_config_trains_on_randomized_dynamics_and_evaluates_on_the_true_s
     assert (False, "biased", "step") in made  # training: a fresh parameter draw every step
     assert (True, "true", "reset") in made  # evaluation: the true system
     assert np.load(tmp_path / "mpq" / RUN_FOLDER / "evaluations.npz")["timesteps"].tolist() == [100, 200]
+
+
+@pytest.mark.slow
+def test_the_zoo_trains_from_a_wheel_install_without_the_source_tree(tmp_path):
+    """The built wheel carries the zoo's hyperparameters: ``python -m sb3_mpq.zoo train`` in a fresh venv that has
+    only the wheel (its dependencies come from this venv's site-packages, on the path but with no editable install
+    of the project), run outside the source tree."""
+    root = Path(__file__).resolve().parents[1]
+    subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "pip",
+            "wheel",
+            "-q",
+            "--no-deps",
+            "--no-build-isolation",
+            "-w",
+            str(tmp_path / "dist"),
+            str(root),
+        ],
+        check=True,
+        timeout=300,
+    )
+    venv = tmp_path / "venv"
+    subprocess.run([sys.executable, "-m", "venv", str(venv)], check=True, timeout=120)
+    python = venv / "bin" / "python"
+    (wheel,) = (tmp_path / "dist").glob("*.whl")
+    subprocess.run([str(python), "-m", "pip", "install", "-q", "--no-deps", str(wheel)], check=True, timeout=300)
+    site_packages = subprocess.run(
+        [str(python), "-c", "import sysconfig; print(sysconfig.get_paths()['purelib'])"], capture_output=True, text=True
+    ).stdout.strip()
+    # A plain path line, so this venv's own .pth files (the editable install's finder among them) are not run.
+    dependencies = subprocess.run(
+        [sys.executable, "-c", "import sysconfig; print(sysconfig.get_paths()['purelib'])"], capture_output=True, text=True
+    ).stdout.strip()
+    (Path(site_packages) / "dependencies.pth").write_text(dependencies + "\n")
+    work = tmp_path / "work"
+    work.mkdir()
+    located = subprocess.run(
+        [str(python), "-c", "import sb3_mpq, mpq_envs; print(sb3_mpq.__file__, mpq_envs.__file__)"],
+        cwd=work, capture_output=True, text=True, check=True,
+    )  # fmt: skip
+    assert str(root) not in located.stdout and str(venv) in located.stdout
+    subprocess.run(
+        [str(python), "-m", "sb3_mpq.zoo", "train", "--algo", "mpq", "--env", ENV_ID, "-n", "400", "-f", "logs"],
+        cwd=work, check=True, timeout=600,
+    )  # fmt: skip
+    assert (work / "logs" / "mpq" / RUN_FOLDER / "MPQ-PendulumSwingup-v0.zip").is_file()
+    config = (work / "logs" / "mpq" / RUN_FOLDER / "MPQ-PendulumSwingup-v0" / "config.yml").read_text()
+    assert "horizon" in config  # the shipped zoo_hyperparams/mpq.yml was read

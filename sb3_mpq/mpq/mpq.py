@@ -8,7 +8,7 @@ import gymnasium as gym
 import numpy as np
 import torch as th
 from gymnasium import spaces
-from gymnasium.envs.registration import EnvSpec
+from gymnasium.envs.registration import EnvSpec, load_env_creator
 from stable_baselines3.common.base_class import maybe_make_env
 from stable_baselines3.common.buffers import ReplayBuffer
 from stable_baselines3.common.noise import ActionNoise
@@ -21,7 +21,7 @@ from torch.nn import functional as F
 
 from sb3_mpq.defaults import default_noise_cov, planner_defaults, training_defaults
 from sb3_mpq.mpq.policies import MlpPolicy, MPQPolicy, QNetwork
-from sb3_mpq.planner import PLANNER_OPTIONS, MPPIPlanner, PlanResult, TerminalCost
+from sb3_mpq.planner import PLANNER_OPTIONS, MPPIPlanner, PlanResult, TerminalCost, check_count
 
 SelfMPQ = TypeVar("SelfMPQ", bound="MPQ")
 
@@ -35,6 +35,44 @@ def find_env_spec(env: GymEnv | str | None) -> EnvSpec | None:
     if isinstance(env, VecEnv):
         return env.get_attr("spec", indices=[0])[0]
     return env.spec
+
+
+def _is_integer(value: object, minimum: int) -> bool:
+    return isinstance(value, (int, np.integer)) and not isinstance(value, bool) and value >= minimum
+
+
+def _check_arguments(arguments: dict[str, Any]) -> None:
+    """The constructor's arguments that SB3 and the planner do not check, each refused with its name and what is valid
+    (the planner's own, such as ``horizon`` and ``temperature``, are checked when it is built, still in the constructor)."""
+    for name in ("model_env_kwargs", "planner_kwargs", "replay_buffer_kwargs", "policy_kwargs"):
+        if arguments[name] is not None and not isinstance(arguments[name], dict):
+            raise TypeError(f"{name} must be a dict of keyword arguments or None, got {arguments[name]!r}")
+    if arguments["model_env"] is not None and not isinstance(arguments["model_env"], str):
+        raise TypeError(f"model_env must be a registered env id (a str) or None, got {arguments['model_env']!r}")
+    counts = {
+        "n_iters": "MPPI iterations per env step",
+        "n_target_iters": "MPPI iterations per Q target",
+        "batch_size": "transitions per minibatch",
+        "buffer_size": "replay buffer capacity",
+    }
+    for name, meaning in counts.items():
+        if arguments[name] is not None:
+            check_count(arguments[name], name, meaning)
+    if not _is_integer(arguments["learning_starts"], 0):
+        raise ValueError(
+            f"learning_starts (env steps before the first gradient step) must be an integer >= 0, "
+            f"got {arguments['learning_starts']!r}"
+        )
+    if arguments["gradient_steps"] is not None and not _is_integer(arguments["gradient_steps"], -1):
+        raise ValueError(
+            f"gradient_steps must be an integer >= 0, or -1 (as many as env steps collected), "
+            f"got {arguments['gradient_steps']!r}"
+        )
+    if not (isinstance(arguments["tau"], (int, float)) and 0 <= arguments["tau"] <= 1):
+        raise ValueError(f"tau (the target network's Polyak coefficient) must be in [0, 1], got {arguments['tau']!r}")
+    learning_rate = arguments["learning_rate"]
+    if not (callable(learning_rate) or (isinstance(learning_rate, (int, float)) and 0 < learning_rate < np.inf)):
+        raise ValueError(f"learning_rate must be a finite number > 0 or a schedule (a callable), got {learning_rate!r}")
 
 
 def _check_action_bounds(action_space: spaces.Space | None, name: str) -> None:
@@ -84,12 +122,13 @@ class MPQ(OffPolicyAlgorithm):
     :param learning_rate: Adam learning rate of the Q-network, constant or a schedule of the remaining progress
     :param buffer_size: replay buffer size
     :param learning_starts: env steps to collect before the first gradient step (actions are planned from the start)
-    :param batch_size: minibatch size K of each gradient step (None: 64 for the paper's MuJoCo tasks, else 128)
+    :param batch_size: minibatch size K of each gradient step (None: 64 for the MuJoCo tasks, else
+        128)
     :param tau: Polyak coefficient of the target network (only with ``use_target_network``)
     :param train_freq: update the model every ``train_freq`` steps, or a tuple such as ``(1, "episode")`` (None:
-        ``(1, "episode")`` for the paper's MuJoCo tasks, else 1)
+        ``(1, "episode")`` for the MuJoCo tasks, else 1)
     :param gradient_steps: gradient steps (minibatches M) per update, -1: as many as env steps collected (None: 20
-        for the paper's MuJoCo tasks, else 1)
+        for the MuJoCo tasks, else 1)
     :param use_target_network: compute targets with a Polyak-averaged Q-network; MPQ does not (the paper), SoftQ does
     :param action_noise: optional extra exploration noise on the planned (scaled) actions
     :param replay_buffer_class: replay buffer class (None: ``DictReplayBuffer``)
@@ -142,6 +181,7 @@ class MPQ(OffPolicyAlgorithm):
         device: th.device | str = "auto",
         _init_setup_model: bool = True,
     ):
+        _check_arguments(locals())
         real_spec = find_env_spec(env)
         if model_env is None and real_spec is None and _init_setup_model:
             raise ValueError(
@@ -271,13 +311,17 @@ class MPQ(OffPolicyAlgorithm):
                 f"Unknown model env id {self.model_env!r} ({error}). Register it first, e.g. `import mpq_envs` "
                 "for the MPQ/... envs, or pass model_env='<registered env id>'."
             ) from error
+        no_model = TypeError(
+            f"The model env {self.model_env!r} has no batched model: its unwrapped env must define "
+            "make_model(seed) returning a model with rollout(states, actions) -> (costs, features)."
+        )
+        entry_point = spec.entry_point if callable(spec.entry_point) else load_env_creator(spec.entry_point)
+        if isinstance(entry_point, type) and not hasattr(entry_point, "make_model"):
+            raise no_model  # before making it: such an env would fail on the model's kwargs (dynamics=...) instead
         self._model_env = gym.make(spec, disable_env_checker=True, **self.model_env_kwargs)
         make_model = getattr(self._model_env.unwrapped, "make_model", None)
         if make_model is None:
-            raise TypeError(
-                f"The model env {self.model_env!r} has no batched model: its unwrapped env must define "
-                "make_model(seed) returning a model with rollout(states, actions) -> (costs, features)."
-            )
+            raise no_model
         model = make_model()
         if not isinstance(model.action_space, spaces.Box) or (
             model.action_space.shape != self.action_space.shape
@@ -420,11 +464,34 @@ class MPQ(OffPolicyAlgorithm):
         """
         states = self._states(observation)
         single = np.asarray(observation["state"]).ndim == 1
-        mean = self._predict_mean if state is None else state[0]
+        mean = self._predict_mean if state is None else self._warm_start(state, len(states))
+        if episode_start is not None:
+            episode_start = np.asarray(episode_start)
+            if episode_start.size != len(states):
+                raise ValueError(f"episode_start must have one flag per env ({len(states)}), got shape {episode_start.shape}")
         actions, next_mean = self._plan(states, mean, episode_start)
         if state is None:
             self._predict_mean = next_mean
         return (actions[0] if single else actions), (next_mean,)
+
+    def _warm_start(self, state: Any, n_envs: int) -> np.ndarray:
+        """The warm-started means of a ``state`` given back to :meth:`predict`, checked."""
+        assert self.planner is not None
+        shape = (n_envs, self.planner.horizon, self.planner.action_dim)
+        if not isinstance(state, (tuple, list)) or len(state) != 1:
+            raise TypeError(
+                f"state must be the one-element tuple that predict returned, (means of shape {shape},), or None, "
+                f"got {type(state).__name__}"
+            )
+        mean = np.asarray(state[0])
+        if mean.shape != shape or mean.dtype.kind != "f":
+            raise ValueError(
+                f"state[0] must be predict's warm-start means of shape {shape} (n_envs, horizon, action_dim), got "
+                f"{mean.dtype} of shape {mean.shape}. Pass back the state predict returned for the same envs, or None."
+            )
+        if not np.all(np.isfinite(mean)):  # np.clip passes NaN through: it would be the action
+            raise ValueError("state[0], the warm-start means, has inf or NaN values: pass back the state predict returned")
+        return mean
 
     def _sample_action(
         self, learning_starts: int, action_noise: ActionNoise | None = None, n_envs: int = 1
@@ -433,6 +500,8 @@ class MPQ(OffPolicyAlgorithm):
         # warm start, so predict() calls in callbacks (EvalCallback) do not disturb it.
         action, self._rollout_mean = self._plan(self._states(self._last_obs), self._rollout_mean, None)
         self.logger.record("rollout/n_nonfinite_samples", self.n_nonfinite_samples["rollout"])
+        if hasattr(self.planner.model, "n_warnings"):  # MuJoCo models: simulations that diverged, acting and training
+            self.logger.record("rollout/n_model_warnings", self.planner.model.n_warnings)
         buffer_action = self.policy.scale_action(action)
         if action_noise is not None:
             buffer_action = np.clip(buffer_action + action_noise(), -1, 1)
@@ -463,7 +532,7 @@ class MPQ(OffPolicyAlgorithm):
             free_energy_th = th.as_tensor(result.free_energy, dtype=th.float32, device=self.device).unsqueeze(1)
             target = -data.rewards + (1 - data.dones) * self.gamma * free_energy_th  # (K, 1), cost units
             # A target is dropped when all samples at s' failed (its free energy is the stand-in) or it overflowed.
-            valid = th.isfinite(target) & ~th.as_tensor(result.all_nonfinite, device=self.device).unsqueeze(1)
+            valid = th.isfinite(target) & ~th.as_tensor(result.invalid_free_energy, device=self.device).unsqueeze(1)
             self.n_dropped_targets += int((~valid).sum())
             if not valid.any():
                 continue
@@ -474,13 +543,13 @@ class MPQ(OffPolicyAlgorithm):
             # The norm before the step (inf: no clipping), logged to tell a diverging fit from a moving target.
             grad_norms.append(float(th.nn.utils.clip_grad_norm_(self.policy.q_net.parameters(), float("inf"))))
             self.policy.optimizer.step()
+            self._n_updates += 1  # gradient steps taken: a minibatch whose every target was dropped takes none
             if self.policy.q_net_target is not None:
                 polyak_update(self.policy.q_net.parameters(), self.policy.q_net_target.parameters(), self.tau)
             q_losses.append(loss.item())
             q_means.append(float(q_values[valid].detach().mean()))
             target_means.append(float(target[valid].mean()))
-            free_energies.append(float(result.free_energy[~result.all_nonfinite].mean()))
-        self._n_updates += gradient_steps
+            free_energies.append(float(result.free_energy[~result.invalid_free_energy].mean()))
         self.logger.record("train/n_updates", self._n_updates, exclude="tensorboard")
         if q_losses:
             self.logger.record("train/q_loss", np.mean(q_losses))
