@@ -82,7 +82,7 @@ def bench_pytorch_mppi(repeats: int) -> float:
 def bench_targets(repeats: int, batch: int = 256) -> float:
     model = MPQ("MlpPolicy", "MPQ/PendulumSwingup-v0", horizon=8, seed=0)
     states = np.random.default_rng(0).uniform([-np.pi, -8.0], [np.pi, 8.0], size=(batch, 2))
-    terminal_cost = model._terminal_cost()
+    terminal_cost = model.policy.terminal_cost()
     return median_seconds(lambda: model.planner.free_energy(states, terminal_cost, model.n_target_iters), repeats)
 
 

@@ -33,7 +33,8 @@ def load(algo: str, model_path: str, buffer_path: str, out: str) -> None:
     buffer = model.replay_buffer
     size = buffer.buffer_size if buffer.full else buffer.pos
     result = {f"param/{k}": v.numpy().copy() for k, v in model.policy.state_dict().items()}
-    for group_index, group in model.policy.optimizer.state_dict()["state"].items():
+    optimizer_state = model.policy.optimizer.state_dict()["state"] if hasattr(model.policy, "optimizer") else {}
+    for group_index, group in optimizer_state.items():
         for key, value in group.items():
             result[f"optim/{group_index}/{key}"] = np.array(value, copy=True)
     result["buffer/state"] = buffer.observations["state"][:size].copy()

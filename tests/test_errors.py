@@ -92,8 +92,9 @@ def test_env_without_spec_needs_model_env():
     MPQ("MlpPolicy", PendulumSwingupEnv(), model_env=ENV_ID)  # fine with an explicit model env
 
 
-def test_policy_predict_points_to_the_algorithm():
+def test_a_policy_without_its_algorithms_planner_says_so():
     model = MPQ("MlpPolicy", ENV_ID, horizon=2, n_samples=4)
+    policy = type(model.policy)(model.observation_space, model.action_space, lambda _: 1e-3)
     obs, _ = gym.make(ENV_ID).reset(seed=0)
-    with pytest.raises(NotImplementedError, match="model.predict"):
-        model.policy.predict(obs)
+    with pytest.raises(RuntimeError, match="has no planner: the algorithm attaches it"):
+        policy.predict(obs)

@@ -144,10 +144,10 @@ def test_warm_start_travels_in_the_returned_state():
     action, state = model.predict(obs, episode_start=np.array([True]))
     assert state[0].shape == (1, 4, 1)
     np.testing.assert_array_equal(state[0][0, -1], 0.0)  # shifted: the prior's zero appended
-    kept = model._predict_mean.copy()
+    kept = model.policy._means.copy()
     model.set_random_seed(1)
     explicit, _ = model.predict(obs, state=state)
-    np.testing.assert_array_equal(model._predict_mean, kept)  # an explicit state leaves the model's own alone
+    np.testing.assert_array_equal(model.policy._means, kept)  # an explicit state leaves the model's own alone
     model.set_random_seed(1)
     implicit, _ = model.predict(obs)
     np.testing.assert_array_equal(explicit, implicit)
@@ -266,3 +266,23 @@ def test_zero_initialized_q_adds_nothing_to_the_plan_until_it_learns(tmp_path):
     assert float(mpq.policy.q_net(features, th.zeros(1, 1))) != 0.0
     mpq.save(tmp_path / "mpq")
     assert MPQ.load(tmp_path / "mpq").policy.zero_init_output
+
+
+@pytest.mark.parametrize("model_class", [MPQ, SoftQ, MPPI])
+@pytest.mark.parametrize("n_envs", [1, 3])
+def test_the_policy_plans_as_sb3_calls_it(model_class, n_envs):
+    """``model.policy.predict(obs, state, episode_start)`` is what ``model.predict`` does (SB3's delegation), for one
+    env and a VecEnv, with the policy keeping each env's warm start and restarting it on ``episode_start``."""
+    kwargs = dict(horizon=3, n_samples=8) if model_class is not SoftQ else dict(n_samples=8)
+    model = model_class("MlpPolicy", ENV_ID, seed=0, **kwargs)
+    obs = make_vec_env(ENV_ID, n_envs=n_envs, seed=0).reset()
+    starts = np.ones(n_envs, dtype=bool)
+    model.set_random_seed(3)
+    by_model = [model.predict(obs, episode_start=starts)[0], model.predict(obs)[0]]
+    model.set_random_seed(3)
+    policy_actions, state = model.policy.predict(obs, episode_start=starts)
+    by_policy = [policy_actions, model.policy.predict(obs)[0]]
+    for expected, got in zip(by_model, by_policy, strict=True):
+        assert got.shape == (n_envs, 1)
+        np.testing.assert_array_equal(expected, got)
+    assert state[0].shape == (n_envs, model.planner.horizon, 1)

@@ -53,7 +53,8 @@ def test_save_load_resume_in_a_fresh_process(tmp_path, model_class):
 
     for key, value in model.policy.state_dict().items():
         np.testing.assert_array_equal(loaded[f"param/{key}"], value.numpy(), err_msg=key)
-    optimizer_state = model.policy.optimizer.state_dict()["state"]
+    assert hasattr(model.policy, "optimizer") == (model_class is not MPPI)  # MPPI's policy is the planner alone
+    optimizer_state = model.policy.optimizer.state_dict()["state"] if model_class is not MPPI else {}
     assert sum(k.startswith("optim/") for k in loaded.files) == sum(len(group) for group in optimizer_state.values())
     for group_index, group in optimizer_state.items():
         for key, value in group.items():

@@ -1,13 +1,13 @@
 from __future__ import annotations
 
-from typing import Any
+from typing import Any, ClassVar
 
 import torch as th
+from stable_baselines3.common.policies import BasePolicy
 from stable_baselines3.common.type_aliases import GymEnv
 
 from sb3_mpq.mpq.mpq import MPQ
-from sb3_mpq.mpq.policies import MPQPolicy
-from sb3_mpq.planner import TerminalCost
+from sb3_mpq.mpq.policies import PlanningPolicy
 
 
 class MPPI(MPQ):
@@ -20,7 +20,7 @@ class MPPI(MPQ):
     The paper's baselines: ``MPPI(..., horizon=8)`` on the biased model (the default), and a long horizon with
     true dynamics, ``MPPI(..., horizon=32, model_env_kwargs={"dynamics": "true"})``.
 
-    :param policy: ``"MlpPolicy"`` (its Q-network is unused; kept so save/load and rl-zoo3 work unchanged)
+    :param policy: ``"MlpPolicy"``: :class:`~sb3_mpq.mpq.policies.PlanningPolicy`, the planner alone (no network)
     :param env: the real system: an env, a VecEnv or a registered id
     :param model_env: id of the env whose batched model the planner rolls out (None: the real env's id)
     :param model_env_kwargs: keyword arguments of the model env (None: ``{"dynamics": "biased"}``)
@@ -41,9 +41,11 @@ class MPPI(MPQ):
     :param _init_setup_model: build the planner at creation
     """
 
+    policy_aliases: ClassVar[dict[str, type[BasePolicy]]] = {"MlpPolicy": PlanningPolicy, "MultiInputPolicy": PlanningPolicy}
+
     def __init__(
         self,
-        policy: str | type[MPQPolicy],
+        policy: str | type[PlanningPolicy],
         env: GymEnv | str,
         model_env: str | None = None,
         model_env_kwargs: dict[str, Any] | None = None,
@@ -89,8 +91,8 @@ class MPPI(MPQ):
             _init_setup_model=_init_setup_model,
         )
 
-    def _terminal_cost(self, use_target: bool = False) -> TerminalCost | None:
-        return None
+    def _get_torch_save_params(self) -> tuple[list[str], list[str]]:
+        return ["policy"], []  # no network, no optimizer
 
     def train(self, gradient_steps: int, batch_size: int = 64) -> None:
         """Nothing to learn."""

@@ -20,8 +20,8 @@ from stable_baselines3.common.vec_env import VecEnv, VecNormalize
 from torch.nn import functional as F
 
 from sb3_mpq.defaults import default_noise_cov, planner_defaults, training_defaults
-from sb3_mpq.mpq.policies import MlpPolicy, MPQPolicy, QNetwork
-from sb3_mpq.planner import PLANNER_OPTIONS, MPPIPlanner, PlanResult, TerminalCost, check_count
+from sb3_mpq.mpq.policies import MlpPolicy, MPQPolicy, PlanningPolicy, count_nonfinite
+from sb3_mpq.planner import PLANNER_OPTIONS, MPPIPlanner, check_count
 
 SelfMPQ = TypeVar("SelfMPQ", bound="MPQ")
 
@@ -101,7 +101,7 @@ class MPQ(OffPolicyAlgorithm):
     (``train_freq``, ``gradient_steps``, ``batch_size``) left as None from its Algorithm 1 for the MuJoCo tasks (M
     minibatches of K after every episode) or SB3's per-step schedule otherwise (see :mod:`sb3_mpq.defaults`).
 
-    :param policy: the policy holding the Q-network (``"MlpPolicy"``)
+    :param policy: the policy that plans and holds the Q-network (``"MlpPolicy"``: :class:`~sb3_mpq.mpq.policies.MPQPolicy`)
     :param env: the real system: an env, a VecEnv or a registered id
     :param model_env: id of the env whose batched model the planner rolls out (None: the real env's id)
     :param model_env_kwargs: keyword arguments of the model env (None: ``{"dynamics": "biased"}``)
@@ -144,7 +144,7 @@ class MPQ(OffPolicyAlgorithm):
 
     # Both names map to the same policy: the Q-network reads observation["observation"] only.
     policy_aliases: ClassVar[dict[str, type[BasePolicy]]] = {"MlpPolicy": MlpPolicy, "MultiInputPolicy": MlpPolicy}
-    policy: MPQPolicy
+    policy: PlanningPolicy
 
     def __init__(
         self,
@@ -236,12 +236,12 @@ class MPQ(OffPolicyAlgorithm):
         if unknown:
             raise ValueError(f"Unknown planner_kwargs {sorted(unknown)}; the planner's options are {list(PLANNER_OPTIONS)}")
         self.n_target_iters = defaults["n_target_iters"] if n_target_iters is None else n_target_iters
-        self.policy_kwargs["use_target_network"] = use_target_network
+        if issubclass(self.policy_class, MPQPolicy):  # a planning-only policy (MPPI's) has no network to copy
+            self.policy_kwargs["use_target_network"] = use_target_network
         self.planner: MPPIPlanner | None = None
         self._model_env: gym.Env | None = None
-        # (n_envs, H, A) warm-started means: one set for the training rollouts, one for predict() without state
+        # (n_envs, H, A) warm-started means of the training rollouts (the policy keeps predict()'s own)
         self._rollout_mean: np.ndarray | None = None
-        self._predict_mean: np.ndarray | None = None
         # Planner samples whose cost or Q value was inf / NaN (given zero weight), while acting and in the targets
         self.n_nonfinite_samples = {"rollout": 0, "train": 0}
         self.n_dropped_targets = 0
@@ -352,7 +352,8 @@ class MPQ(OffPolicyAlgorithm):
             noise_smoothing=getattr(self, "noise_smoothing", 0.0),
             **getattr(self, "planner_kwargs", {}),
         )
-        self._rollout_mean = self._predict_mean = None
+        self._rollout_mean = None
+        self.policy.attach_planner(self.planner, self.n_iters, self.n_nonfinite_samples)
         self._seed_planner(self.seed)
 
     def _check_time_step(self, model) -> None:
@@ -383,122 +384,18 @@ class MPQ(OffPolicyAlgorithm):
             self._seed_planner(seed)
 
     def _excluded_save_params(self) -> list[str]:
-        return [*super()._excluded_save_params(), "planner", "_model_env", "_rollout_mean", "_predict_mean"]
+        return [*super()._excluded_save_params(), "planner", "_model_env", "_rollout_mean"]
 
     def _get_torch_save_params(self) -> tuple[list[str], list[str]]:
         # The Adam moments are saved too: a resumed run continues the same optimization.
         return ["policy", "policy.optimizer"], []
-
-    def _terminal_cost(self, use_target: bool = False) -> TerminalCost | None:
-        """Q(s_{H-1}, a_{H-1}) for the planner, from the Q-network (or its target copy)."""
-        q_net: QNetwork = (
-            self.policy.q_net_target if use_target and self.policy.q_net_target is not None else self.policy.q_net
-        )
-
-        def terminal_cost(features: np.ndarray, actions: np.ndarray) -> np.ndarray:
-            with th.no_grad():
-                features_th = th.as_tensor(features, dtype=th.float32, device=self.device)
-                actions_th = th.as_tensor(self.policy.scale_action(actions), dtype=th.float32, device=self.device)
-                return q_net(features_th, actions_th).squeeze(-1).cpu().numpy().astype(np.float64)
-
-        return terminal_cost
-
-    def _states(self, observation: dict[str, np.ndarray] | Any) -> np.ndarray:
-        """``observation["state"]`` as (n_envs, state_dim) float64."""
-        if not isinstance(observation, dict) or "state" not in observation:
-            raise ValueError(
-                f"{type(self).__name__}.predict needs the Dict observation with a 'state' entry that the env returns, "
-                f"got {type(observation).__name__}"
-            )
-        assert self.planner is not None, "The planner is not built: create the model with _init_setup_model=True"
-        state_dim = self.planner.model.state_dim
-        states = np.asarray(observation["state"])
-        if states.dtype.kind not in "fiu":
-            raise TypeError(f"observation['state'] must be numbers, got dtype {states.dtype}")
-        if states.ndim not in (1, 2) or states.shape[-1] != state_dim:
-            raise ValueError(
-                f"observation['state'] must have shape ({state_dim},) for one env or (n_envs, {state_dim}), got "
-                f"{states.shape}. Pass the observation the env (or VecEnv) returned, unchanged."
-            )
-        return states.astype(np.float64).reshape(-1, state_dim)
-
-    def _count_nonfinite(self, result: PlanResult, where: str) -> None:
-        """Count (and warn once about) planner samples with inf / NaN costs; they got zero weight."""
-        n_nonfinite = int(result.n_nonfinite.sum())
-        if n_nonfinite:
-            if self.n_nonfinite_samples["rollout"] + self.n_nonfinite_samples["train"] == 0:
-                warnings.warn(
-                    f"{n_nonfinite} planner samples had an inf or NaN cost or Q-value ({where}); they get zero weight. "
-                    f"Counted in {where}/n_nonfinite_samples. Check the model env and the Q-network if this persists.",
-                    RuntimeWarning,
-                    stacklevel=2,
-                )
-            self.n_nonfinite_samples[where] += n_nonfinite
-
-    def _plan(
-        self, states: np.ndarray, mean: np.ndarray | None, episode_start: np.ndarray | None
-    ) -> tuple[np.ndarray, np.ndarray]:
-        """First actions (n_envs, A) from ``n_iters`` iterations warm-started at ``mean``, and the shifted mean."""
-        assert self.planner is not None
-        if mean is None or mean.shape[0] != len(states):
-            mean = self.planner.initial_mean(len(states))
-        if episode_start is not None:
-            mean = np.where(np.asarray(episode_start, dtype=bool).reshape(-1, 1, 1), 0.0, mean)
-        result = self.planner.plan(states, mean, self._terminal_cost(), self.n_iters)
-        self._count_nonfinite(result, "rollout")
-        return result.mean[:, 0].astype(self.action_space.dtype), self.planner.shift(result.mean)
-
-    def predict(
-        self,
-        observation: np.ndarray | dict[str, np.ndarray],
-        state: tuple[np.ndarray, ...] | None = None,
-        episode_start: np.ndarray | None = None,
-        deterministic: bool = False,
-    ) -> tuple[np.ndarray, tuple[np.ndarray, ...] | None]:
-        """Plan from ``observation["state"]`` and return the first action of each env's updated mean.
-
-        The warm-started means (n_envs, H, A) are the returned ``state``, as for recurrent policies:
-        ``evaluate_policy`` and rl-zoo3 pass it back. Called without ``state``, the model keeps them itself
-        between calls. ``episode_start[i]`` True restarts env i from the cold mean. MPPI is stochastic through its
-        samples: ``deterministic`` changes nothing.
-        """
-        states = self._states(observation)
-        single = np.asarray(observation["state"]).ndim == 1
-        mean = self._predict_mean if state is None else self._warm_start(state, len(states))
-        if episode_start is not None:
-            episode_start = np.asarray(episode_start)
-            if episode_start.size != len(states):
-                raise ValueError(f"episode_start must have one flag per env ({len(states)}), got shape {episode_start.shape}")
-        actions, next_mean = self._plan(states, mean, episode_start)
-        if state is None:
-            self._predict_mean = next_mean
-        return (actions[0] if single else actions), (next_mean,)
-
-    def _warm_start(self, state: Any, n_envs: int) -> np.ndarray:
-        """The warm-started means of a ``state`` given back to :meth:`predict`, checked."""
-        assert self.planner is not None
-        shape = (n_envs, self.planner.horizon, self.planner.action_dim)
-        if not isinstance(state, (tuple, list)) or len(state) != 1:
-            raise TypeError(
-                f"state must be the one-element tuple that predict returned, (means of shape {shape},), or None, "
-                f"got {type(state).__name__}"
-            )
-        mean = np.asarray(state[0])
-        if mean.shape != shape or mean.dtype.kind != "f":
-            raise ValueError(
-                f"state[0] must be predict's warm-start means of shape {shape} (n_envs, horizon, action_dim), got "
-                f"{mean.dtype} of shape {mean.shape}. Pass back the state predict returned for the same envs, or None."
-            )
-        if not np.all(np.isfinite(mean)):  # np.clip passes NaN through: it would be the action
-            raise ValueError("state[0], the warm-start means, has inf or NaN values: pass back the state predict returned")
-        return mean
 
     def _sample_action(
         self, learning_starts: int, action_noise: ActionNoise | None = None, n_envs: int = 1
     ) -> tuple[np.ndarray, np.ndarray]:
         # The planner explores from the first step (Algorithm 1): no random warm-up actions. Rollouts keep their own
         # warm start, so predict() calls in callbacks (EvalCallback) do not disturb it.
-        action, self._rollout_mean = self._plan(self._states(self._last_obs), self._rollout_mean, None)
+        action, self._rollout_mean = self.policy.plan(self.policy.states_of(self._last_obs), self._rollout_mean)
         self.logger.record("rollout/n_nonfinite_samples", self.n_nonfinite_samples["rollout"])
         if hasattr(self.planner.model, "n_warnings"):  # MuJoCo models: simulations that diverged, acting and training
             self.logger.record("rollout/n_model_warnings", self.planner.model.n_warnings)
@@ -521,14 +418,14 @@ class MPQ(OffPolicyAlgorithm):
         assert self.planner is not None and self.replay_buffer is not None
         self.policy.set_training_mode(True)
         self._update_learning_rate(self.policy.optimizer)
-        target_cost = self._terminal_cost(use_target=True)
+        target_cost = self.policy.terminal_cost(use_target=True)
         q_losses, free_energies, q_means, target_means, grad_norms = [], [], [], [], []
         for _ in range(gradient_steps):
             data = self.replay_buffer.sample(batch_size, env=self._vec_normalize_env)
             next_states = data.next_observations["state"].cpu().numpy()  # (K, state_dim)
             # All K next states in one batched planner call: K * N rollouts per iteration.
             result = self.planner.plan(next_states, None, target_cost, self.n_target_iters, for_value=True)
-            self._count_nonfinite(result, "train")
+            count_nonfinite(self.n_nonfinite_samples, result, "train")
             free_energy_th = th.as_tensor(result.free_energy, dtype=th.float32, device=self.device).unsqueeze(1)
             target = -data.rewards + (1 - data.dones) * self.gamma * free_energy_th  # (K, 1), cost units
             # A target is dropped when all samples at s' failed (its free energy is the stand-in) or it overflowed.
