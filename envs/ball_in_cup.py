@@ -24,14 +24,14 @@ The cup itself is the Suite's: five capsules of MuJoCo's default density, 0.065 
 
 from __future__ import annotations
 
-from typing import Any
+from typing import Any, ClassVar
 
 import gymnasium as gym
 import mujoco
 import numpy as np
 from gymnasium import spaces
 
-from mpq_envs.mujoco_model import MujocoModel, get_state, qpos_index, qvel_index, reset_data
+from mpq_envs.mujoco_model import PER_EPISODE_SCHEDULE, MujocoModel, get_state, qpos_index, qvel_index, reset_data
 from mpq_envs.parameters import EnvDynamics, Parameter, check_redraw_fraction
 
 PHYSICS_STEP = 0.01  # s; every control step is a whole number of them
@@ -199,6 +199,14 @@ class BallInCupSparseEnv(gym.Env):
     """
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": round(1 / CONTROL_STEP)}
+    # MPQ's settings on this task (sb3_mpq.defaults): the paper's Table 3, its case study's H = 4, Algorithm 1's
+    # schedule. Unclipped samples (the authors' MPPI: only the actuator clips) took MPQ at H = 4 from 0.50 to 0.97 on
+    # 40 validation starts after 75 episodes, and MPPI alone from 0.20 to 0.28 (docs/RESULTS.md, "The authors' MPPI
+    # details").
+    mpq_settings: ClassVar[dict[str, Any]] = dict(
+        horizon=4, n_samples=36, noise_cov=4.0, temperature=0.15, step_size=0.55, gamma=0.9, n_iters=1, n_target_iters=3,
+        planner_kwargs={"clip_samples": False}, **PER_EPISODE_SCHEDULE,
+    )  # fmt: skip
 
     def __init__(
         self,

@@ -13,7 +13,7 @@ reward), and the model is compiled with sensors for the kinematics the planner n
 from __future__ import annotations
 
 import os
-from typing import Any
+from typing import Any, ClassVar
 
 import gymnasium as gym
 import gymnasium_robotics.envs
@@ -24,6 +24,7 @@ from gymnasium_robotics.envs.fetch.push import MODEL_XML_PATH, MujocoFetchPushEn
 from gymnasium_robotics.utils import mujoco_utils, rotations
 
 from mpq_envs.mujoco_model import (
+    PER_EPISODE_SCHEDULE,
     STATE_SPEC,
     MujocoModel,
     add_sensors,
@@ -229,6 +230,12 @@ class FetchPushBlockEnv(gym.Env):
     """
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 25}
+    # MPQ's settings on this task (sb3_mpq.defaults): the paper's Table 3, its case study's H = 10, Algorithm 1's
+    # schedule; the paper's equations (the authors' MPPI details not yet measured here).
+    mpq_settings: ClassVar[dict[str, Any]] = dict(
+        horizon=10, n_samples=36, noise_cov=3.0, temperature=0.01, step_size=0.5, gamma=0.9, n_iters=1, n_target_iters=3,
+        **PER_EPISODE_SCHEDULE,
+    )  # fmt: skip
 
     def __init__(
         self,

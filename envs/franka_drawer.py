@@ -17,7 +17,7 @@ at the handle. Success: the drawer within 1 cm of the target opening at the epis
 from __future__ import annotations
 
 import os
-from typing import Any
+from typing import Any, ClassVar
 
 import gymnasium as gym
 import gymnasium_robotics.envs
@@ -26,6 +26,7 @@ import numpy as np
 from gymnasium import spaces
 
 from mpq_envs.mujoco_model import (
+    PER_EPISODE_SCHEDULE,
     STATE_SPEC,
     MujocoModel,
     add_sensors,
@@ -261,6 +262,12 @@ class FrankaDrawerOpenEnv(gym.Env):
     """
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 25}
+    # MPQ's settings on this task (sb3_mpq.defaults): the paper's Table 3, H = 10 and one target iteration (its
+    # appendix), Algorithm 1's schedule.
+    mpq_settings: ClassVar[dict[str, Any]] = dict(
+        horizon=10, n_samples=36, noise_cov=4.0, temperature=0.05, step_size=0.55, gamma=0.9, n_iters=1, n_target_iters=1,
+        **PER_EPISODE_SCHEDULE,
+    )  # fmt: skip
 
     def __init__(
         self,

@@ -14,7 +14,7 @@ vectorized models instead.
 from __future__ import annotations
 
 from concurrent.futures import ThreadPoolExecutor
-from typing import Any
+from typing import Any, ClassVar
 
 import gymnasium as gym
 import mujoco
@@ -22,7 +22,7 @@ import numpy as np
 from gymnasium import spaces
 from gymnasium.envs.mujoco import MujocoEnv
 
-from mpq_envs.mujoco_model import MujocoWarnings, default_thread_count, get_state, set_state
+from mpq_envs.mujoco_model import PER_EPISODE_SCHEDULE, MujocoWarnings, default_thread_count, get_state, set_state
 
 # MuJoCo's warnings for a state it resets because the simulation diverged (mj_checkPos / Vel / Acc).
 DIVERGENCE_WARNINGS = (
@@ -128,6 +128,10 @@ class GymMujocoStateEnv(gym.Env):
     :param dynamics: only ``"true"``: a stock env comes without a distribution of biased parameters
     :param n_threads: threads of the model (:meth:`make_model`)
     """
+
+    # Algorithm 1's schedule, as the paper's MuJoCo tasks: the clone-and-step model makes a per-step target batch
+    # cost seconds (12 s an env step on Hopper-v5). The planner's settings are the generic ones.
+    mpq_settings: ClassVar[dict[str, Any]] = dict(PER_EPISODE_SCHEDULE)
 
     def __init__(
         self,

@@ -65,9 +65,9 @@ from stable_baselines3 import SAC  # noqa: E402
 from stable_baselines3.common.callbacks import BaseCallback  # noqa: E402
 
 import mpq_envs  # noqa: E402, F401
-from mpq_envs.mujoco_model import usable_cores  # noqa: E402
+from mpq_envs.mujoco_model import PER_EPISODE_SCHEDULE, usable_cores  # noqa: E402
 from sb3_mpq import MPPI, MPQ, SoftQ  # noqa: E402
-from sb3_mpq.defaults import planner_defaults  # noqa: E402
+from sb3_mpq.defaults import task_settings  # noqa: E402
 from sb3_mpq.evaluation import EpisodeRecords, evaluate_records  # noqa: E402
 
 EVAL_SEED, TEST_SEED = 1000, 2000
@@ -202,7 +202,7 @@ class Run:
     def build(self):
         args = self.args
         schedule = dict(
-            train_freq=(1, "episode"),
+            train_freq=PER_EPISODE_SCHEDULE["train_freq"],  # Algorithm 1 on every task, the pendulum's too
             gradient_steps=args.minibatches,
             batch_size=args.batch_size,
             learning_starts=self.episode_steps,
@@ -585,8 +585,9 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--agents", nargs="+", default=None, help="some of the experiment's agents (default: all)")
     parser.add_argument("--horizons", type=int, nargs="+", default=None, help="table2 / fig3 (default: the paper's H, 1)")
     parser.add_argument("--long-horizon", type=int, default=64)
-    parser.add_argument("--minibatches", type=int, default=20, help="gradient steps after every episode (M)")
-    parser.add_argument("--batch-size", type=int, default=64, help="minibatch size (K)")
+    parser.add_argument("--minibatches", type=int, default=PER_EPISODE_SCHEDULE["gradient_steps"],
+                        help="gradient steps after every episode (M)")  # fmt: skip
+    parser.add_argument("--batch-size", type=int, default=PER_EPISODE_SCHEDULE["batch_size"], help="minibatch size (K)")
     parser.add_argument("--n-target-iters", type=int, default=None, help="default: the paper's for the task")
     parser.add_argument("--eval-every", type=int, default=5)
     parser.add_argument("--eval-episodes", type=int, default=10)
@@ -604,7 +605,7 @@ def main(argv: list[str] | None = None) -> None:
     args = parser.parse_args(argv)
     if args.jobs < 1:
         parser.error(f"--jobs must be >= 1, got {args.jobs}")
-    args.horizons = args.horizons or [planner_defaults(args.env)["horizon"], 1]
+    args.horizons = args.horizons or [task_settings(args.env)["horizon"], 1]
     args.out = args.out or Path("runs") / f"{args.experiment}_{args.env.split('/')[-1].split('-')[0]}"
     args.out.mkdir(parents=True, exist_ok=True)
 

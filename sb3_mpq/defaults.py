@@ -1,75 +1,53 @@
-"""Settings per env id: the paper's Table 3 (N, Sigma, lambda, alpha, gamma), case-study horizons, and the training
-schedule of its Algorithm 1 for the MuJoCo tasks."""
+"""MPQ's settings where an argument is left as None: generic constants, overridden by what the model env's task
+declares next to itself, the class attribute ``mpq_settings`` of its env (the paper's Table 3, horizons and
+Algorithm 1's schedule for the paper's tasks, in ``mpq_envs``). A user's own env may declare its own the same way.
+"""
 
 from __future__ import annotations
 
 from typing import Any
 
+import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
+from gymnasium.envs.registration import EnvSpec, load_env_creator
 
-PLANNER_ARGS = ("horizon", "n_samples", "noise_cov", "temperature", "step_size", "gamma", "n_iters", "n_target_iters")
-
-PAPER_PLANNER_DEFAULTS: dict[str, dict[str, Any]] = {
-    # The paper gives no pendulum horizon; 8 (0.4 s) is too short for MPPI alone to swing up. Two MPPI iterations per
-    # env step came within 10 % of MPPI at H = 32 on the true dynamics on held-out seeds on average, but 2 of the 6
-    # three-seed groups measured had a seed that fails to swing up in some episodes (the demo's seed 2: 1552 and 1417),
-    # so the default stays the paper's one (docs/RESULTS.md, "Two MPPI iterations per step").
-    "MPQ/PendulumSwingup-v0": dict(
-        horizon=8, n_samples=24, noise_cov=4.0, temperature=0.15, step_size=0.5, gamma=0.9, n_iters=1, n_target_iters=3
-    ),
-    # Unclipped samples (the authors' MPPI: only the actuator clips) took MPQ at H = 4 from 0.50 to 0.97 on 40
-    # validation starts after 75 episodes, and MPPI alone from 0.20 to 0.28 (docs/RESULTS.md, "The authors' MPPI
-    # details"). The other tasks keep the paper's equations until measured.
-    "MPQ/BallInCupSparse-v0": dict(
-        horizon=4,
-        n_samples=36,
-        noise_cov=4.0,
-        temperature=0.15,
-        step_size=0.55,
-        gamma=0.9,
-        n_iters=1,
-        n_target_iters=3,
-        planner_kwargs={"clip_samples": False},
-    ),
-    "MPQ/FetchPushBlock-v0": dict(
-        horizon=10, n_samples=36, noise_cov=3.0, temperature=0.01, step_size=0.5, gamma=0.9, n_iters=1, n_target_iters=3
-    ),
-    "MPQ/FrankaDrawerOpen-v0": dict(
-        horizon=10, n_samples=36, noise_cov=4.0, temperature=0.05, step_size=0.55, gamma=0.9, n_iters=1, n_target_iters=1
-    ),
-}
-
-# For env ids the paper does not cover; noise_cov None means a std of a quarter of each action's range.
-GENERIC_PLANNER_DEFAULTS: dict[str, Any] = dict(
-    horizon=10, n_samples=32, noise_cov=None, temperature=0.1, step_size=0.5, gamma=0.99, n_iters=1, n_target_iters=3
+# For envs that declare nothing; noise_cov None means a std of a quarter of each action's range (default_noise_cov).
+# SB3's per-step schedule, with minibatches of 128.
+GENERIC_SETTINGS: dict[str, Any] = dict(
+    horizon=10,
+    n_samples=32,
+    noise_cov=None,
+    temperature=0.1,
+    step_size=0.5,
+    gamma=0.99,
+    n_iters=1,
+    n_target_iters=3,
+    planner_kwargs={},
+    train_freq=1,
+    gradient_steps=1,
+    batch_size=128,
 )
 
 
-# Algorithm 1: M minibatches of K after every episode (the paper gives no M and K; zoo_hyperparams/ uses these). On
-# MuJoCo a Q target is an MPPI run on the model, so a minibatch costs about as much as acting for a whole episode:
-# SB3's default of one gradient step per env step would make a MuJoCo task's training 10 to 100 times slower. The
-# pendulum's numpy model is cheap enough for a step per env step (the demo's and the zoo's schedule).
-MUJOCO_TASK_SCHEDULE: dict[str, Any] = dict(train_freq=(1, "episode"), gradient_steps=20, batch_size=64)
-# Any stock Gymnasium MuJoCo env (MPQ/GymMujoco-v0) too: its clone-and-step model makes a per-step target batch cost
-# seconds (12 s an env step on Hopper-v5).
-TRAINING_DEFAULTS: dict[str, dict[str, Any]] = {
-    env_id: MUJOCO_TASK_SCHEDULE
-    for env_id in ("MPQ/BallInCupSparse-v0", "MPQ/FetchPushBlock-v0", "MPQ/FrankaDrawerOpen-v0", "MPQ/GymMujoco-v0")
-}
-GENERIC_TRAINING_DEFAULTS: dict[str, Any] = dict(train_freq=1, gradient_steps=1, batch_size=128)
+def env_class(env_id: str | EnvSpec | None) -> Any:
+    """The class (or creator) behind a registered id or spec, or None where there is none to find."""
+    try:
+        spec = gym.spec(env_id) if isinstance(env_id, str) else env_id
+    except gym.error.Error:
+        return None  # the algorithm reports an unknown id with what to do when it builds the model env
+    if spec is None:
+        return None
+    return spec.entry_point if callable(spec.entry_point) else load_env_creator(spec.entry_point)
 
 
-def training_defaults(env_id: str | None) -> dict[str, Any]:
-    """``train_freq``, ``gradient_steps`` and ``batch_size`` for ``env_id``: Algorithm 1's per-episode schedule for the
-    MuJoCo tasks (the paper's and ``MPQ/GymMujoco-v0``), SB3's per-step one (with minibatches of 128) otherwise."""
-    return dict(TRAINING_DEFAULTS.get(env_id or "", GENERIC_TRAINING_DEFAULTS))
-
-
-def planner_defaults(env_id: str | None) -> dict[str, Any]:
-    """The paper's planner settings for ``env_id``, or generic ones (``noise_cov`` None: see :func:`default_noise_cov`),
-    with the planner's options (``planner_kwargs``, empty: the paper's equations)."""
-    return {"planner_kwargs": {}} | dict(PAPER_PLANNER_DEFAULTS.get(env_id or "", GENERIC_PLANNER_DEFAULTS))
+def task_settings(env_id: str | EnvSpec | None) -> dict[str, Any]:
+    """The settings for a model env: :data:`GENERIC_SETTINGS`, updated with its env class's ``mpq_settings``."""
+    declared = getattr(env_class(env_id), "mpq_settings", {})
+    unknown = set(declared) - set(GENERIC_SETTINGS)
+    if unknown:
+        raise ValueError(f"mpq_settings of {env_id} has unknown entries {sorted(unknown)}; known: {list(GENERIC_SETTINGS)}")
+    return {**GENERIC_SETTINGS, **declared}
 
 
 def default_noise_cov(action_space: spaces.Box) -> np.ndarray:

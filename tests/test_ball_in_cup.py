@@ -10,7 +10,7 @@ import mpq_envs  # noqa: F401
 from mpq_envs.ball_in_cup import PARAMETERS, BallInCupModel, BallInCupSparseEnv, action_space, build_model
 from mpq_envs.mujoco_model import MujocoModel
 from sb3_mpq import MPQ
-from sb3_mpq.defaults import planner_defaults
+from sb3_mpq.defaults import task_settings
 
 ENV_ID = "MPQ/BallInCupSparse-v0"
 
@@ -203,7 +203,7 @@ def test_bad_dynamics():
 
 
 def test_paper_defaults_and_mpq_learn_save_load(tmp_path):
-    defaults = planner_defaults(ENV_ID)
+    defaults = task_settings(ENV_ID)
     assert (defaults["horizon"], defaults["n_samples"], defaults["noise_cov"]) == (4, 36, 4.0)
     kwargs = dict(n_samples=8, learning_starts=20, batch_size=8, train_freq=1, gradient_steps=1)
     model = MPQ("MlpPolicy", ENV_ID, seed=0, **kwargs).learn(60)

@@ -11,7 +11,7 @@ from task_checks import assert_load_plans_the_same
 import mpq_envs  # noqa: F401
 from mpq_envs.fetch_push import PARAMETERS, FetchPushBlockEnv, FetchPushModel
 from sb3_mpq import MPQ
-from sb3_mpq.defaults import planner_defaults
+from sb3_mpq.defaults import task_settings
 
 ENV_ID = "MPQ/FetchPushBlock-v0"
 
@@ -153,7 +153,7 @@ def test_domain_randomization_redraws_the_block_every_step():
 
 
 def test_paper_defaults_and_mpq_learn_save_load(tmp_path):
-    defaults = planner_defaults(ENV_ID)
+    defaults = task_settings(ENV_ID)
     assert (defaults["horizon"], defaults["n_samples"], defaults["noise_cov"], defaults["temperature"]) == (10, 36, 3.0, 0.01)
     kwargs = dict(horizon=2, n_samples=4, learning_starts=6, batch_size=4, n_target_iters=1, train_freq=1, gradient_steps=1)
     model = MPQ("MlpPolicy", ENV_ID, seed=0, **kwargs).learn(10)

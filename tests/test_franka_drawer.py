@@ -11,7 +11,7 @@ from task_checks import assert_load_plans_the_same
 import mpq_envs  # noqa: F401
 from mpq_envs.franka_drawer import JOINTS, NOMINAL_ARM, FrankaDrawerModel, FrankaDrawerOpenEnv
 from sb3_mpq import MPQ
-from sb3_mpq.defaults import planner_defaults
+from sb3_mpq.defaults import task_settings
 
 ENV_ID = "MPQ/FrankaDrawerOpen-v0"
 
@@ -138,7 +138,7 @@ def test_domain_randomization_redraws_every_step():
 
 
 def test_paper_defaults_and_mpq_learn_save_load(tmp_path):
-    defaults = planner_defaults(ENV_ID)
+    defaults = task_settings(ENV_ID)
     planner = (defaults["horizon"], defaults["n_samples"], defaults["temperature"], defaults["n_target_iters"])
     assert planner == (10, 36, 0.05, 1)
     kwargs = dict(horizon=3, n_samples=6, learning_starts=8, batch_size=4, train_freq=1, gradient_steps=1)

@@ -130,6 +130,12 @@ def test_every_zoo_config_builds_its_algorithm(config, env_id):
     assert model.action_space == env.action_space
     if config == "mpq_dr":  # domain randomization: the training env redraws its biased parameters every step
         assert env.unwrapped.dynamics == "biased" and env.unwrapped.resample == "step"
+    if config != "sac":  # one source of settings: the zoo plans with what the task declares, as the constructor does
+        from sb3_mpq.defaults import task_settings
+
+        settings = task_settings(env_id)
+        for name in ("n_samples", "noise_cov", "temperature", "step_size", "gamma", "planner_kwargs"):
+            assert getattr(model, name) == settings[name], name
 
 
 def test_zoo_dr_config_trains_on_randomized_dynamics_and_evaluates_on_the_true_system(tmp_path, monkeypatch):

@@ -19,7 +19,7 @@ from stable_baselines3.common.utils import polyak_update
 from stable_baselines3.common.vec_env import VecEnv, VecNormalize
 from torch.nn import functional as F
 
-from sb3_mpq.defaults import default_noise_cov, planner_defaults, training_defaults
+from sb3_mpq.defaults import default_noise_cov, task_settings
 from sb3_mpq.mpq.policies import MlpPolicy, MPQPolicy, PlanningPolicy, count_nonfinite
 from sb3_mpq.planner import PLANNER_OPTIONS, MPPIPlanner, check_count
 
@@ -97,9 +97,9 @@ class MPQ(OffPolicyAlgorithm):
     simulator); the Q targets are free energies ``y = c + gamma * (1 - done) * F(s')`` from ``n_target_iters``
     cold-started MPPI iterations at ``s'``. The env must return Dict observations with ``"observation"`` (the
     Q-function input) and ``"state"`` (what the model is reset to). Costs are minus the env's rewards.
-    Planner settings left as None come from the paper's Table 3 for the env id, and the training schedule
-    (``train_freq``, ``gradient_steps``, ``batch_size``) left as None from its Algorithm 1 for the MuJoCo tasks (M
-    minibatches of K after every episode) or SB3's per-step schedule otherwise (see :mod:`sb3_mpq.defaults`).
+    Settings left as None are those the model env's task declares (its env class's ``mpq_settings``: for the paper's
+    tasks their Table 3, horizons and Algorithm 1's schedule of M minibatches of K after every episode), or generic
+    constants with SB3's per-step schedule for an env that declares none (see :mod:`sb3_mpq.defaults`).
 
     :param policy: the policy that plans and holds the Q-network (``"MlpPolicy"``: :class:`~sb3_mpq.mpq.policies.MPQPolicy`)
     :param env: the real system: an env, a VecEnv or a registered id
@@ -188,8 +188,7 @@ class MPQ(OffPolicyAlgorithm):
                 "MPQ plans on a model env built from an env id, and this env has no registered spec. "
                 "Pass model_env='<registered env id>' (and model_env_kwargs) explicitly."
             )
-        model_env_id = model_env or (real_spec.id if real_spec else None)
-        defaults, schedule = planner_defaults(model_env_id), training_defaults(model_env_id)
+        defaults = task_settings(model_env if model_env is not None else real_spec)  # what the model's task declares
         env = maybe_make_env(env, verbose)  # SB3 would make it too; made here to check the bounds before SB3 asserts
         _check_action_bounds(getattr(env, "action_space", None), type(self).__name__)
         super().__init__(
@@ -199,11 +198,11 @@ class MPQ(OffPolicyAlgorithm):
             learning_rate,
             buffer_size=buffer_size,
             learning_starts=learning_starts,
-            batch_size=schedule["batch_size"] if batch_size is None else batch_size,
+            batch_size=defaults["batch_size"] if batch_size is None else batch_size,
             tau=tau,
             gamma=defaults["gamma"] if gamma is None else gamma,
-            train_freq=schedule["train_freq"] if train_freq is None else train_freq,
-            gradient_steps=schedule["gradient_steps"] if gradient_steps is None else gradient_steps,
+            train_freq=defaults["train_freq"] if train_freq is None else train_freq,
+            gradient_steps=defaults["gradient_steps"] if gradient_steps is None else gradient_steps,
             action_noise=action_noise,
             replay_buffer_class=replay_buffer_class,
             replay_buffer_kwargs=replay_buffer_kwargs,
