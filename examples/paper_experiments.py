@@ -390,7 +390,9 @@ def _pin_worker(core_groups: multiprocessing.Queue) -> None:
     cores = core_groups.get()
     if hasattr(os, "sched_setaffinity"):
         os.sched_setaffinity(0, cores)
-    torch.set_num_threads(1)  # the rollouts use the cores; a second torch thread slowed them (docs/RESULTS.md)
+    torch.set_num_threads(
+        1
+    )  # the rollouts use the cores; a second torch thread slowed them (git show e71174f:docs/RESULTS.md)
 
 
 def _run_in_worker(args: argparse.Namespace, agent: str, horizon: int | None, seed: int) -> dict[str, Any]:

@@ -1,4 +1,5 @@
-"""The PendulumSwingup measurements of docs/RESULTS.md: MPQ vs MPPI (same and long horizon) vs SAC, several seeds.
+"""PendulumSwingup: MPQ vs MPPI (same and long horizon) vs SAC, several seeds (the measurements of the results log,
+``git show e71174f:docs/RESULTS.md``).
 
 For every seed: MPQ (H = 8, biased model) is trained for ``--timesteps`` steps and evaluated every ``--eval-freq``
 steps on the same seeded start states (seeds 1000, 1001, ...) of the real pendulum; MPPI with H = 8 on the biased

@@ -105,7 +105,8 @@ class MPPIPlanner:
     :param gamma: discount factor in (0, 1]
     :param noise_smoothing: beta in [0, 1): the noise of each sequence is an AR(1) process along the horizon,
         eps_t = beta eps_{t-1} + sqrt(1 - beta^2) w_t, with the same per-step covariance Sigma. 0 (the default) is
-        the paper's white noise; smooth noise explores sparse-cost tasks better (docs/RESULTS.md, BallInCupSparse)
+        the paper's white noise; smooth noise explores sparse-cost tasks better
+        (git show e71174f:docs/RESULTS.md, BallInCupSparse)
     :param seed: seed of the sampling noise
 
     Four details of the paper's authors' public MPPI (mohakbhardwaj/mjmpc), each off by default (the paper's

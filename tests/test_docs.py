@@ -1,0 +1,34 @@
+"""The docs users read: README at most 8 KB and RESULTS.md at most 25 KB, both what the committed result files give
+(docs/make_results.py), and the README's first example runs as written."""
+
+from __future__ import annotations
+
+import re
+import subprocess
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def test_readme_and_results_are_short_and_generated_from_the_result_files():
+    assert (ROOT / "README.md").stat().st_size <= 8 * 1024
+    assert (ROOT / "docs" / "RESULTS.md").stat().st_size <= 25 * 1024
+    checked = subprocess.run(
+        [sys.executable, str(ROOT / "docs" / "make_results.py"), "--check"], capture_output=True, text=True
+    )
+    assert checked.returncode == 0, checked.stderr
+
+
+def test_every_local_link_in_the_docs_exists():
+    for page in [ROOT / "README.md", *(ROOT / "docs").glob("*.md")]:
+        for target in re.findall(r"\]\(([^)#]+)\)", page.read_text()):
+            if not target.startswith("http"):
+                assert (page.parent / target).exists(), f"{page.name} links to {target}"
+
+
+def test_the_readme_example_runs(tmp_path):
+    example = re.search(r"## First example\n\n```python\n(.*?)```", (ROOT / "README.md").read_text(), re.S).group(1)
+    example = example.replace("learn(4_000", "learn(200")  # the same calls, a shorter run
+    subprocess.run([sys.executable, "-c", example], cwd=tmp_path, check=True, timeout=300)
+    assert (tmp_path / "mpq_pendulum.zip").is_file()
