@@ -4,7 +4,8 @@
     python -m sb3_mpq.zoo enjoy --algo mpq --env MPQ/PendulumSwingup-v0 -f logs --no-render
     python -m sb3_mpq.zoo plot -f logs --env MPQ/PendulumSwingup-v0 --algos mpq mppi
 
-The first word is rl-zoo3's script (train or enjoy), whose flags are rl-zoo3's own and work as documented there,
+The first word is rl-zoo3's script (train or enjoy), whose flags are rl-zoo3's own and work as documented there
+(``--optimize`` with Optuna included: :mod:`sb3_mpq.zoo_optimize`),
 or ``plot`` (:mod:`sb3_mpq.zoo_plot`: success and cost curves from the log folder, matplotlib only). Two defaults
 differ from plain rl-zoo3, only when the flag is not given: ``-conf`` is this project's
 ``zoo_hyperparams/<algo>.yml`` (when that file exists; a wheel installs them as ``sb3_mpq.hyperparams``), and
@@ -28,10 +29,16 @@ HYPERPARAMS_FOLDER = Path(str(importlib.resources.files("sb3_mpq.hyperparams")))
 
 
 def register_algorithms() -> None:
-    """Add mpq, mppi and softq to rl-zoo3's algorithm table (the dict its CLIs read their choices from)."""
+    """Add mpq, mppi and softq to rl-zoo3's algorithm table (the dict its CLIs read their choices from) and their
+    Optuna samplers to its ``--optimize`` tables (:mod:`sb3_mpq.zoo_optimize`)."""
+    from rl_zoo3.hyperparams_opt import HYPERPARAMS_CONVERTER, HYPERPARAMS_SAMPLER
     from rl_zoo3.utils import ALGOS
 
+    from sb3_mpq.zoo_optimize import SAMPLERS, identity
+
     ALGOS.update(ZOO_ALGOS)
+    HYPERPARAMS_SAMPLER.update(SAMPLERS)
+    HYPERPARAMS_CONVERTER.update({algo: identity for algo in SAMPLERS})
 
 
 def main(argv: list[str] | None = None) -> None:

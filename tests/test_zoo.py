@@ -211,3 +211,23 @@ def test_the_zoo_trains_from_a_wheel_install_without_the_source_tree(tmp_path):
     assert (work / "logs" / "mpq" / RUN_FOLDER / "MPQ-PendulumSwingup-v0.zip").is_file()
     config = (work / "logs" / "mpq" / RUN_FOLDER / "MPQ-PendulumSwingup-v0" / "config.yml").read_text()
     assert "horizon" in config  # the shipped zoo_hyperparams/mpq.yml was read
+
+
+@pytest.mark.parametrize("algo", ["mpq", "mppi", "softq"])
+def test_zoo_optimize_records_trials_in_an_rdb_storage(tmp_path, monkeypatch, algo):
+    """rl-zoo3's --optimize (Optuna) samples each algorithm's planner settings into a shared sqlite study."""
+    import optuna
+
+    from sb3_mpq import zoo
+
+    monkeypatch.chdir(tmp_path)
+    storage = f"sqlite:///{tmp_path / 'study.db'}"
+    zoo.main(
+        ["train", "--algo", algo, "--env", ENV_ID, "-f", "logs", "--seed", "0", "-n", "60", "--optimize",
+         "--n-trials", "2", "--n-jobs", "1", "--n-evaluations", "1", "--eval-episodes", "1", "--storage", storage,
+         "--study-name", "pendulum", "-params", "n_samples:4"]
+    )  # fmt: skip
+    trials = optuna.load_study(study_name="pendulum", storage=storage).trials
+    assert [trial.state for trial in trials] == [optuna.trial.TrialState.COMPLETE] * 2
+    searched = {"temperature", "noise_cov", "step_size", "n_iters"} | ({"horizon"} if algo != "softq" else set())
+    assert all(searched <= set(trial.params) for trial in trials)
