@@ -13,7 +13,7 @@ if "MPQ/BallInCupSparse-v0" not in registry:
     register(id="MPQ/BallInCupSparse-v0", entry_point="mpq_envs.ball_in_cup:BallInCupSparseEnv")
 if "MPQ/GymMujoco-v0" not in registry:
     # Any gymnasium.envs.mujoco env with a "state" entry: gym.make("MPQ/GymMujoco-v0", env_id="Hopper-v5").
-    register(id="MPQ/GymMujoco-v0", entry_point="mpq_envs.gym_mujoco:GymMujocoStateEnv")
+    register(id="MPQ/GymMujoco-v0", entry_point="mpq_envs.gym_mujoco:MujocoStateObservation")
 if "MPQ/FetchPushBlock-v0" not in registry:
     register(id="MPQ/FetchPushBlock-v0", entry_point="mpq_envs.fetch_push:FetchPushBlockEnv", max_episode_steps=100)
 if "MPQ/FrankaDrawerOpen-v0" not in registry:

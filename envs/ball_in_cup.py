@@ -24,69 +24,21 @@ The cup itself is the Suite's: five capsules of MuJoCo's default density, 0.065 
 
 from __future__ import annotations
 
+from pathlib import Path
 from typing import Any, ClassVar
 
-import gymnasium as gym
 import mujoco
 import numpy as np
 from gymnasium import spaces
 
 from mpq_envs.mujoco_model import PER_EPISODE_SCHEDULE, MujocoModel, get_state, qpos_index, qvel_index, reset_data
-from mpq_envs.parameters import EnvDynamics, Parameter, check_redraw_fraction
+from mpq_envs.mujoco_task import MujocoTaskEnv
+from mpq_envs.parameters import Parameter
 
-PHYSICS_STEP = 0.01  # s; every control step is a whole number of them
+PHYSICS_STEP = 0.01  # s, the asset's timestep; every control step is a whole number of them
 CONTROL_STEP = 0.05  # s, the default env step
 EPISODE_SECONDS = 4.0
-CUP_HEIGHT = 0.6  # world z of the cup body at cup_z = 0
-BALL_HEIGHT = 0.2  # world z of the ball body at ball_z = 0
-TARGET_OFFSET = -0.05  # target site below the cup body
-TARGET_HALF_SIZE = 0.05
-BALL_RADIUS = 0.025
-
-BALL_IN_CUP_XML = f"""
-<mujoco model="ball in cup sparse">
-  <option timestep="{PHYSICS_STEP}" integrator="implicitfast"/>
-  <default>
-    <motor ctrllimited="true" ctrlrange="-1 1" gear="5"/>
-    <default class="cup">
-      <joint type="slide" damping="3" stiffness="20"/>
-      <geom type="capsule" size=".008"/>
-    </default>
-  </default>
-  <worldbody>
-    <geom name="ground" type="plane" size=".6 .2 10"/>
-    <body name="cup" pos="0 0 {CUP_HEIGHT}" childclass="cup">
-      <joint name="cup_x" axis="1 0 0"/>
-      <joint name="cup_z" axis="0 0 1"/>
-      <geom name="cup_part_0" fromto="-.05 0 0 -.05 0 -.075"/>
-      <geom name="cup_part_1" fromto="-.05 0 -.075 -.025 0 -.1"/>
-      <geom name="cup_part_2" fromto="-.025 0 -.1 .025 0 -.1"/>
-      <geom name="cup_part_3" fromto=".025 0 -.1 .05 0 -.075"/>
-      <geom name="cup_part_4" fromto=".05 0 -.075 .05 0 0"/>
-      <site name="cup" pos="0 0 -.108" size=".005"/>
-      <site name="target" type="box" pos="0 0 {TARGET_OFFSET}" size="{TARGET_HALF_SIZE} .006 {TARGET_HALF_SIZE}"/>
-    </body>
-    <body name="ball" pos="0 0 {BALL_HEIGHT}">
-      <joint name="ball_x" type="slide" axis="1 0 0"/>
-      <joint name="ball_z" type="slide" axis="0 0 1"/>
-      <joint name="ball_roll" type="hinge" axis="0 1 0"/>
-      <inertial pos="0 0 0" mass="0.058" diaginertia="1.47e-5 1.47e-5 1.47e-5"/>
-      <geom name="ball" type="sphere" size="{BALL_RADIUS}"/>
-      <site name="ball" size=".005"/>
-    </body>
-  </worldbody>
-  <actuator>
-    <motor name="x" joint="cup_x"/>
-    <motor name="z" joint="cup_z"/>
-  </actuator>
-  <tendon>
-    <spatial name="string" limited="true" range="0 0.3" width="0.001" stiffness="0.05">
-      <site site="ball"/>
-      <site site="cup"/>
-    </spatial>
-  </tendon>
-</mujoco>
-"""
+ASSET = Path(__file__).resolve().parent / "assets" / "ball_in_cup.xml"
 
 
 # Table 1 of the paper: true values and the biased uniform ranges. Floors: a positive mass and inertia.
@@ -98,7 +50,7 @@ PARAMETERS = (
 
 
 def build_model() -> mujoco.MjModel:
-    return mujoco.MjModel.from_xml_string(BALL_IN_CUP_XML)
+    return mujoco.MjModel.from_xml_path(str(ASSET))
 
 
 def frame_skip_of(control_step: float) -> int:
@@ -113,28 +65,34 @@ def frame_skip_of(control_step: float) -> int:
 
 
 class StateLayout:
-    """Indices of the full physics state [time, qpos (cup_x, cup_z, ball_x, ball_z, ball_roll), qvel (same), ...]."""
+    """Indices of the full physics state [time, qpos (cup_x, cup_z, ball_x, ball_z, ball_roll), qvel (same), ...],
+    and the geometry the cost and features need, read from the model (the asset)."""
 
     def __init__(self, model: mujoco.MjModel):
         self.cup, self.cup_vel = qpos_index(model, ("cup_x", "cup_z")), qvel_index(model, ("cup_x", "cup_z"))
         self.ball, self.ball_vel = qpos_index(model, ("ball_x", "ball_z")), qvel_index(model, ("ball_x", "ball_z"))
+        self.cup_height = float(model.body("cup").pos[2])  # world z of the cup body at cup_z = 0: its rim
+        self.ball_offset = np.array([0.0, model.body("ball").pos[2]])  # world (x, z) of the ball at ball_x = ball_z = 0
+        self.target_offset = np.array([0.0, self.cup_height + model.site("target").pos[2]])
+        # The ball must lie wholly inside the target box: its half-sizes in x and z less the ball's radius.
+        self.catch_margin = model.site("target").size[[0, 2]] - model.geom("ball").size[0]
 
     def ball_position(self, states: np.ndarray) -> np.ndarray:
         """World (x, z) of the ball, (..., 2)."""
-        return states[..., self.ball] + np.array([0.0, BALL_HEIGHT])
+        return states[..., self.ball] + self.ball_offset
 
     def target_position(self, states: np.ndarray) -> np.ndarray:
         """World (x, z) of the target in the cup, (..., 2)."""
-        return states[..., self.cup] + np.array([0.0, CUP_HEIGHT + TARGET_OFFSET])
+        return states[..., self.cup] + self.target_offset
 
     def below_rim(self, states: np.ndarray) -> np.ndarray:
         """The ball's centre lies below the cup's rim: it can only be caught after a swing up, (...,) bool."""
-        return self.ball_position(states)[..., 1] < states[..., self.cup[1]] + CUP_HEIGHT
+        return self.ball_position(states)[..., 1] < states[..., self.cup[1]] + self.cup_height
 
     def in_cup(self, states: np.ndarray) -> np.ndarray:
         """The ball lies wholly inside the target box (the Control Suite's test), (...,) bool."""
         offset = np.abs(self.target_position(states) - self.ball_position(states))
-        return np.all(offset < TARGET_HALF_SIZE - BALL_RADIUS, axis=-1)
+        return np.all(offset < self.catch_margin, axis=-1)
 
     def features(self, states: np.ndarray) -> np.ndarray:
         """The paper's 12 Q-features: ball and target positions and velocities, their offset, cos and sin of the
@@ -179,7 +137,7 @@ def action_space() -> spaces.Box:
     return spaces.Box(-1.0, 1.0, shape=(2,), dtype=np.float32)
 
 
-class BallInCupSparseEnv(gym.Env):
+class BallInCupSparseEnv(MujocoTaskEnv):
     """Catch the ball in the cup: cost 1 per step, 0 while the ball is in the cup (reward = -cost).
 
     Observations: ``"observation"`` the paper's 12 features, ``"state"`` MuJoCo's full physics state.
@@ -208,6 +166,8 @@ class BallInCupSparseEnv(gym.Env):
         planner_kwargs={"clip_samples": False}, **PER_EPISODE_SCHEDULE,
     )  # fmt: skip
 
+    model_class = BallInCupModel
+
     def __init__(
         self,
         dynamics: str | dict[str, float] = "true",
@@ -222,25 +182,13 @@ class BallInCupSparseEnv(gym.Env):
         self.episode_steps = round(EPISODE_SECONDS / self.dt)
         self.metadata = {**self.metadata, "render_fps": round(1 / self.dt)}
         self._elapsed_steps = 0
-        self.redraw_fraction = check_redraw_fraction(redraw_fraction)
-        self.render_mode = render_mode
-        self.model = build_model()
-        self.data = mujoco.MjData(self.model)
-        self.parameters = EnvDynamics(self.model, PARAMETERS, dynamics, resample)
-        self.dynamics, self.resample = self.parameters.dynamics, self.parameters.resample
+        model = build_model()
+        super().__init__(model, mujoco.MjData(model), PARAMETERS, dynamics, resample, render_mode, redraw_fraction, 12)
         self.layout = StateLayout(self.model)
         self.action_space = action_space()
-        state_dim = len(get_state(self.model, self.data))
-        self.observation_space = spaces.Dict(
-            {
-                "observation": spaces.Box(-np.inf, np.inf, shape=(12,), dtype=np.float64),
-                "state": spaces.Box(-np.inf, np.inf, shape=(state_dim,), dtype=np.float64),
-            }
-        )
-        self._renderer: mujoco.Renderer | None = None
 
-    def make_model(self, seed: int | None = None) -> BallInCupModel:
-        return BallInCupModel(self.dynamics, self.control_step, seed=seed, redraw_fraction=self.redraw_fraction)
+    def model_kwargs(self) -> dict[str, Any]:
+        return {"control_step": self.control_step}
 
     def _obs(self) -> dict[str, np.ndarray]:
         state = get_state(self.model, self.data)
@@ -270,16 +218,3 @@ class BallInCupSparseEnv(gym.Env):
         obs = self._obs()
         in_cup = bool(self.layout.in_cup(obs["state"]))
         return obs, -float(not in_cup), False, self._elapsed_steps >= self.episode_steps, {"is_success": in_cup}
-
-    def render(self) -> np.ndarray | None:
-        if self.render_mode != "rgb_array":
-            return None
-        if self._renderer is None:
-            self._renderer = mujoco.Renderer(self.model, 240, 320)
-        self._renderer.update_scene(self.data)
-        return self._renderer.render()
-
-    def close(self) -> None:
-        if self._renderer is not None:
-            self._renderer.close()
-            self._renderer = None

@@ -15,7 +15,6 @@ from __future__ import annotations
 import os
 from typing import Any, ClassVar
 
-import gymnasium as gym
 import gymnasium_robotics.envs
 import mujoco
 import numpy as np
@@ -34,7 +33,8 @@ from mpq_envs.mujoco_model import (
     sensor_slices,
     set_state,
 )
-from mpq_envs.parameters import EnvDynamics, Parameter, check_redraw_fraction, with_convention
+from mpq_envs.mujoco_task import MujocoTaskEnv
+from mpq_envs.parameters import Parameter, with_convention
 
 PUSH_XML = os.path.join(os.path.dirname(gymnasium_robotics.envs.__file__), "assets", MODEL_XML_PATH)
 FRAME_SKIP = 20  # gymnasium-robotics' n_substeps: an env step is 0.04 s
@@ -208,7 +208,7 @@ class _FetchPushWithSensors(MujocoFetchPushEnv):
         self.initial_qvel = np.copy(self.data.qvel)
 
 
-class FetchPushBlockEnv(gym.Env):
+class FetchPushBlockEnv(MujocoTaskEnv):
     """Push the block to the goal: cost = block-to-goal distance per step (reward = -cost).
 
     Observations: ``"observation"`` the paper's 33 features, ``"state"`` MuJoCo's full physics state followed by the
@@ -229,7 +229,7 @@ class FetchPushBlockEnv(gym.Env):
         :func:`mpq_envs.parameters.scaled_range`
     """
 
-    metadata = {"render_modes": ["rgb_array"], "render_fps": 25}
+    model_class = FetchPushModel
     # MPQ's settings on this task (sb3_mpq.defaults): the paper's Table 3, its case study's H = 10, Algorithm 1's
     # schedule; the paper's equations (the authors' MPPI details not yet measured here).
     mpq_settings: ClassVar[dict[str, Any]] = dict(
@@ -245,24 +245,19 @@ class FetchPushBlockEnv(gym.Env):
         redraw_fraction: float = 1.0,
         bias_convention: str = "code",
     ):
-        self.redraw_fraction = check_redraw_fraction(redraw_fraction)
-        self.render_mode = render_mode
         self.fetch = _FetchPushWithSensors(reward_type="dense", render_mode=render_mode)
-        self.model, self.data = self.fetch.model, self.fetch.data
         self.bias_convention = bias_convention
-        self.parameters = EnvDynamics(self.model, with_convention(PARAMETERS, bias_convention), dynamics, resample)
-        self.dynamics, self.resample = self.parameters.dynamics, self.parameters.resample
-        self.layout = FetchLayout(self.model)
+        parameters = with_convention(PARAMETERS, bias_convention)
+        layout = FetchLayout(self.fetch.model)
+        super().__init__(
+            self.fetch.model, self.fetch.data, parameters, dynamics, resample, render_mode, redraw_fraction, FEATURE_DIM,
+            layout.physics_dim + GOAL_DIM,
+        )  # fmt: skip
+        self.layout = layout
         self.action_space = action_space()
-        self.observation_space = spaces.Dict(
-            {
-                "observation": spaces.Box(-np.inf, np.inf, shape=(FEATURE_DIM,), dtype=np.float64),
-                "state": spaces.Box(-np.inf, np.inf, shape=(self.layout.physics_dim + GOAL_DIM,), dtype=np.float64),
-            }
-        )
 
-    def make_model(self, seed: int | None = None) -> FetchPushModel:
-        return FetchPushModel(self.dynamics, self.bias_convention, seed=seed, redraw_fraction=self.redraw_fraction)
+    def model_kwargs(self) -> dict[str, Any]:
+        return {"bias_convention": self.bias_convention}
 
     def _state(self) -> np.ndarray:
         return np.concatenate([get_state(self.model, self.data), self.fetch.goal])

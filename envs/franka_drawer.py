@@ -17,9 +17,9 @@ at the handle. Success: the drawer within 1 cm of the target opening at the epis
 from __future__ import annotations
 
 import os
+from pathlib import Path
 from typing import Any, ClassVar
 
-import gymnasium as gym
 import gymnasium_robotics.envs
 import mujoco
 import numpy as np
@@ -36,7 +36,8 @@ from mpq_envs.mujoco_model import (
     sensor_slices,
     set_state,
 )
-from mpq_envs.parameters import EnvDynamics, Parameter, check_redraw_fraction, with_convention, write_parameters
+from mpq_envs.mujoco_task import MujocoTaskEnv
+from mpq_envs.parameters import Parameter, with_convention, write_parameters
 
 FRANKA_ASSETS = os.path.join(os.path.dirname(gymnasium_robotics.envs.__file__), "assets", "kitchen_franka", "franka_assets")
 FRAME_SKIP = 10
@@ -52,36 +53,7 @@ MAX_JOINT_SPEED = 1.0  # rad/s
 FEATURE_DIM = 39
 MAX_MODEL_COPIES = 256  # about 0.7 MB each
 
-XML = f"""
-<mujoco model="franka drawer open">
-  <include file="{FRANKA_ASSETS}/assets.xml"/>
-  <compiler angle="radian" meshdir="{FRANKA_ASSETS}/meshes"/>
-  <option timestep="0.004" integrator="implicitfast"/>
-  <worldbody>
-    <light pos="0 0 3" dir="0 0 -1"/>
-    <geom name="floor" type="plane" size="2 2 .1"/>
-    <body name="robot" pos="0 0 0">
-      <include file="{FRANKA_ASSETS}/chain.xml"/>
-    </body>
-    <body name="cabinet" pos="0.82 0 0.785">
-      <geom name="cabinet_bottom" type="box" size="0.2 0.25 0.01" pos="0 0 -0.1"/>
-      <geom name="cabinet_top" type="box" size="0.2 0.25 0.01" pos="0 0 0.1"/>
-      <geom name="cabinet_left" type="box" size="0.2 0.01 0.1" pos="0 0.25 0"/>
-      <geom name="cabinet_right" type="box" size="0.2 0.01 0.1" pos="0 -0.25 0"/>
-      <geom name="cabinet_back" type="box" size="0.01 0.25 0.1" pos="0.2 0 0"/>
-      <body name="drawer">
-        <joint name="drawer" type="slide" axis="-1 0 0" range="0 0.3" damping="0.1" frictionloss="0.1"/>
-        <geom name="drawer_front" type="box" size="0.01 0.23 0.085" pos="-0.2 0 0" mass="1"/>
-        <geom name="drawer_floor" type="box" size="0.18 0.23 0.005" pos="-0.01 0 -0.08" mass="0.5"/>
-        <geom name="handle" type="capsule" fromto="-0.26 -0.08 0 -0.26 0.08 0" size="0.01" mass="0.1"/>
-        <geom name="handle_left" type="capsule" fromto="-0.21 -0.08 0 -0.26 -0.08 0" size="0.008" mass="0.05"/>
-        <geom name="handle_right" type="capsule" fromto="-0.21 0.08 0 -0.26 0.08 0" size="0.008" mass="0.05"/>
-        <site name="handle" pos="-0.26 0 0" xyaxes="0 -1 0 0 0 -1" size="0.01"/>
-      </body>
-    </body>
-  </worldbody>
-</mujoco>
-"""
+ASSET = Path(__file__).resolve().parent / "assets" / "franka_drawer.xml"
 
 SENSORS = tuple(
     (f"{prefix}_{quantity}", sensor_type, mujoco.mjtObj.mjOBJ_SITE, site)
@@ -107,7 +79,9 @@ PARAMETERS = (
 def build_model() -> mujoco.MjModel:
     """The Panda and the drawer cabinet, with velocity servos, open fingers, gravity compensation and the sensors;
     without the Panda's visual meshes (renders show its collision meshes)."""
-    spec = mujoco.MjSpec.from_string(XML)
+    include = {f"franka_{name}.xml": (Path(FRANKA_ASSETS) / f"{name}.xml").read_bytes() for name in ("assets", "chain")}
+    spec = mujoco.MjSpec.from_string(ASSET.read_text(), include=include)
+    spec.meshdir = str(Path(FRANKA_ASSETS) / "meshes")
     # The visual meshes (massless, contact-free) are 97 % of the model: a copy per rollout would take 23 MB, 0.7 without.
     for geom in [g for g in spec.geoms if g.contype == 0 and g.conaffinity == 0]:
         spec.delete(geom)
@@ -240,7 +214,7 @@ class FrankaDrawerModel(MujocoModel):
         return self.layout.features(states, sensordata)
 
 
-class FrankaDrawerOpenEnv(gym.Env):
+class FrankaDrawerOpenEnv(MujocoTaskEnv):
     """Open the drawer to 0.15 m: the paper's dense cost per step (reward = -cost).
 
     Observations: ``"observation"`` the 39 features, ``"state"`` MuJoCo's full physics state.
@@ -261,7 +235,7 @@ class FrankaDrawerOpenEnv(gym.Env):
         :func:`mpq_envs.parameters.scaled_range`
     """
 
-    metadata = {"render_modes": ["rgb_array"], "render_fps": 25}
+    model_class = FrankaDrawerModel
     # MPQ's settings on this task (sb3_mpq.defaults): the paper's Table 3, H = 10 and one target iteration (its
     # appendix), Algorithm 1's schedule.
     mpq_settings: ClassVar[dict[str, Any]] = dict(
@@ -281,26 +255,18 @@ class FrankaDrawerOpenEnv(gym.Env):
         if not 0 <= start_noise <= np.pi:
             raise ValueError(f"start_noise (rad, about the nominal arm pose) must be in [0, pi], got {start_noise}")
         self.start_noise = float(start_noise)
-        self.redraw_fraction = check_redraw_fraction(redraw_fraction)
-        self.render_mode = render_mode
-        self.model = build_model()
-        self.data = mujoco.MjData(self.model)
         self.bias_convention = bias_convention
-        self.parameters = EnvDynamics(self.model, with_convention(PARAMETERS, bias_convention), dynamics, resample)
-        self.dynamics, self.resample = self.parameters.dynamics, self.parameters.resample
+        model = build_model()
+        parameters = with_convention(PARAMETERS, bias_convention)
+        super().__init__(
+            model, mujoco.MjData(model), parameters, dynamics, resample, render_mode, redraw_fraction, FEATURE_DIM
+        )
         self.layout = FrankaLayout(self.model)
         self.action_space = action_space()
         self._cabinet_body = self.model.body("cabinet").id
-        self.observation_space = spaces.Dict(
-            {
-                "observation": spaces.Box(-np.inf, np.inf, shape=(FEATURE_DIM,), dtype=np.float64),
-                "state": spaces.Box(-np.inf, np.inf, shape=(self.layout.physics_dim,), dtype=np.float64),
-            }
-        )
-        self._renderer: mujoco.Renderer | None = None
 
-    def make_model(self, seed: int | None = None) -> FrankaDrawerModel:
-        return FrankaDrawerModel(self.dynamics, self.bias_convention, seed=seed, redraw_fraction=self.redraw_fraction)
+    def model_kwargs(self) -> dict[str, Any]:
+        return {"bias_convention": self.bias_convention}
 
     def _obs(self) -> dict[str, np.ndarray]:
         state = get_state(self.model, self.data)
@@ -341,17 +307,7 @@ class FrankaDrawerOpenEnv(gym.Env):
         cost = float(self.layout.costs(obs["state"], self.data.sensordata))
         return obs, -cost, False, False, self._info(obs["state"])
 
-    def render(self) -> np.ndarray | None:
-        if self.render_mode != "rgb_array":
-            return None
-        if self._renderer is None:
-            self._renderer = mujoco.Renderer(self.model, 240, 320)
-            self._scene_option = mujoco.MjvOption()
-            self._scene_option.geomgroup[3] = 1  # the Panda's collision meshes
-        self._renderer.update_scene(self.data, scene_option=self._scene_option)
-        return self._renderer.render()
-
-    def close(self) -> None:
-        if self._renderer is not None:
-            self._renderer.close()
-            self._renderer = None
+    def scene_option(self) -> mujoco.MjvOption:
+        option = mujoco.MjvOption()
+        option.geomgroup[3] = 1  # the Panda's collision meshes
+        return option

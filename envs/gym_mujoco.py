@@ -119,12 +119,17 @@ class EnvStepModel:
         return costs, features
 
 
-class GymMujocoStateEnv(gym.Env):
-    """A Gymnasium MuJoCo env with Dict observations: ``"observation"`` (the env's own, the Q-features) and
-    ``"state"`` (MuJoCo's full physics state, float64). Rewards, terminations and the time limit are the env's.
+class MujocoStateObservation(gym.ObservationWrapper):
+    """Any Gymnasium MuJoCo env with Dict observations: ``"observation"`` (the env's own, the Q-features) and
+    ``"state"`` (MuJoCo's full physics state, float64), and its batched model (:meth:`make_model`, clone-and-step).
+    Rewards, terminations and the time limit are the env's. Wrap an env, or give its id:
 
-    :param env_id: a registered Gymnasium MuJoCo env id, e.g. ``"InvertedPendulum-v5"``
-    :param env_kwargs: its keyword arguments
+        env = MujocoStateObservation(gym.make("Hopper-v5"))
+        env = gym.make("MPQ/GymMujoco-v0", env_id="Hopper-v5")  # the same, registered for MPQ's model_env
+
+    :param env: a Gymnasium MuJoCo env (made from a registered id: the model makes copies of it by that id), or its id
+    :param env_id: instead of ``env``, a registered Gymnasium MuJoCo env id, e.g. ``"InvertedPendulum-v5"``
+    :param env_kwargs: with ``env_id``, its keyword arguments
     :param dynamics: only ``"true"``: a stock env comes without a distribution of biased parameters
     :param n_threads: threads of the model (:meth:`make_model`)
     """
@@ -135,42 +140,43 @@ class GymMujocoStateEnv(gym.Env):
 
     def __init__(
         self,
-        env_id: str,
+        env: gym.Env | str | None = None,
+        env_id: str | None = None,
         env_kwargs: dict[str, Any] | None = None,
         dynamics: str = "true",
         n_threads: int | None = None,
     ):
+        if isinstance(env, str):  # MujocoStateObservation("Hopper-v5"), as the class it replaces was called
+            env, env_id = None, env
+        if (env is None) == (env_id is None):
+            raise ValueError("Give the MuJoCo env to wrap (env=...) or its registered id (env_id=...), one of them")
+        if env is None:
+            env = gym.make(env_id, **(env_kwargs or {}))  # with its TimeLimit
+        elif env.spec is None:
+            raise ValueError("The wrapped env must come from gym.make(<registered id>): its model makes copies of it by id")
+        else:
+            env_id, env_kwargs = env.spec.id, env.spec.kwargs
         if dynamics != "true":
             raise ValueError(
                 f"{env_id!r} has no biased parameter distribution, so dynamics must be 'true', got {dynamics!r}. "
                 "Plan on the true model with MPQ(..., model_env_kwargs={'dynamics': 'true'})."
             )
-        self.env_id, self.env_kwargs, self.n_threads = env_id, dict(env_kwargs or {}), n_threads
-        self.env = gym.make(env_id, **self.env_kwargs)  # with its TimeLimit
-        mujoco_env = self._mujoco_env = mujoco_env_of(self.env, env_id)
-        state_dim = len(get_state(mujoco_env.model, mujoco_env.data))
-        self.action_space = self.env.action_space
+        super().__init__(env)
+        self.env_id, self.env_kwargs, self.n_threads, self.dynamics = env_id, dict(env_kwargs or {}), n_threads, dynamics
+        self._mujoco_env = mujoco_env_of(env, env_id)
+        state_dim = len(get_state(self._mujoco_env.model, self._mujoco_env.data))
         self.observation_space = spaces.Dict(
             {
-                "observation": self.env.observation_space,
+                "observation": env.observation_space,
                 "state": spaces.Box(-np.inf, np.inf, shape=(state_dim,), dtype=np.float64),
             }
         )
 
-    def _obs(self, observation: np.ndarray) -> dict[str, np.ndarray]:
+    def observation(self, observation: np.ndarray) -> dict[str, np.ndarray]:
         return {"observation": observation, "state": get_state(self._mujoco_env.model, self._mujoco_env.data)}
-
-    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
-        super().reset(seed=seed)
-        observation, info = self.env.reset(seed=seed, options=options)
-        return self._obs(observation), info
-
-    def step(self, action):
-        observation, reward, terminated, truncated, info = self.env.step(action)
-        return self._obs(observation), reward, terminated, truncated, info
 
     def make_model(self, seed: int | None = None) -> EnvStepModel:
         return EnvStepModel(self.env_id, self.env_kwargs, self.n_threads)
 
-    def close(self) -> None:
-        self.env.close()
+
+GymMujocoStateEnv = MujocoStateObservation  # the name models saved before 2026-12-18 refer to

@@ -8,7 +8,7 @@ import pytest
 from gymnasium import spaces
 
 import mpq_envs  # noqa: F401
-from mpq_envs.gym_mujoco import EnvStepModel, GymMujocoStateEnv
+from mpq_envs.gym_mujoco import EnvStepModel, MujocoStateObservation
 from mpq_envs.mujoco_model import MujocoModel, get_state
 from sb3_mpq import MPQ
 from sb3_mpq.planner import MPPIPlanner
@@ -160,6 +160,45 @@ def test_any_gym_mujoco_env_trains_mpq(tmp_path):
 
 def test_gym_mujoco_env_refuses_biased_dynamics_and_non_mujoco_ids():
     with pytest.raises(ValueError, match="model_env_kwargs"):
-        GymMujocoStateEnv(GYM_ENV, dynamics="biased")
+        MujocoStateObservation(env_id=GYM_ENV, dynamics="biased")
     with pytest.raises(TypeError, match="not a Gymnasium MuJoCo env"):
-        GymMujocoStateEnv("CartPole-v1")
+        MujocoStateObservation(gym.make("CartPole-v1"))
+
+
+@pytest.mark.parametrize(
+    "env_id, task_kwargs",
+    [
+        ("MPQ/BallInCupSparse-v0", {"control_step": 0.04}),
+        ("MPQ/FetchPushBlock-v0", {"bias_convention": "caption"}),
+        ("MPQ/FrankaDrawerOpen-v0", {"bias_convention": "caption"}),
+    ],
+)
+def test_every_mujoco_task_shares_the_base_env(env_id, task_kwargs):
+    """MujocoTaskEnv: the planner's model carries the env's dynamics, redraw fraction and the task's own arguments; a
+    render mode the task cannot render is refused, and without one render() returns None."""
+    from mpq_envs.mujoco_task import MujocoTaskEnv
+
+    env = gym.make(env_id, dynamics="biased", redraw_fraction=0.5, **task_kwargs).unwrapped
+    assert isinstance(env, MujocoTaskEnv)
+    model = env.make_model(seed=0)
+    assert model.dynamics == "biased" and model.pool.redraw_fraction == 0.5
+    if "control_step" in task_kwargs:
+        assert model.dt == env.dt == 0.04
+    else:  # the model draws from the env's reading of Table 1
+        assert [p.biased_range for p in model.pool.parameters] == [p.biased_range for p in env.parameters.parameters]
+    assert env.render() is None
+    with pytest.raises(ValueError, match="render_mode must be None or one of"):
+        type(env)(render_mode="human")  # (gym.make would wrap it in its HumanRendering)
+
+
+def test_the_state_wrapper_adds_the_state_to_any_mujoco_env_and_plans():
+    """MujocoStateObservation on a stock env made by the user: the Dict observation, its model, and MPQ on it."""
+    wrapped = MujocoStateObservation(gym.make(GYM_ENV))
+    obs, _ = wrapped.reset(seed=0)
+    assert set(obs) == {"observation", "state"} and obs["state"].dtype == np.float64
+    model = MPQ(
+        "MlpPolicy", wrapped, model_env="MPQ/GymMujoco-v0", model_env_kwargs={"env_id": GYM_ENV}, horizon=2, n_samples=4
+    )
+    assert isinstance(model.planner.model, EnvStepModel) and model.planner.model.env_id == GYM_ENV
+    action, _ = model.predict(obs)
+    assert action.shape == wrapped.action_space.shape

@@ -200,7 +200,8 @@ def test_the_zoo_trains_from_a_wheel_install_without_the_source_tree(tmp_path):
     work = tmp_path / "work"
     work.mkdir()
     located = subprocess.run(
-        [str(python), "-c", "import sb3_mpq, mpq_envs; print(sb3_mpq.__file__, mpq_envs.__file__)"],
+        [str(python), "-c", "import sb3_mpq, mpq_envs, mpq_envs.ball_in_cup as b, mpq_envs.franka_drawer as f; "
+         "b.build_model(); f.build_model(); print(sb3_mpq.__file__, mpq_envs.__file__)"],  # the MJCF assets are in it
         cwd=work, capture_output=True, text=True, check=True,
     )  # fmt: skip
     assert str(root) not in located.stdout and str(venv) in located.stdout

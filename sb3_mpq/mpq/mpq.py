@@ -318,9 +318,10 @@ class MPQ(OffPolicyAlgorithm):
         if isinstance(entry_point, type) and not hasattr(entry_point, "make_model"):
             raise no_model  # before making it: such an env would fail on the model's kwargs (dynamics=...) instead
         self._model_env = gym.make(spec, disable_env_checker=True, **self.model_env_kwargs)
-        make_model = getattr(self._model_env.unwrapped, "make_model", None)
-        if make_model is None:
-            raise no_model
+        try:  # on the env or on a wrapper of it (mpq_envs.gym_mujoco.MujocoStateObservation)
+            make_model = self._model_env.get_wrapper_attr("make_model")
+        except AttributeError:
+            raise no_model from None
         model = make_model()
         if not isinstance(model.action_space, spaces.Box) or (
             model.action_space.shape != self.action_space.shape

@@ -1,0 +1,92 @@
+"""The shared part of the MuJoCo tasks' envs: their dynamics (true, biased, explicit; drawn per episode or, for
+domain randomization, per step), the Dict observation space, the planner's model (:meth:`MujocoTaskEnv.make_model`),
+rendering and closing. A task adds its physics, reset, step and features, as Gymnasium's MuJoCo envs do."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import Any, ClassVar
+
+import gymnasium as gym
+import mujoco
+import numpy as np
+from gymnasium import spaces
+
+from mpq_envs.mujoco_model import MujocoModel, get_state
+from mpq_envs.parameters import EnvDynamics, Parameter, check_redraw_fraction
+
+RENDER_SIZE = (240, 320)  # height, width
+
+
+class MujocoTaskEnv(gym.Env):
+    """Base of the MuJoCo task envs. Subclasses set ``model_class`` (their batched model, built by
+    :meth:`make_model` with the env's dynamics and :meth:`model_kwargs`) and call ``super().__init__`` with their
+    MjModel, MjData and parameters.
+
+    :param model: the env's MjModel (its parameters are written at every draw)
+    :param data: its MjData
+    :param parameters: the task's dynamics parameters (:mod:`mpq_envs.parameters`)
+    :param dynamics: ``"true"``, ``"biased"`` or a dict of explicit values
+    :param resample: ``"reset"`` (a draw per episode) or ``"step"`` (per step: domain randomization)
+    :param render_mode: ``"rgb_array"`` or None
+    :param redraw_fraction: for the planner's model under ``"biased"`` dynamics, the fraction of each planning call's
+        parameter draws that are new, in (0, 1] (:class:`mpq_envs.parameters.ModelPool`)
+    :param feature_dim: size of ``observation["observation"]``, the Q-features
+    :param state_dim: size of ``observation["state"]`` (None: MuJoCo's full physics state)
+    """
+
+    metadata: ClassVar[dict[str, Any]] = {"render_modes": ["rgb_array"], "render_fps": 25}
+    model_class: ClassVar[type[MujocoModel]]
+
+    def __init__(
+        self,
+        model: mujoco.MjModel,
+        data: mujoco.MjData,
+        parameters: Sequence[Parameter],
+        dynamics: str | dict[str, float],
+        resample: str,
+        render_mode: str | None,
+        redraw_fraction: float,
+        feature_dim: int,
+        state_dim: int | None = None,
+    ):
+        if render_mode not in (None, *self.metadata["render_modes"]):
+            raise ValueError(f"render_mode must be None or one of {self.metadata['render_modes']}, got {render_mode!r}")
+        self.render_mode = render_mode
+        self.redraw_fraction = check_redraw_fraction(redraw_fraction)
+        self.model, self.data = model, data
+        self.parameters = EnvDynamics(model, parameters, dynamics, resample)
+        self.dynamics, self.resample = self.parameters.dynamics, self.parameters.resample
+        state_dim = len(get_state(model, data)) if state_dim is None else state_dim
+        self.observation_space = spaces.Dict(
+            {
+                "observation": spaces.Box(-np.inf, np.inf, shape=(feature_dim,), dtype=np.float64),
+                "state": spaces.Box(-np.inf, np.inf, shape=(state_dim,), dtype=np.float64),
+            }
+        )
+        self._renderer: mujoco.Renderer | None = None
+
+    def model_kwargs(self) -> dict[str, Any]:
+        """The task's own arguments of its model (a time scale, a parameter convention)."""
+        return {}
+
+    def make_model(self, seed: int | None = None) -> MujocoModel:
+        """The planner's batched model of this task, with this env's dynamics (``"biased"``: a draw per rollout)."""
+        return self.model_class(self.dynamics, seed=seed, redraw_fraction=self.redraw_fraction, **self.model_kwargs())
+
+    def scene_option(self) -> mujoco.MjvOption | None:
+        """What the renderer shows beyond MuJoCo's defaults (None: the defaults)."""
+        return None
+
+    def render(self) -> np.ndarray | None:
+        if self.render_mode != "rgb_array":
+            return None
+        if self._renderer is None:
+            self._renderer = mujoco.Renderer(self.model, *RENDER_SIZE)
+        self._renderer.update_scene(self.data, scene_option=self.scene_option())
+        return self._renderer.render()
+
+    def close(self) -> None:
+        if self._renderer is not None:
+            self._renderer.close()
+            self._renderer = None
