@@ -290,4 +290,5 @@ class FetchPushBlockEnv(MujocoTaskEnv):
         return self.fetch.render() if self.render_mode == "rgb_array" else None
 
     def close(self) -> None:
+        super().close()  # the models it made
         self.fetch.close()

@@ -13,6 +13,7 @@ vectorized models instead.
 
 from __future__ import annotations
 
+import weakref
 from concurrent.futures import ThreadPoolExecutor
 from typing import Any, ClassVar
 
@@ -118,6 +119,14 @@ class EnvStepModel:
         self.n_warnings += MujocoWarnings.count - warnings_before
         return costs, features
 
+    def close(self) -> None:
+        """Stop the rollout threads and close the env copies."""
+        if self._executor is not None:
+            self._executor.shutdown()
+            self._executor = None
+        for env in self.envs:
+            env.close()
+
 
 class MujocoStateObservation(gym.ObservationWrapper):
     """Any Gymnasium MuJoCo env with Dict observations: ``"observation"`` (the env's own, the Q-features) and
@@ -164,6 +173,7 @@ class MujocoStateObservation(gym.ObservationWrapper):
         super().__init__(env)
         self.env_id, self.env_kwargs, self.n_threads, self.dynamics = env_id, dict(env_kwargs or {}), n_threads, dynamics
         self._mujoco_env = mujoco_env_of(env, env_id)
+        self._models: weakref.WeakSet[EnvStepModel] = weakref.WeakSet()
         state_dim = len(get_state(self._mujoco_env.model, self._mujoco_env.data))
         self.observation_space = spaces.Dict(
             {
@@ -176,7 +186,15 @@ class MujocoStateObservation(gym.ObservationWrapper):
         return {"observation": observation, "state": get_state(self._mujoco_env.model, self._mujoco_env.data)}
 
     def make_model(self, seed: int | None = None) -> EnvStepModel:
-        return EnvStepModel(self.env_id, self.env_kwargs, self.n_threads)
+        """The clone-and-step model of this env; :meth:`close` closes it too."""
+        model = EnvStepModel(self.env_id, self.env_kwargs, self.n_threads)
+        self._models.add(model)
+        return model
+
+    def close(self) -> None:
+        for model in list(self._models):
+            model.close()
+        super().close()
 
 
 GymMujocoStateEnv = MujocoStateObservation  # the name models saved before 2026-12-18 refer to

@@ -4,6 +4,7 @@ rendering and closing. A task adds its physics, reset, step and features, as Gym
 
 from __future__ import annotations
 
+import weakref
 from collections.abc import Sequence
 from typing import Any, ClassVar
 
@@ -65,14 +66,18 @@ class MujocoTaskEnv(gym.Env):
             }
         )
         self._renderer: mujoco.Renderer | None = None
+        self._models: weakref.WeakSet[MujocoModel] = weakref.WeakSet()  # closed with the env: their thread pools
 
     def model_kwargs(self) -> dict[str, Any]:
         """The task's own arguments of its model (a time scale, a parameter convention)."""
         return {}
 
     def make_model(self, seed: int | None = None) -> MujocoModel:
-        """The planner's batched model of this task, with this env's dynamics (``"biased"``: a draw per rollout)."""
-        return self.model_class(self.dynamics, seed=seed, redraw_fraction=self.redraw_fraction, **self.model_kwargs())
+        """The planner's batched model of this task, with this env's dynamics (``"biased"``: a draw per rollout);
+        :meth:`close` closes it too (its rollout threads)."""
+        model = self.model_class(self.dynamics, seed=seed, redraw_fraction=self.redraw_fraction, **self.model_kwargs())
+        self._models.add(model)
+        return model
 
     def scene_option(self) -> mujoco.MjvOption | None:
         """What the renderer shows beyond MuJoCo's defaults (None: the defaults)."""
@@ -87,6 +92,8 @@ class MujocoTaskEnv(gym.Env):
         return self._renderer.render()
 
     def close(self) -> None:
+        for model in list(self._models):
+            model.close()
         if self._renderer is not None:
             self._renderer.close()
             self._renderer = None

@@ -202,3 +202,26 @@ def test_the_state_wrapper_adds_the_state_to_any_mujoco_env_and_plans():
     assert isinstance(model.planner.model, EnvStepModel) and model.planner.model.env_id == GYM_ENV
     action, _ = model.predict(obs)
     assert action.shape == wrapped.action_space.shape
+
+
+def test_closing_the_model_or_its_env_stops_the_rollout_threads():
+    model = MPQ("MlpPolicy", "MPQ/BallInCupSparse-v0", horizon=2, n_samples=4)
+    obs, _ = gym.make("MPQ/BallInCupSparse-v0").reset(seed=0)
+    model.predict(obs)
+    assert model.planner.model._pool is not None  # the persistent thread pool
+    model.close()
+    assert model.planner.model._pool is None
+    env = gym.make("MPQ/FrankaDrawerOpen-v0").unwrapped
+    franka = env.make_model()
+    start = env.reset(seed=0)[0]["state"]
+    franka.rollout(np.stack([start, start]), np.zeros((2, 1, *env.action_space.shape)))
+    env.close()
+    assert franka._pool is None
+    wrapped = gym.make("MPQ/GymMujoco-v0", env_id=GYM_ENV, n_threads=2)
+    clone_and_step = (
+        wrapped.unwrapped.make_model()
+        if hasattr(wrapped.unwrapped, "make_model")
+        else wrapped.get_wrapper_attr("make_model")()
+    )
+    wrapped.close()
+    assert clone_and_step._executor is None

@@ -457,6 +457,13 @@ class MPQ(OffPolicyAlgorithm):
         self.logger.record("train/n_nonfinite_samples", self.n_nonfinite_samples["train"])
         self.logger.record("train/n_dropped_targets", self.n_dropped_targets)
 
+    def close(self) -> None:
+        """Stop the planner's model (its rollout threads) and close the model env (planning again restarts them)."""
+        if self.planner is not None and hasattr(self.planner.model, "close"):
+            self.planner.model.close()
+        if self._model_env is not None:
+            self._model_env.close()
+
     def learn(
         self: SelfMPQ,
         total_timesteps: int,
