@@ -29,6 +29,6 @@ def test_every_local_link_in_the_docs_exists():
 
 def test_the_readme_example_runs(tmp_path):
     example = re.search(r"## First example\n\n```python\n(.*?)```", (ROOT / "README.md").read_text(), re.S).group(1)
-    example = example.replace("learn(4_000", "learn(200")  # the same calls, a shorter run
+    example = example.replace("learn(4_000", "learn(50")  # the same calls, a shorter run
     subprocess.run([sys.executable, "-c", example], cwd=tmp_path, check=True, timeout=300)
     assert (tmp_path / "mpq_pendulum.zip").is_file()

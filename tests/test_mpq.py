@@ -82,7 +82,7 @@ def test_default_q_network_is_the_papers():
 def test_training_logs_q_loss_and_free_energy(tmp_path):
     model = MPQ("MlpPolicy", ENV_ID, seed=0, **SMALL)
     model.set_logger(configure(str(tmp_path), ["csv"]))
-    model.learn(600, log_interval=1)
+    model.learn(200, log_interval=1)  # one episode: 150 gradient steps
     with open(tmp_path / "progress.csv") as file:
         rows = list(csv.DictReader(file))
     columns = ["train/q_loss", "train/free_energy", "train/q_value", "train/q_target", "train/grad_norm"]

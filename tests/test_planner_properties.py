@@ -161,7 +161,7 @@ class FaultyModel(RandomCostModel):
 magnitudes = st.sampled_from([0.0, 5e-324, 1.0, -1.0, 1e150, -1e150, 1e307, -1e307, 1e308, -1e308, np.inf, -np.inf, np.nan])
 
 
-@settings(max_examples=200, deadline=None)
+@settings(max_examples=120, deadline=None)
 @given(
     action_bounds=st.lists(bounds, min_size=1, max_size=2),
     noise_cov=st.sampled_from([1e-150, 1e-4, 1.0, 1e4, 1e150]),

@@ -215,8 +215,22 @@ def test_the_zoo_trains_from_a_wheel_install_without_the_source_tree(tmp_path):
 
 
 @pytest.mark.parametrize("algo", ["mpq", "mppi", "softq"])
-def test_zoo_optimize_records_trials_in_an_rdb_storage(tmp_path, monkeypatch, algo):
-    """rl-zoo3's --optimize (Optuna) samples each algorithm's planner settings into a shared sqlite study."""
+def test_each_optuna_sampler_gives_arguments_its_algorithm_takes(algo):
+    import optuna
+
+    from sb3_mpq.zoo import ZOO_ALGOS
+    from sb3_mpq.zoo_optimize import SAMPLERS
+
+    study = optuna.create_study()
+    for _ in range(3):
+        params = SAMPLERS[algo](study.ask(), 1, 1, {})
+        model = ZOO_ALGOS[algo]("MlpPolicy", ENV_ID, n_samples=4, **params)
+        assert all(getattr(model, name) == value for name, value in params.items() if name != "learning_rate")
+    assert ("horizon" in params) == (algo != "softq")  # SoftQ's H is 1 by definition
+
+
+def test_zoo_optimize_records_trials_in_an_rdb_storage(tmp_path, monkeypatch, algo="mpq"):
+    """rl-zoo3's --optimize (Optuna) samples MPQ's planner settings into a shared sqlite study."""
     import optuna
 
     from sb3_mpq import zoo
