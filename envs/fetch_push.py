@@ -86,13 +86,13 @@ def build_model() -> mujoco.MjModel:
 class FetchLayout:
     """Where things are in the state [full physics state, goal (3)] and in the sensordata."""
 
-    def __init__(self, model: mujoco.MjModel):
+    def __init__(self, model: mujoco.MjModel, substeps: int = FRAME_SKIP):
         self.physics_dim = mujoco.mj_stateSize(model, STATE_SPEC)
         self.fingers, self.finger_vels = qpos_index(model, FINGER_JOINTS), qvel_index(model, FINGER_JOINTS)
         self.block = qpos_index(model, "object0:joint") + np.arange(3)  # free joint: its position
         self.goal = self.physics_dim + np.arange(GOAL_DIM)
         self.sensor = sensor_slices(model)
-        self.dt = FRAME_SKIP * model.opt.timestep
+        self.dt = substeps * model.opt.timestep  # an env step, 0.04 s, whatever the model's physics step
 
     def distance(self, states: np.ndarray) -> np.ndarray:
         """Block to goal distance, (...,)."""
@@ -142,15 +142,22 @@ class FetchPushModel(MujocoModel):
 
     :param bias_convention: how Table 1's bias and sigma give the biased range: ``"code"`` or ``"caption"``
         (:func:`mpq_envs.parameters.scaled_range`)
+    :param substeps: physics steps per env step; fewer than the env's 20 lengthen the physics step so that an env step
+        still lasts 0.04 s (a coarser, cheaper simulator of the same task: it is a biased one anyway)
     ``options`` go to :class:`~mpq_envs.mujoco_model.MujocoModel`: ``n_threads``, ``seed``, ``redraw_fraction``."""
 
     control_spec = mujoco.mjtState.mjSTATE_MOCAP_POS.value | mujoco.mjtState.mjSTATE_MOCAP_QUAT.value
 
-    def __init__(self, dynamics: str | dict[str, float] = "biased", bias_convention: str = "code", **options):
+    def __init__(
+        self, dynamics: str | dict[str, float] = "biased", bias_convention: str = "code", substeps: int = FRAME_SKIP, **options
+    ):
+        if isinstance(substeps, bool) or not isinstance(substeps, int) or substeps < 1:
+            raise ValueError(f"substeps (physics steps per 0.04 s env step) must be an integer >= 1, got {substeps!r}")
         model = build_model()
+        model.opt.timestep *= FRAME_SKIP / substeps  # the same 0.04 s per env step
         super().__init__(
             model,
-            FRAME_SKIP,
+            substeps,
             action_space(),
             FEATURE_DIM,
             extra_state_dim=GOAL_DIM,
@@ -159,7 +166,7 @@ class FetchPushModel(MujocoModel):
             max_model_copies=MAX_MODEL_COPIES,
             **options,
         )
-        self.layout = FetchLayout(model)
+        self.layout = FetchLayout(model, substeps)
 
     def env_step_trajectory(self, states, actions):
         n_rollouts, horizon = actions.shape[:2]
@@ -168,14 +175,15 @@ class FetchPushModel(MujocoModel):
         next_states = np.empty((n_rollouts, horizon, self.physics_dim))
         next_sensordata = np.empty((n_rollouts, horizon, self.model.nsensordata))
         # One more physics step than the env step, for the sensors of the state it reaches.
-        controls = np.empty((n_rollouts, FRAME_SKIP + 1, 7))  # (B, physics steps, mocap pos + quat)
+        substeps = self.frame_skip
+        controls = np.empty((n_rollouts, substeps + 1, 7))  # (B, physics steps, mocap pos + quat)
         current = states
         for t in range(horizon):
             controls[:] = self.mocap_controls(sensordata, actions[:, t])[:, None]
             physics_states, physics_sensordata = self.physics_rollout(current, controls, models)
-            next_states[:, t] = physics_states[:, FRAME_SKIP - 1]
+            next_states[:, t] = physics_states[:, substeps - 1]
             next_states[:, t, self.layout.fingers] = 0.0  # gymnasium-robotics' step callback: fingers blocked
-            sensordata = next_sensordata[:, t] = physics_sensordata[:, FRAME_SKIP]
+            sensordata = next_sensordata[:, t] = physics_sensordata[:, substeps]
             current = next_states[:, t]
         return next_states, next_sensordata
 
@@ -223,6 +231,8 @@ class FetchPushBlockEnv(MujocoTaskEnv):
     :param redraw_fraction: for the planner's model (:meth:`make_model`) under ``"biased"`` dynamics, the fraction
         of each planning call's parameter draws that are new: 1 (the default) a fresh draw for every rollout; less
         reuses earlier draws, picked at random, and saves their ``mj_setConst`` (:class:`mpq_envs.parameters.ModelPool`)
+    :param model_substeps: physics steps per env step of the planner's model (:meth:`make_model`; the env itself always
+        runs gymnasium-robotics' 20): fewer make a coarser, cheaper model of the same 0.04 s steps
     :param bias_convention: how Table 1's bias and sigma give the biased range, for the env and its model:
         ``"code"`` (the default, the authors' code: mean (1 + bias) x true, uniform within mean x (1 +- sigma)) or
         ``"caption"`` (the caption read literally: mean bias x true, range +-sigma x true about it), see
@@ -244,7 +254,9 @@ class FetchPushBlockEnv(MujocoTaskEnv):
         render_mode: str | None = None,
         redraw_fraction: float = 1.0,
         bias_convention: str = "code",
+        model_substeps: int = FRAME_SKIP,
     ):
+        self.model_substeps = model_substeps
         self.fetch = _FetchPushWithSensors(reward_type="dense", render_mode=render_mode)
         self.bias_convention = bias_convention
         parameters = with_convention(PARAMETERS, bias_convention)
@@ -257,7 +269,7 @@ class FetchPushBlockEnv(MujocoTaskEnv):
         self.action_space = action_space()
 
     def model_kwargs(self) -> dict[str, Any]:
-        return {"bias_convention": self.bias_convention}
+        return {"bias_convention": self.bias_convention, "substeps": self.model_substeps}
 
     def _state(self) -> np.ndarray:
         return np.concatenate([get_state(self.model, self.data), self.fetch.goal])

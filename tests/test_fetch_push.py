@@ -183,3 +183,20 @@ def test_block_friction_is_inert_under_mujocos_contact_rule():
     high = {"block_sliding_friction": 0.8, "block_torsional_friction": 0.004, "block_rolling_friction": 8e-5}
     costs = [FetchPushModel(values, n_threads=1).rollout(start[None], actions[None])[0] for values in (low, high)]
     np.testing.assert_array_equal(costs[0], costs[1])
+
+
+def test_a_coarser_model_keeps_the_env_step_and_its_features():
+    """model_substeps < 20: a cheaper planner model of the same 0.04 s steps; its features of a state are the env's,
+    and over one env step it stays near the fine model (the block barely moves, the gripper follows the mocap)."""
+    env = FetchPushBlockEnv(model_substeps=5)
+    obs, _ = env.reset(seed=0)
+    coarse, fine = env.make_model(), FetchPushBlockEnv().make_model()
+    assert coarse.dt == fine.dt == pytest.approx(0.04) and coarse.frame_skip == 5
+    actions = np.full((1, 3, 3), 0.5)
+    (coarse_costs, coarse_features), (fine_costs, fine_features) = (
+        m.rollout(obs["state"][None], actions) for m in (coarse, fine)
+    )
+    np.testing.assert_allclose(coarse_features, fine_features, atol=2e-2)
+    np.testing.assert_allclose(coarse_costs, fine_costs, atol=5e-3)
+    with pytest.raises(ValueError, match="substeps .* must be an integer >= 1"):
+        FetchPushBlockEnv(model_substeps=0).make_model()
