@@ -1,5 +1,5 @@
-"""Reliability (issue 5): save / resume in a fresh process, determinism across processes, many envs, bad input,
-numerical faults in the model or the Q-function, and Ctrl-C during learn()."""
+"""Reliability: save / resume in a fresh process, determinism across processes, many envs, bad input, numerical
+faults in the model or the Q-function, Ctrl-C during learn(), and counters that count what happened."""
 
 from __future__ import annotations
 
@@ -16,9 +16,12 @@ import pytest
 import torch as th
 from stable_baselines3.common.env_util import make_vec_env
 from stable_baselines3.common.evaluation import evaluate_policy
+from stable_baselines3.common.logger import configure
 from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv, VecNormalize
 
 import mpq_envs  # noqa: F401
+from mpq_envs.gym_mujoco import EnvStepModel
+from mpq_envs.mujoco_model import MujocoWarnings
 from mpq_envs.pendulum import PendulumModel, PendulumSwingupEnv
 from sb3_mpq import MPPI, MPQ, SoftQ
 
@@ -257,8 +260,6 @@ gym.register("MPQTest/FaultyPendulum-v0", entry_point=FaultyPendulumEnv, max_epi
 
 @pytest.mark.parametrize("model_class", [MPQ, SoftQ])
 def test_faulty_model_is_survived_counted_and_never_nan(tmp_path, model_class):
-    from stable_baselines3.common.logger import configure
-
     env = gym.make(ENV_ID)
     kwargs = small_kwargs(model_class) | dict(model_env="MPQTest/FaultyPendulum-v0", learning_starts=20)
     model = model_class("MlpPolicy", env, seed=0, **kwargs)
@@ -329,3 +330,67 @@ def test_ctrl_c_during_learn_leaves_a_loadable_model(tmp_path, model_class):
         assert model.replay_buffer.pos in (timesteps - 1, timesteps)  # at most the step in flight is lost
     model.learn(20, reset_num_timesteps=False)
     assert model.num_timesteps == timesteps + 20
+
+
+# 8. Honest counters: gradient steps taken, MuJoCo's warnings and silent resets
+
+SMALL_FAULTS = dict(horizon=3, n_samples=8, learning_starts=10, batch_size=8, buffer_size=1000)
+
+
+class AllTargetsDroppedModel(mpq_envs.pendulum.PendulumModel):
+    def rollout(self, states, actions):
+        costs, features = super().rollout(states, actions)
+        return np.full_like(costs, np.nan), features
+
+
+class AllTargetsDroppedEnv(mpq_envs.pendulum.PendulumSwingupEnv):
+    def make_model(self, seed=None):
+        return AllTargetsDroppedModel(self.dynamics, seed=seed)
+
+
+gym.register("MPQTest/AllNaN-v0", entry_point=AllTargetsDroppedEnv, max_episode_steps=200)
+
+
+def test_n_updates_counts_gradient_steps_taken_not_minibatches_dropped(tmp_path):
+    model = MPQ("MlpPolicy", ENV_ID, seed=0, model_env="MPQTest/AllNaN-v0", **SMALL_FAULTS)
+    model.set_logger(configure(str(tmp_path), ["csv"]))
+    with pytest.warns(RuntimeWarning, match="inf or NaN"):
+        model.learn(20)
+    assert model.n_dropped_targets > 0 and model._n_updates == 0
+    assert model.logger.name_to_value["train/n_updates"] == 0
+
+
+def test_the_clone_and_step_model_sees_mujocos_silent_resets_and_counts_warnings(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)  # MuJoCo's default handler would append to MUJOCO_LOG.TXT here
+    env = gym.make("MPQ/GymMujoco-v0", env_id="InvertedPendulum-v5")
+    obs, _ = env.reset(seed=0)
+    model = EnvStepModel("InvertedPendulum-v5", n_threads=1)
+    diverging = obs["state"].copy()
+    diverging[3:] = 1e200  # velocities MuJoCo finds unstable: it resets the state and warns
+    before = MujocoWarnings.count
+    costs, features = model.rollout(np.stack([diverging, obs["state"]]), np.zeros((2, 3, 1)))
+    assert np.isnan(costs[0]).all() and np.isnan(features[0]).all()  # reset, so not this rollout's: zero weight
+    assert np.isfinite(costs[1]).all() and np.isfinite(features[1]).all()
+    assert model.n_warnings >= 1 and MujocoWarnings.count > before
+    assert not (tmp_path / "MUJOCO_LOG.TXT").exists()
+
+
+def test_diverging_mujoco_rollouts_are_counted_logged_and_not_logged_to_disk(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    env = gym.make("MPQ/BallInCupSparse-v0")
+    model = MPPI("MlpPolicy", env, horizon=2, n_samples=4, seed=0)
+    obs, _ = env.reset(seed=0)
+    obs["state"][1:] = 1e30
+    model.predict(obs)
+    assert model.planner.model.n_warnings > 0
+    model.set_logger(configure(str(tmp_path), ["csv"]))
+    model.learn(1)
+    assert model.logger.name_to_value["rollout/n_model_warnings"] == model.planner.model.n_warnings
+    assert not (tmp_path / "MUJOCO_LOG.TXT").exists()
+
+
+def test_a_stock_mujoco_env_trains_on_the_per_episode_schedule():
+    env = gym.make("MPQ/GymMujoco-v0", env_id="InvertedPendulum-v5")
+    model = MPQ("MlpPolicy", env, model_env_kwargs={"dynamics": "true"}, horizon=2, n_samples=4)
+    assert (model.train_freq.frequency, model.train_freq.unit.value) == (1, "episode")
+    assert (model.gradient_steps, model.batch_size) == (20, 64)
