@@ -17,4 +17,5 @@ if "MPQ/GymMujoco-v0" not in registry:
 if "MPQ/FetchPushBlock-v0" not in registry:
     register(id="MPQ/FetchPushBlock-v0", entry_point="mpq_envs.fetch_push:FetchPushBlockEnv", max_episode_steps=100)
 if "MPQ/FrankaDrawerOpen-v0" not in registry:
-    register(id="MPQ/FrankaDrawerOpen-v0", entry_point="mpq_envs.franka_drawer:FrankaDrawerOpenEnv", max_episode_steps=100)
+    # 4 s episodes at any control_step, truncated by the env (episode_steps), as BallInCupSparse's.
+    register(id="MPQ/FrankaDrawerOpen-v0", entry_point="mpq_envs.franka_drawer:FrankaDrawerOpenEnv")

@@ -32,12 +32,11 @@ import numpy as np
 from gymnasium import spaces
 
 from mpq_envs.mujoco_model import PER_EPISODE_SCHEDULE, MujocoModel, get_state, qpos_index, qvel_index, reset_data
-from mpq_envs.mujoco_task import MujocoTaskEnv
+from mpq_envs.mujoco_task import MujocoTaskEnv, frame_skip_of
 from mpq_envs.parameters import Parameter
 
 PHYSICS_STEP = 0.01  # s, the asset's timestep; every control step is a whole number of them
 CONTROL_STEP = 0.05  # s, the default env step
-EPISODE_SECONDS = 4.0
 ASSET = Path(__file__).resolve().parent / "assets" / "ball_in_cup.xml"
 
 
@@ -51,17 +50,6 @@ PARAMETERS = (
 
 def build_model() -> mujoco.MjModel:
     return mujoco.MjModel.from_xml_path(str(ASSET))
-
-
-def frame_skip_of(control_step: float) -> int:
-    """Physics steps per env step: ``control_step`` must be a positive multiple of the physics step (0.01 s)."""
-    frame_skip = round(float(control_step) / PHYSICS_STEP) if np.isfinite(control_step) else 0
-    if frame_skip < 1 or abs(frame_skip * PHYSICS_STEP - control_step) > 1e-9:
-        raise ValueError(
-            f"control_step must be a positive multiple of the physics step {PHYSICS_STEP} s (0.02, 0.04, 0.05, ...), "
-            f"got {control_step}"
-        )
-    return frame_skip
 
 
 class StateLayout:
@@ -122,7 +110,7 @@ class BallInCupModel(MujocoModel):
 
     def __init__(self, dynamics: str | dict[str, float] = "biased", control_step: float = CONTROL_STEP, **options):
         model = build_model()
-        frame_skip = frame_skip_of(control_step)
+        frame_skip = frame_skip_of(control_step, float(model.opt.timestep))
         super().__init__(model, frame_skip, action_space(), 12, parameters=PARAMETERS, dynamics=dynamics, **options)
         self.layout = StateLayout(model)
 
@@ -176,14 +164,9 @@ class BallInCupSparseEnv(MujocoTaskEnv):
         redraw_fraction: float = 1.0,
         control_step: float = CONTROL_STEP,
     ):
-        self.frame_skip = frame_skip_of(control_step)
-        self.control_step = float(control_step)
-        self.dt = self.frame_skip * PHYSICS_STEP
-        self.episode_steps = round(EPISODE_SECONDS / self.dt)
-        self.metadata = {**self.metadata, "render_fps": round(1 / self.dt)}
-        self._elapsed_steps = 0
         model = build_model()
         super().__init__(model, mujoco.MjData(model), PARAMETERS, dynamics, resample, render_mode, redraw_fraction, 12)
+        self.set_control_step(control_step)
         self.layout = StateLayout(self.model)
         self.action_space = action_space()
 
@@ -214,7 +197,7 @@ class BallInCupSparseEnv(MujocoTaskEnv):
         self.parameters.before_step(self.np_random)
         self.data.ctrl[:] = np.asarray(action, dtype=np.float64)
         mujoco.mj_step(self.model, self.data, nstep=self.frame_skip)
-        self._elapsed_steps += 1
+        truncated = self.count_step()
         obs = self._obs()
         in_cup = bool(self.layout.in_cup(obs["state"]))
-        return obs, -float(not in_cup), False, self._elapsed_steps >= self.episode_steps, {"is_success": in_cup}
+        return obs, -float(not in_cup), False, truncated, {"is_success": in_cup}

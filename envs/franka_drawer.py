@@ -36,11 +36,11 @@ from mpq_envs.mujoco_model import (
     sensor_slices,
     set_state,
 )
-from mpq_envs.mujoco_task import MujocoTaskEnv
+from mpq_envs.mujoco_task import MujocoTaskEnv, frame_skip_of
 from mpq_envs.parameters import Parameter, with_convention, write_parameters
 
 FRANKA_ASSETS = os.path.join(os.path.dirname(gymnasium_robotics.envs.__file__), "assets", "kitchen_franka", "franka_assets")
-FRAME_SKIP = 10
+CONTROL_STEP = 0.04  # s: 10 physics steps of 4 ms, 100 steps per 4 s episode
 ARM_JOINTS = tuple(f"robot:panda0_joint{i}" for i in range(1, 8))
 FINGER_JOINTS = ("robot:panda0_finger_joint1", "robot:panda0_finger_joint2")
 # The pose the arm starts about: the hand points at the handle (+x) with its fingers opening vertically.
@@ -188,13 +188,20 @@ class FrankaDrawerModel(MujocoModel):
 
     :param bias_convention: how Table 1's bias and sigma give the biased range: ``"code"`` or ``"caption"``
         (:func:`mpq_envs.parameters.scaled_range`)
+    :param control_step: seconds per env step, a multiple of the 4 ms physics step (the env's)
     ``options`` go to :class:`~mpq_envs.mujoco_model.MujocoModel`: ``n_threads``, ``seed``, ``redraw_fraction``."""
 
-    def __init__(self, dynamics: str | dict[str, float] = "biased", bias_convention: str = "code", **options):
+    def __init__(
+        self,
+        dynamics: str | dict[str, float] = "biased",
+        bias_convention: str = "code",
+        control_step: float = CONTROL_STEP,
+        **options,
+    ):
         model = build_model()
         super().__init__(
             model,
-            FRAME_SKIP,
+            frame_skip_of(control_step, float(model.opt.timestep)),
             action_space(),
             FEATURE_DIM,
             parameters=with_convention(PARAMETERS, bias_convention),
@@ -229,6 +236,8 @@ class FrankaDrawerOpenEnv(MujocoTaskEnv):
     :param redraw_fraction: for the planner's model (:meth:`make_model`) under ``"biased"`` dynamics, the fraction
         of each planning call's parameter draws that are new: 1 (the default) a fresh draw for every rollout; less
         reuses earlier draws, picked at random, and saves their ``mj_setConst`` (:class:`mpq_envs.parameters.ModelPool`)
+    :param control_step: seconds per env step, a multiple of the 4 ms physics step (default 0.04: 100 steps per 4 s
+        episode, which the env truncates itself); the planner's model steps the same
     :param bias_convention: how Table 1's bias and sigma give the biased range, for the env and its model:
         ``"code"`` (the default, the authors' code: mean (1 + bias) x true, uniform within mean x (1 +- sigma)) or
         ``"caption"`` (the caption read literally: mean bias x true, range +-sigma x true about it), see
@@ -251,6 +260,7 @@ class FrankaDrawerOpenEnv(MujocoTaskEnv):
         start_noise: float = START_NOISE,
         redraw_fraction: float = 1.0,
         bias_convention: str = "code",
+        control_step: float = CONTROL_STEP,
     ):
         if not 0 <= start_noise <= np.pi:
             raise ValueError(f"start_noise (rad, about the nominal arm pose) must be in [0, pi], got {start_noise}")
@@ -264,9 +274,10 @@ class FrankaDrawerOpenEnv(MujocoTaskEnv):
         self.layout = FrankaLayout(self.model)
         self.action_space = action_space()
         self._cabinet_body = self.model.body("cabinet").id
+        self.set_control_step(control_step)
 
     def model_kwargs(self) -> dict[str, Any]:
-        return {"bias_convention": self.bias_convention}
+        return {"bias_convention": self.bias_convention, "control_step": self.control_step}
 
     def _obs(self) -> dict[str, np.ndarray]:
         state = get_state(self.model, self.data)
@@ -284,6 +295,7 @@ class FrankaDrawerOpenEnv(MujocoTaskEnv):
         super().reset(seed=seed)
         self.parameters.draw(self.np_random)
         mujoco.mj_resetData(self.model, self.data)
+        self._elapsed_steps = 0
         self.data.ctrl[:] = joint_controls(np.zeros(len(ARM_JOINTS)))
         if options is not None and "state" in options:
             set_state(self.model, self.data, options["state"])
@@ -301,11 +313,11 @@ class FrankaDrawerOpenEnv(MujocoTaskEnv):
     def step(self, action):
         self.parameters.before_step(self.np_random)
         self.data.ctrl[:] = joint_controls(np.asarray(action, dtype=np.float64))
-        mujoco.mj_step(self.model, self.data, nstep=FRAME_SKIP)
+        mujoco.mj_step(self.model, self.data, nstep=self.frame_skip)
         mujoco.mj_forward(self.model, self.data)  # the sensors of the state reached
         obs = self._obs()
         cost = float(self.layout.costs(obs["state"], self.data.sensordata))
-        return obs, -cost, False, False, self._info(obs["state"])
+        return obs, -cost, False, self.count_step(), self._info(obs["state"])
 
     def scene_option(self) -> mujoco.MjvOption:
         option = mujoco.MjvOption()

@@ -17,6 +17,19 @@ from mpq_envs.mujoco_model import MujocoModel, get_state
 from mpq_envs.parameters import EnvDynamics, Parameter, check_redraw_fraction
 
 RENDER_SIZE = (240, 320)  # height, width
+EPISODE_SECONDS = 4.0  # the paper's MuJoCo tasks' episodes, at any control step
+
+
+def frame_skip_of(control_step: float, physics_step: float) -> int:
+    """Physics steps per env step: ``control_step`` must be a positive multiple of the model's ``physics_step``."""
+    frame_skip = round(float(control_step) / physics_step) if np.isfinite(control_step) else 0
+    if frame_skip < 1 or abs(frame_skip * physics_step - control_step) > 1e-9:
+        multiples = ", ".join(f"{k * physics_step:g}" for k in (2, 5, 10))
+        raise ValueError(
+            f"control_step must be a positive multiple of the physics step {physics_step:g} s ({multiples}, ...), "
+            f"got {control_step}"
+        )
+    return frame_skip
 
 
 class MujocoTaskEnv(gym.Env):
@@ -67,6 +80,21 @@ class MujocoTaskEnv(gym.Env):
         )
         self._renderer: mujoco.Renderer | None = None
         self._models: weakref.WeakSet[MujocoModel] = weakref.WeakSet()  # closed with the env: their thread pools
+
+    def set_control_step(self, control_step: float) -> None:
+        """Seconds per env step (a multiple of the model's physics step): ``frame_skip``, ``dt``, and
+        ``episode_steps`` for 4 s episodes, which the env truncates itself (:meth:`count_step`)."""
+        self.control_step = float(control_step)
+        self.frame_skip = frame_skip_of(control_step, float(self.model.opt.timestep))
+        self.dt = self.frame_skip * float(self.model.opt.timestep)
+        self.episode_steps = round(EPISODE_SECONDS / self.dt)
+        self.metadata = {**self.metadata, "render_fps": round(1 / self.dt)}
+        self._elapsed_steps = 0
+
+    def count_step(self) -> bool:
+        """Count an env step of the episode; True (truncated) at its last."""
+        self._elapsed_steps += 1
+        return self._elapsed_steps >= self.episode_steps
 
     def model_kwargs(self) -> dict[str, Any]:
         """The task's own arguments of its model (a time scale, a parameter convention)."""

@@ -50,11 +50,29 @@ def test_model_reproduces_the_env_through_grasp_and_pull(n_threads):
     np.testing.assert_allclose(model_features, np.array(features), rtol=0, atol=1e-12)
 
 
+@pytest.mark.parametrize("control_step, steps", [(0.04, 100), (0.02, 200)])
+def test_episodes_last_4_s_at_any_control_step_and_the_model_steps_as_the_env(control_step, steps):
+    env = gym.make(ENV_ID, control_step=control_step)
+    env.reset(seed=0)
+    for step in range(1, steps + 1):
+        _, _, terminated, truncated, _ = env.step(np.zeros(7))
+        assert not terminated and truncated == (step == steps)
+    assert env.unwrapped.data.time == pytest.approx(4.0)
+    start, actions, costs, features, _ = scripted_pull(env, 0, 20)
+    model = env.unwrapped.make_model()
+    assert model.dt == pytest.approx(control_step)
+    model_costs, model_features = FrankaDrawerModel("true", control_step=control_step).rollout(start[None], actions[None])
+    np.testing.assert_allclose(model_costs[0], costs, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(model_features[0], features, rtol=0, atol=1e-12)
+    with pytest.raises(ValueError, match="control_step must be a positive multiple of the physics step 0.004"):
+        gym.make(ENV_ID, control_step=0.03)
+
+
 def test_observation_cost_and_env_checker():
     env = gym.make(ENV_ID)
     obs, info = env.reset(seed=0)
     assert obs["observation"].shape == (39,) and obs["state"].shape == (21,)  # time, qpos 10, qvel 10
-    assert env.spec.max_episode_steps == 100 and info["is_success"] is False
+    assert env.unwrapped.episode_steps == 100 and info["is_success"] is False
     obs, reward, _, _, _ = env.step(np.full(7, 0.3))
     f = obs["observation"]
     np.testing.assert_allclose(f[6:9], f[3:6] - f[0:3])
