@@ -295,6 +295,19 @@ SECTIONS = [
         then=CAPTION,
     ),
     Section(
+        "FrankaDrawerOpen: the control step",
+        "BallInCupSparse's time-scale study on the drawer: MPPI at H = 10 on the biased model (nothing learned), 4 s "
+        "episodes, on 10 validation starts, at the default 0.04 s a step and at 0.02 and 0.008 s, where the same H "
+        "looks 0.2 and 0.08 s ahead. It still opens the drawer nearly every time: the dense cost leads a greedy planner "
+        "to the handle and back, so a shorter time scale does not make this task the paper's, where MPPI at H = 10 "
+        "fails often. The task stays as it is.",
+        XEON + ", 2026-12-18",
+        [],
+        files=["franka_timescale/dt0.04", "franka_timescale/dt0.02", "franka_timescale/dt0.008"],
+        file_labels={f"franka_timescale/dt{dt}": f"{dt} s a step" for dt in ("0.04", "0.02", "0.008")},
+        paper={"mppi H=10": "under a fifth of MPQ at H = 10 (its text)"},
+    ),
+    Section(
         "Planner speed on MuJoCo: the planner against raw `mujoco.rollout`",
         "`make bench`: the planner's physics steps per second against `mujoco.rollout` alone on the same batch "
         "(argument checks excluded from both). BallInCupSparse's single planning command misses the 80 % aim: its 288 "
@@ -324,7 +337,7 @@ README_ROWS = [
     ("BallInCupSparse", "MPQ-REAL, H = 4 (success; 1 seed, 300 episodes)", "t2_bic_dt05", "mpq H=4", "0.85"),
     ("FetchPushBlock", "MPQ, H = 10 (success; caption convention)", "fig2_fetch30", "mpq H=10", "above MPPI at H = 64"),
     ("", "MPPI, H = 10 (success; caption convention)", "fig2_fetch30", "mppi H=10", ""),
-    ("FrankaDrawerOpen", "MPPI, H = 10 (success; caption convention)", "fig2_franka3", "mppi H=10", "below MPQ-REAL's 0.53"),
+    ("FrankaDrawerOpen", "MPPI, H = 10 (success; caption convention)", "fig2_franka3", "mppi H=10", "under a fifth of MPQ"),
     ("", "MPQ, H = 10, 10 episodes (success; caption convention)", "fig2_franka3", "mpq H=10", "0.53 after 200"),
 ]
 
