@@ -286,3 +286,27 @@ def test_the_policy_plans_as_sb3_calls_it(model_class, n_envs):
         assert got.shape == (n_envs, 1)
         np.testing.assert_array_equal(expected, got)
     assert state[0].shape == (n_envs, model.planner.horizon, 1)
+
+
+def test_fixed_start_evaluation_keeps_the_best_model(tmp_path):
+    """The paper's protocol as an SB3 callback: the same seeded starts at every evaluation (before training, then
+    every eval_freq steps), logged, and the best model (success, then cost) saved."""
+    from sb3_mpq.callbacks import FixedStartEvalCallback
+
+    callback = FixedStartEvalCallback(
+        gym.make(ENV_ID), seeds=2, eval_freq=200, best_model_save_path=str(tmp_path), log_path=str(tmp_path)
+    )
+    model = MPQ("MlpPolicy", ENV_ID, seed=0, **SMALL)
+    model.set_logger(configure(str(tmp_path), ["csv"]))
+    model.learn(400, callback=callback)
+    log = np.load(tmp_path / "evaluations.npz")
+    assert log["timesteps"].tolist() == [0, 200, 400] and log["seeds"].tolist() == [1000, 1001]
+    costs = log["costs"].mean(axis=1)
+    assert callback.best == (int(log["timesteps"][costs.argmin()]), 0.0, pytest.approx(costs.min()))
+    assert model.logger.name_to_value["eval/mean_cost"] == pytest.approx(costs[-1])
+    best = MPQ.load(tmp_path / "best_model")
+    assert best.num_timesteps == callback.best[0]
+    replay = evaluate_cost_traces(best, gym.make(ENV_ID), [1000, 1001])[0].sum(axis=1)
+    assert replay.shape == (2,) and np.isfinite(replay).all()
+    with pytest.raises(ValueError, match="eval_env=.* or its registered id"):
+        FixedStartEvalCallback()

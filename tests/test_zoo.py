@@ -246,3 +246,16 @@ def test_zoo_optimize_records_trials_in_an_rdb_storage(tmp_path, monkeypatch, al
     assert [trial.state for trial in trials] == [optuna.trial.TrialState.COMPLETE] * 2
     searched = {"temperature", "noise_cov", "step_size", "n_iters"} | ({"horizon"} if algo != "softq" else set())
     assert all(searched <= set(trial.params) for trial in trials)
+
+
+def test_the_fixed_start_evaluation_runs_from_a_zoo_hyperparameters_file(tmp_path):
+    from sb3_mpq import zoo
+
+    config = tmp_path / "mpq.yml"
+    config.write_text(
+        f"{ENV_ID}:\n  n_timesteps: 200\n  policy: MlpPolicy\n  horizon: 4\n  n_samples: 8\n  learning_starts: 50\n"
+        "  callback:\n    - sb3_mpq.callbacks.FixedStartEvalCallback:\n"
+        f"        env_id: {ENV_ID}\n        seeds: 1\n        eval_freq: 100\n        log_path: {tmp_path / 'fixed'}\n"
+    )
+    zoo.main(["train", "--algo", "mpq", "--env", ENV_ID, "-f", str(tmp_path / "logs"), "--seed", "0", "-conf", str(config)])
+    assert np.load(tmp_path / "fixed" / "evaluations.npz")["timesteps"].tolist() == [0, 100, 200]
