@@ -334,7 +334,7 @@ README_ROWS = [
     ("PendulumSwingup", "MPQ, H = 8, biased model (cost)", "demo", "MPQ H=8 (biased model)", "below MPPI at the same H"),
     ("", "MPPI, H = 8, biased model (cost)", "demo", "MPPI H=8 (biased model)", ""),
     ("", "MPPI, H = 32, true model (cost)", "demo", "MPPI H=32 (true dynamics)", ""),
-    ("BallInCupSparse", "MPQ-REAL, H = 4 (success; 1 seed, 300 episodes)", "t2_bic_dt05", "mpq H=4", "0.85"),
+    ("BallInCupSparse", "MPQ-REAL, H = 4 (success; 300 episodes, clipped samples)", "t2_bic_dt05", "mpq H=4", "0.85"),
     ("FetchPushBlock", "MPQ, H = 10 (success; caption convention)", "fig2_fetch30", "mpq H=10", "above MPPI at H = 64"),
     ("", "MPPI, H = 10 (success; caption convention)", "fig2_fetch30", "mppi H=10", ""),
     ("FrankaDrawerOpen", "MPPI, H = 10 (success; caption convention)", "fig2_franka3", "mppi H=10", "under a fifth of MPQ"),
@@ -349,7 +349,11 @@ def readme_table() -> str:
             value = f"{mean(json.loads((RESULTS / 'demo' / 'results.json').read_text())['episode_costs'][label]):.1f}"
         else:
             summary = json.loads((RESULTS / name / "results.json").read_text())["summary"][label]
-            value = f"{summary['won'] / summary['test_episodes']:.2f} ({summary['won']} / {summary['test_episodes']})"
+            seeds = len(summary["cost"])
+            value = (
+                f"{summary['won'] / summary['test_episodes']:.2f} ({summary['won']} / {summary['test_episodes']}, "
+                f"{seeds} seed{'s' if seeds > 1 else ''})"
+            )
         lines.append(f"| {task} | {what} | {paper} | {value} |")
     return "\n".join(lines)
 
