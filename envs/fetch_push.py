@@ -228,15 +228,11 @@ class FetchPushBlockEnv(MujocoTaskEnv):
         ``{"block_mass": 1.0}``
     :param resample: when ``"biased"`` parameters are drawn: ``"reset"`` or ``"step"`` (domain randomization)
     :param render_mode: ``"rgb_array"`` or None
-    :param redraw_fraction: for the planner's model (:meth:`make_model`) under ``"biased"`` dynamics, the fraction
-        of each planning call's parameter draws that are new: 1 (the default) a fresh draw for every rollout; less
-        reuses earlier draws, picked at random, and saves their ``mj_setConst`` (:class:`mpq_envs.parameters.ModelPool`)
+    :param redraw_fraction: the planner's model's share of new parameter draws per call (:class:`MujocoTaskEnv`)
     :param model_substeps: physics steps per env step of the planner's model (:meth:`make_model`; the env itself always
         runs gymnasium-robotics' 20): fewer make a coarser, cheaper model of the same 0.04 s steps
-    :param bias_convention: how Table 1's bias and sigma give the biased range, for the env and its model:
-        ``"code"`` (the default, the authors' code: mean (1 + bias) x true, uniform within mean x (1 +- sigma)) or
-        ``"caption"`` (the caption read literally: mean bias x true, range +-sigma x true about it), see
-        :func:`mpq_envs.parameters.scaled_range`
+    :param bias_convention: how Table 1's bias and sigma give the biased range, for the env and its model: ``"code"``
+        (the default, the authors') or ``"caption"`` (:func:`mpq_envs.parameters.scaled_range`)
     """
 
     model_class = FetchPushModel

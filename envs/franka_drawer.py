@@ -233,15 +233,11 @@ class FrankaDrawerOpenEnv(MujocoTaskEnv):
     :param render_mode: ``"rgb_array"`` or None
     :param start_noise: half-width (rad) of the uniform draw of each arm joint about the pose facing the drawer at
         every reset; larger values start the hand farther from the handle (a harder task)
-    :param redraw_fraction: for the planner's model (:meth:`make_model`) under ``"biased"`` dynamics, the fraction
-        of each planning call's parameter draws that are new: 1 (the default) a fresh draw for every rollout; less
-        reuses earlier draws, picked at random, and saves their ``mj_setConst`` (:class:`mpq_envs.parameters.ModelPool`)
+    :param redraw_fraction: the planner's model's share of new parameter draws per call (:class:`MujocoTaskEnv`)
     :param control_step: seconds per env step, a multiple of the 4 ms physics step (default 0.04: 100 steps per 4 s
         episode, which the env truncates itself); the planner's model steps the same
-    :param bias_convention: how Table 1's bias and sigma give the biased range, for the env and its model:
-        ``"code"`` (the default, the authors' code: mean (1 + bias) x true, uniform within mean x (1 +- sigma)) or
-        ``"caption"`` (the caption read literally: mean bias x true, range +-sigma x true about it), see
-        :func:`mpq_envs.parameters.scaled_range`
+    :param bias_convention: how Table 1's bias and sigma give the biased range, for the env and its model: ``"code"``
+        (the default, the authors') or ``"caption"`` (:func:`mpq_envs.parameters.scaled_range`)
     """
 
     model_class = FrankaDrawerModel

@@ -194,3 +194,8 @@ def test_zero_damping_and_friction_are_physical():
     env.reset(seed=0)
     _, reward, *_ = env.step(env.action_space.sample())
     assert np.isfinite(reward)
+
+
+def test_mppi_refuses_the_training_arguments_it_has_no_use_for():
+    with pytest.raises(TypeError, match=r"MPPI learns nothing: it takes no \['batch_size', 'learning_rate'\]"):
+        MPPI("MlpPolicy", ENV_ID, learning_rate=1e-3, batch_size=32)

@@ -2,7 +2,6 @@ from __future__ import annotations
 
 from typing import Any, ClassVar
 
-import torch as th
 from stable_baselines3.common.policies import BasePolicy
 from stable_baselines3.common.type_aliases import GymEnv
 
@@ -37,58 +36,32 @@ class MPPI(MPQ):
     :param tensorboard_log: tensorboard log folder (None: no logging)
     :param verbose: 0 no output, 1 info, 2 debug
     :param seed: seed of the planner's noise and the model's parameter draws
-    :param device: torch device of the unused Q-network
+    :param device: torch device (nothing runs on it: MPPI has no network)
     :param _init_setup_model: build the planner at creation
     """
 
     policy_aliases: ClassVar[dict[str, type[BasePolicy]]] = {"MlpPolicy": PlanningPolicy, "MultiInputPolicy": PlanningPolicy}
 
-    def __init__(
-        self,
-        policy: str | type[PlanningPolicy],
-        env: GymEnv | str,
-        model_env: str | None = None,
-        model_env_kwargs: dict[str, Any] | None = None,
-        horizon: int | None = None,
-        n_samples: int | None = None,
-        noise_cov: float | list[float] | None = None,
-        temperature: float | None = None,
-        step_size: float | None = None,
-        gamma: float | None = None,
-        n_iters: int = 1,
-        noise_smoothing: float = 0.0,
-        planner_kwargs: dict[str, Any] | None = None,
-        stats_window_size: int = 100,
-        tensorboard_log: str | None = None,
-        verbose: int = 0,
-        seed: int | None = None,
-        device: th.device | str = "auto",
-        _init_setup_model: bool = True,
-    ):
+    # The arguments MPPI shares with MPQ; the training ones (learning_rate, batch_size, ...) it does not take.
+    ARGUMENTS: ClassVar[tuple[str, ...]] = (
+        "model_env", "model_env_kwargs", "horizon", "n_samples", "noise_cov", "temperature", "step_size", "gamma",
+        "n_iters", "noise_smoothing", "planner_kwargs", "stats_window_size", "tensorboard_log", "verbose", "seed",
+        "device", "_init_setup_model",
+    )  # fmt: skip
+
+    def __init__(self, policy: str | type[PlanningPolicy], env: GymEnv | str, n_iters: int = 1, **kwargs: Any):
+        unknown = sorted(set(kwargs) - set(self.ARGUMENTS))
+        if unknown:
+            raise TypeError(f"MPPI learns nothing: it takes no {unknown}; its arguments are {list(self.ARGUMENTS)}")
         super().__init__(
             policy,
             env,
-            model_env=model_env,
-            model_env_kwargs=model_env_kwargs,
-            horizon=horizon,
-            n_samples=n_samples,
-            noise_cov=noise_cov,
-            temperature=temperature,
-            step_size=step_size,
-            gamma=gamma,
             n_iters=n_iters,
-            noise_smoothing=noise_smoothing,
-            planner_kwargs=planner_kwargs,
             buffer_size=1,  # transitions are never replayed
             learning_starts=0,
             train_freq=1,  # learn(n) then takes exactly n steps (an episode-based schedule would finish the episode)
             gradient_steps=0,
-            stats_window_size=stats_window_size,
-            tensorboard_log=tensorboard_log,
-            verbose=verbose,
-            seed=seed,
-            device=device,
-            _init_setup_model=_init_setup_model,
+            **kwargs,
         )
 
     def _get_torch_save_params(self) -> tuple[list[str], list[str]]:
