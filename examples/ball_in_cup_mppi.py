@@ -16,7 +16,7 @@ import gymnasium as gym
 
 import mpq_envs  # noqa: F401
 from sb3_mpq import MPPI
-from sb3_mpq.evaluation import evaluate_episodes
+from sb3_mpq.evaluation import evaluate_records
 
 ENV_ID = "MPQ/BallInCupSparse-v0"
 
@@ -31,7 +31,8 @@ def main() -> None:
     for config in args.config:
         start = time.perf_counter()
         agent = MPPI("MlpPolicy", ENV_ID, seed=args.seed, **json.loads(config))
-        costs, successes = evaluate_episodes(agent, env, range(1000, 1000 + args.episodes))
+        records = evaluate_records(agent, env, range(1000, 1000 + args.episodes))
+        costs, successes = records.costs, records.successes
         print(
             f"{config:<90} success {successes.mean():.2f}  mean cost {costs.mean():6.1f}  "
             f"({time.perf_counter() - start:.0f} s)",

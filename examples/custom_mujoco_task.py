@@ -36,7 +36,7 @@ from mpq_envs.mujoco_model import MujocoModel, get_state, qpos_index, qvel_index
 from mpq_envs.parameters import EnvDynamics, Parameter
 from mpq_envs.pendulum import pendulum_cost, pendulum_features
 from sb3_mpq import MPPI, MPQ
-from sb3_mpq.evaluation import evaluate_on_seeds
+from sb3_mpq.evaluation import evaluate_records
 
 ENV_ID = "Custom/MujocoPendulum-v0"
 FRAME_SKIP = 2  # physics steps of 0.025 s per env step of 0.05 s: 200 steps are a 10 s episode
@@ -206,9 +206,9 @@ def main(argv: list[str] | None = None) -> dict[str, list[float]]:
         )
         mpq.learn(args.timesteps, progress_bar=True)
         wall_s = time.perf_counter() - start
-        costs["mpq"].append(float(evaluate_on_seeds(mpq, gym.make(ENV_ID), eval_seeds).mean()))
+        costs["mpq"].append(float(evaluate_records(mpq, gym.make(ENV_ID), eval_seeds).costs.mean()))
         mppi = MPPI("MlpPolicy", gym.make(ENV_ID), **planner, seed=seed)
-        costs["mppi"].append(float(evaluate_on_seeds(mppi, gym.make(ENV_ID), eval_seeds).mean()))
+        costs["mppi"].append(float(evaluate_records(mppi, gym.make(ENV_ID), eval_seeds).costs.mean()))
         print(
             f"seed {seed}: MPQ {costs['mpq'][-1]:.1f} after {args.timesteps} steps ({wall_s:.0f} s), "
             f"MPPI {costs['mppi'][-1]:.1f}"

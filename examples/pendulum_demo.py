@@ -29,14 +29,14 @@ from stable_baselines3.common.monitor import Monitor  # noqa: E402
 
 import mpq_envs  # noqa: E402, F401  (registers MPQ/PendulumSwingup-v0)
 from sb3_mpq import MPPI, MPQ  # noqa: E402
-from sb3_mpq.evaluation import evaluate_on_seeds  # noqa: E402
+from sb3_mpq.evaluation import evaluate_records  # noqa: E402
 
 ENV_ID = "MPQ/PendulumSwingup-v0"
 
 
 def evaluate(agent, n_episodes: int) -> np.ndarray:
     """Episode costs on the real pendulum from the start states of seeds 1000, 1001, ..."""
-    return evaluate_on_seeds(agent, gym.make(ENV_ID), range(1000, 1000 + n_episodes), progress=True)
+    return evaluate_records(agent, gym.make(ENV_ID), range(1000, 1000 + n_episodes), progress=True).costs
 
 
 def main() -> None:

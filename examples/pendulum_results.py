@@ -35,7 +35,7 @@ from stable_baselines3.common.callbacks import BaseCallback  # noqa: E402
 
 import mpq_envs  # noqa: E402, F401
 from sb3_mpq import MPPI, MPQ  # noqa: E402
-from sb3_mpq.evaluation import discounted_costs, evaluate_cost_traces  # noqa: E402
+from sb3_mpq.evaluation import discounted_costs, evaluate_records  # noqa: E402
 
 ENV_ID = "MPQ/PendulumSwingup-v0"
 GAMMA = 0.9  # the planners' discount (the paper's Table 3), for the discounted episode costs
@@ -58,7 +58,7 @@ class SeededEvalCallback(BaseCallback):
         self.start = time.perf_counter()
 
     def evaluate(self) -> None:
-        self.last_traces, _ = evaluate_cost_traces(self.model, self.eval_env, self.eval_seeds)
+        self.last_traces = evaluate_records(self.model, self.eval_env, self.eval_seeds).traces
         self.curve.append((self.num_timesteps, float(self.last_traces.sum(1).mean()), time.perf_counter() - self.start))
 
     def _on_training_start(self) -> None:
@@ -107,7 +107,7 @@ def main() -> None:
             ("mppi_h32_true", dict(horizon=32, model_env_kwargs={"dynamics": "true"})),
         ]:
             agent = MPPI("MlpPolicy", ENV_ID, seed=seed, **kwargs)
-            traces, _ = evaluate_cost_traces(agent, gym.make(ENV_ID), eval_seeds)
+            traces = evaluate_records(agent, gym.make(ENV_ID), eval_seeds).traces
             runs[name][seed] = float(traces.sum(1).mean())
             final_traces[name].append(traces)
 

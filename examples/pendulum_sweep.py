@@ -26,7 +26,7 @@ from stable_baselines3.common.utils import LinearSchedule
 
 import mpq_envs  # noqa: F401
 from sb3_mpq import MPQ
-from sb3_mpq.evaluation import evaluate_on_seeds
+from sb3_mpq.evaluation import evaluate_records
 
 ENV_ID = "MPQ/PendulumSwingup-v0"
 TEST_SEED, VALIDATION_SEED = 1000, 3000
@@ -65,7 +65,7 @@ def main(argv: list[str] | None = None) -> None:
     validation_seeds = range(VALIDATION_SEED, VALIDATION_SEED + args.validation_episodes)
 
     def validate(agent: MPQ) -> float:
-        return float(evaluate_on_seeds(agent, validation_env, validation_seeds).mean())
+        return float(evaluate_records(agent, validation_env, validation_seeds).costs.mean())
 
     for config in args.config:
         costs, best_costs, best_steps = [], [], []
@@ -76,10 +76,10 @@ def main(argv: list[str] | None = None) -> None:
             model = MPQ("MlpPolicy", ENV_ID, seed=seed, **kwargs)
             validation = BestValidation(validate, args.validate_every) if args.validate_every else None
             model.learn(args.timesteps, callback=validation)
-            costs.append(float(evaluate_on_seeds(model, env, test_seeds).mean()))
+            costs.append(float(evaluate_records(model, env, test_seeds).costs.mean()))
             if validation is not None and validation.best_policy is not None:
                 model.policy.load_state_dict(validation.best_policy)
-                best_costs.append(float(evaluate_on_seeds(model, env, test_seeds).mean()))
+                best_costs.append(float(evaluate_records(model, env, test_seeds).costs.mean()))
                 best_steps.append(validation.best_step)
         print(f"{config:<60} per seed {np.round(costs, 1).tolist()}  mean {np.mean(costs):.1f}", flush=True)
         if best_costs:

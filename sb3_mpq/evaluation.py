@@ -61,26 +61,7 @@ def evaluate_records(agent: Any, env: gym.Env, seeds: Sequence[int], progress: b
     return EpisodeRecords(padded, successes, first_success, start_infos)
 
 
-def evaluate_cost_traces(
-    agent: Any, env: gym.Env, seeds: Sequence[int], progress: bool = False
-) -> tuple[np.ndarray, np.ndarray]:
-    """Per-step costs (n_episodes, longest episode) and successes of :func:`evaluate_records`."""
-    records = evaluate_records(agent, env, seeds, progress)
-    return records.traces, records.successes
-
-
 def discounted_costs(traces: np.ndarray, gamma: float) -> np.ndarray:
     """Discounted episode costs sum_t gamma^t c_t (n_episodes,) of per-step costs (n_episodes, T): the objective the
     planner and the Q-function optimize, where the episode cost is the undiscounted sum."""
     return traces @ gamma ** np.arange(traces.shape[1])
-
-
-def evaluate_episodes(agent: Any, env: gym.Env, seeds: Sequence[int], progress: bool = False) -> tuple[np.ndarray, np.ndarray]:
-    """Episode costs (the summed costs of :func:`evaluate_cost_traces`) and successes."""
-    traces, successes = evaluate_cost_traces(agent, env, seeds, progress)
-    return traces.sum(axis=1), successes
-
-
-def evaluate_on_seeds(agent: Any, env: gym.Env, seeds: Sequence[int], progress: bool = False) -> np.ndarray:
-    """Episode costs of :func:`evaluate_episodes`."""
-    return evaluate_episodes(agent, env, seeds, progress)[0]

@@ -12,7 +12,7 @@ from stable_baselines3.common.logger import configure
 
 import mpq_envs  # noqa: F401
 from sb3_mpq import MPPI, MPQ, SoftQ
-from sb3_mpq.evaluation import discounted_costs, evaluate_cost_traces
+from sb3_mpq.evaluation import discounted_costs, evaluate_records
 from sb3_mpq.planner import PlanResult
 
 ENV_ID = "MPQ/PendulumSwingup-v0"
@@ -237,7 +237,8 @@ def test_cost_traces_are_the_rewards_of_the_episodes():
 
     env = RecordRewards(gym.make(ENV_ID, max_episode_steps=12))
     env.rewards = []
-    traces, successes = evaluate_cost_traces(MPPI("MlpPolicy", ENV_ID, horizon=4, seed=0), env, [5, 6])
+    records = evaluate_records(MPPI("MlpPolicy", ENV_ID, horizon=4, seed=0), env, [5, 6])
+    traces, successes = records.traces, records.successes
     assert traces.shape == (2, 12) and not successes.any()
     np.testing.assert_array_equal(traces, -np.array(env.rewards))
     np.testing.assert_allclose(discounted_costs(traces, 1.0), traces.sum(axis=1))
@@ -306,7 +307,7 @@ def test_fixed_start_evaluation_keeps_the_best_model(tmp_path):
     assert model.logger.name_to_value["eval/mean_cost"] == pytest.approx(costs[-1])
     best = MPQ.load(tmp_path / "best_model")
     assert best.num_timesteps == callback.best[0]
-    replay = evaluate_cost_traces(best, gym.make(ENV_ID), [1000, 1001])[0].sum(axis=1)
+    replay = evaluate_records(best, gym.make(ENV_ID), [1000, 1001]).costs
     assert replay.shape == (2,) and np.isfinite(replay).all()
     with pytest.raises(ValueError, match="eval_env=.* or its registered id"):
         FixedStartEvalCallback()

@@ -8,11 +8,11 @@ import gymnasium as gym
 import numpy as np
 
 import mpq_envs  # noqa: F401  (registers MPQ/FetchPushBlock-v0)
-from sb3_mpq.evaluation import evaluate_episodes
+from sb3_mpq.evaluation import evaluate_records
 
 
 class ZeroActions:
-    """An agent for :func:`evaluate_episodes` that always does nothing."""
+    """An agent for :func:`~sb3_mpq.evaluation.evaluate_records` that always does nothing."""
 
     def __init__(self, action_space: gym.spaces.Box):
         self.action = np.zeros(action_space.shape, dtype=action_space.dtype)
@@ -24,7 +24,8 @@ class ZeroActions:
 if __name__ == "__main__":
     env = gym.make("MPQ/FetchPushBlock-v0")
     for name, seeds in (("test", range(2000, 2020)), ("evaluation", range(1000, 1005))):
-        episode_costs, successes = evaluate_episodes(ZeroActions(env.action_space), env, seeds)
+        records = evaluate_records(ZeroActions(env.action_space), env, seeds)
+        episode_costs, successes = records.costs, records.successes
         costs = [round(float(cost), 2) for cost in episode_costs]
         won = [seed for seed, success in zip(seeds, successes, strict=True) if success]
         print(f"{name} starts {seeds.start}-{seeds.stop - 1}: won {won}; costs {costs}")

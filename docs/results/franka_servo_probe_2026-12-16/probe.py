@@ -10,7 +10,7 @@ import torch
 import mpq_envs  # noqa
 import mpq_envs.franka_drawer as fd
 from sb3_mpq import MPPI
-from sb3_mpq.evaluation import evaluate_episodes
+from sb3_mpq.evaluation import evaluate_records
 
 scale, dynamics, n = float(sys.argv[1]), sys.argv[2], int(sys.argv[3])
 torch.set_num_threads(1)
@@ -30,7 +30,8 @@ env = gym.make("MPQ/FrankaDrawerOpen-v0")
 agent = MPPI("MlpPolicy", "MPQ/FrankaDrawerOpen-v0", seed=0, model_env_kwargs={"dynamics": dynamics})
 assert agent.planner.model.model.actuator_gainprm[0, 0] == 80 * scale
 t = time.perf_counter()
-costs, won = evaluate_episodes(agent, env, range(2000, 2000 + n))
+records = evaluate_records(agent, env, range(2000, 2000 + n))
+costs, won = records.costs, records.successes
 print(
     json.dumps(
         {
