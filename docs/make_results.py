@@ -206,10 +206,31 @@ SECTIONS = [
         figure="pendulum_fig2.png",
     ),
     Section(
+        "BallInCupSparse: Table 2 at the defaults, MPQ-REAL (seeds 0 and 1 of 3)",
+        "MPQ at H = 4 at the task's defaults (0.05 s a step, unclipped samples) trained on the real system for the "
+        "paper's 350 episodes, tested with its final model on 100 held-out starts per seed. About half of its wins "
+        "are swing-up catches, and it wins from below the cup's rim as often as from above. Seed 2, MPQ-DR, H = 1 "
+        "and MPPI at H = 4: in progress.",
+        XEON + ", 2026-12-18",
+        [],
+        files=["t2_bic"],
+        paper={"mpq H=4": "0.85 (MPQ-REAL, 350 episodes)"},
+        figure="ballincup_t2.png",
+    ),
+    Section(
+        "BallInCupSparse: the validation curves of those runs",
+        "Success on the 40 validation starts (seeds 1000-1039) every 25 episodes: learned within 75 episodes and kept "
+        "to episode 350 on both seeds, no collapse.",
+        XEON + ", 2026-12-18",
+        ["# the runs above"],
+        files=["t2_bic"],
+        table="curves",
+    ),
+    Section(
         "BallInCupSparse: Table 2 at 0.05 s, MPQ-REAL, the paper's equations (seed 0)",
         "MPQ at H = 4 trained on the real system for 300 of the paper's 350 episodes with clipped samples (the paper's "
         "equations; the task's default is now unclipped samples, below), tested on 100 held-out starts with its final "
-        "model. Most wins are swing-up catches. Three seeds at the defaults, with MPQ-DR, H = 1 and MPPI: in progress.",
+        "model. Most wins are swing-up catches. The runs at the defaults are above.",
         XEON + ", 2026-12-17/18",
         [],
         files=["t2_bic_dt05"],
@@ -334,7 +355,7 @@ README_ROWS = [
     ("PendulumSwingup", "MPQ, H = 8, biased model (cost)", "demo", "MPQ H=8 (biased model)", "below MPPI at the same H"),
     ("", "MPPI, H = 8, biased model (cost)", "demo", "MPPI H=8 (biased model)", ""),
     ("", "MPPI, H = 32, true model (cost)", "demo", "MPPI H=32 (true dynamics)", ""),
-    ("BallInCupSparse", "MPQ-REAL, H = 4 (success; 300 episodes, clipped samples)", "t2_bic_dt05", "mpq H=4", "0.85"),
+    ("BallInCupSparse", "MPQ-REAL, H = 4 (success; 350 episodes)", "t2_bic", "mpq H=4", "0.85"),
     ("FetchPushBlock", "MPQ, H = 10 (success; caption convention)", "fig2_fetch30", "mpq H=10", "above MPPI at H = 64"),
     ("", "MPPI, H = 10 (success; caption convention)", "fig2_fetch30", "mppi H=10", ""),
     ("FrankaDrawerOpen", "MPPI, H = 10 (success; caption convention)", "fig2_franka3", "mppi H=10", "under a fifth of MPQ"),
