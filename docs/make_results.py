@@ -206,14 +206,16 @@ SECTIONS = [
         figure="pendulum_fig2.png",
     ),
     Section(
-        "BallInCupSparse: Table 2 at the defaults, MPQ-REAL (seeds 0 and 1 of 3)",
+        "BallInCupSparse: Table 2 at the defaults, MPQ-REAL (seeds 0 and 1 of 3) and MPPI",
         "MPQ at H = 4 at the task's defaults (0.05 s a step, unclipped samples) trained on the real system for the "
-        "paper's 350 episodes, tested with its final model on 100 held-out starts per seed. About half of its wins "
-        "are swing-up catches, and it wins from below the cup's rim as often as from above. Seed 2, MPQ-DR, H = 1 "
-        "and MPPI at H = 4: in progress.",
+        "paper's 350 episodes, tested with its final model on 100 held-out starts per seed; MPPI at the same H on the "
+        "same biased model, 3 planner seeds, on the same starts. About half of MPQ's wins are swing-up catches and it "
+        "wins from below the cup's rim as often as from above; MPPI catches no ball that needs a swing. Seed 2, MPQ-DR "
+        "and H = 1: in progress.",
         XEON + ", 2026-12-18",
         [],
-        files=["t2_bic"],
+        files=["t2_bic", "t2_bic_mppi"],
+        file_labels={"t2_bic": "trained 350 episodes", "t2_bic_mppi": "nothing learned"},
         paper={"mpq H=4": "0.85 (MPQ-REAL, 350 episodes)"},
         figure="ballincup_t2.png",
     ),
@@ -356,6 +358,7 @@ README_ROWS = [
     ("", "MPPI, H = 8, biased model (cost)", "demo", "MPPI H=8 (biased model)", ""),
     ("", "MPPI, H = 32, true model (cost)", "demo", "MPPI H=32 (true dynamics)", ""),
     ("BallInCupSparse", "MPQ-REAL, H = 4 (success; 350 episodes)", "t2_bic", "mpq H=4", "0.85"),
+    ("", "MPPI, H = 4, biased model (success)", "t2_bic_mppi", "mppi H=4", ""),
     ("FetchPushBlock", "MPQ, H = 10 (success; caption convention)", "fig2_fetch30", "mpq H=10", "above MPPI at H = 64"),
     ("", "MPPI, H = 10 (success; caption convention)", "fig2_fetch30", "mppi H=10", ""),
     ("FrankaDrawerOpen", "MPPI, H = 10 (success; caption convention)", "fig2_franka3", "mppi H=10", "under a fifth of MPQ"),
