@@ -52,6 +52,7 @@ class Section:
     # Per file ("*": all), the entries of JSON flags that were defaults when it ran (see command_of)
     then: dict[str, dict[str, dict]] = field(default_factory=dict)
     file_labels: dict[str, str] = field(default_factory=dict)  # a first column telling the files' rows apart
+    wall_clock: bool = False  # a column of each run's seconds (the same machine and load only)
 
 
 FLAGS = [  # paper_experiments.py's flags in the order a command gives them, and their defaults (None: always given)
@@ -108,6 +109,7 @@ def summary_table(section: Section) -> list[str]:
     header += ["mean test cost (per seed)"]
     header += ["wins first caught after 0.5 s", "success from below the rim"] if catches_any else []
     header += ["the paper"] if section.paper else []
+    header += ["seconds per seed"] if section.wall_clock else []
     lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
     for file_label, label, summary, reports_success in rows:
         costs = summary["cost"]
@@ -129,6 +131,8 @@ def summary_table(section: Section) -> list[str]:
             )
         if section.paper:
             cells.append(section.paper.get(label, ""))
+        if section.wall_clock:
+            cells.append(f"{mean(summary['wall_s']):.0f}")
         lines.append("| " + " | ".join(cells) + " |")
     return lines
 
@@ -303,6 +307,19 @@ SECTIONS = [
         paper={"mpq H=10": "above MPPI at H = 64 within 30 episodes"},
         figure="fetch_fig2_30.png",
         then=CAPTION,
+    ),
+    Section(
+        "FetchPushBlock: a coarser planner model (`model_substeps`)",
+        "MPPI at H = 10 on the true parameters, 10 validation starts, with the planner's model at gymnasium-robotics' "
+        "20 physics steps per 0.04 s env step and at 10 and 5 longer ones (the env itself always runs 20). The same "
+        "starts are won at 10 substeps and all but two at 5, at the same mean cost, in half and a third of the time "
+        "(the last column): the option that can bring the paper's target budget within reach. The default stays 20 "
+        "until a training run at the paper's budget is measured with it.",
+        XEON + ", 2026-12-18, one core beside a training run",
+        [],
+        files=["fetch_substeps/s20", "fetch_substeps/s10", "fetch_substeps/s5"],
+        file_labels={f"fetch_substeps/s{n}": f"{n} substeps" for n in (20, 10, 5)},
+        wall_clock=True,
     ),
     Section(
         "FrankaDrawerOpen: Fig. 2 and Table 2 at H = 1 (caption convention)",
