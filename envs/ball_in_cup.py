@@ -184,7 +184,6 @@ class BallInCupSparseEnv(MujocoTaskEnv):
                 mujoco.mj_forward(self.model, self.data)
                 if self.data.ncon == 0:
                     break
-        self._elapsed_steps = 0
         state = get_state(self.model, self.data)
         return self._obs(), {
             "is_success": bool(self.layout.in_cup(state)),

@@ -291,7 +291,6 @@ class FrankaDrawerOpenEnv(MujocoTaskEnv):
         super().reset(seed=seed)
         self.parameters.draw(self.np_random)
         mujoco.mj_resetData(self.model, self.data)
-        self._elapsed_steps = 0
         self.data.ctrl[:] = joint_controls(np.zeros(len(ARM_JOINTS)))
         if options is not None and "state" in options:
             set_state(self.model, self.data, options["state"])

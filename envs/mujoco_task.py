@@ -91,6 +91,11 @@ class MujocoTaskEnv(gym.Env):
         self.metadata = {**self.metadata, "render_fps": round(1 / self.dt)}
         self._elapsed_steps = 0
 
+    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
+        """Seed the env's generator and restart the episode clock; a task then resets its physics."""
+        super().reset(seed=seed)
+        self._elapsed_steps = 0
+
     def count_step(self) -> bool:
         """Count an env step of the episode; True (truncated) at its last."""
         self._elapsed_steps += 1
