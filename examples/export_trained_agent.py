@@ -22,6 +22,7 @@ import yaml
 
 import mpq_envs  # noqa: F401  (the MPQ/... ids the model's planner is rebuilt from)
 from sb3_mpq import MPQ
+from sb3_mpq.callbacks import ResumableCheckpoint
 
 ZOO_ALGO = {"mpq": "mpq", "mpq_dr": "mpq", "softq": "softq", "sac": "sac"}
 SETTINGS = ("horizon", "n_samples", "noise_cov", "temperature", "step_size", "gamma", "n_iters", "n_target_iters",
@@ -43,9 +44,11 @@ def export(out: Path, run_name: str, folder: Path) -> Path:
     results = json.loads((out / "results.json").read_text())
     run = json.loads((out / "runs" / f"{run_name}.json").read_text())
     args = results["args"]
-    model_path = out / "checkpoints" / run_name / "model.zip"  # the final model: the run's last checkpoint
-    if not model_path.is_file():
-        raise SystemExit(f"{model_path} is missing: only learning runs with their checkpoints can be exported")
+    checkpoints = ResumableCheckpoint(1, out / "checkpoints" / run_name, "model")
+    steps = checkpoints.latest()  # the final model: the run's last checkpoint
+    if steps is None:
+        raise SystemExit(f"{checkpoints.save_path} has no checkpoint: only learning runs with theirs can be exported")
+    model_path = checkpoints.model_path(steps)
     env_id, algo = args["env"], ZOO_ALGO[run["agent"]]
     env_name = env_id.replace("/", "-")
     model = MPQ.load(model_path, device="cpu") if algo != "sac" else None  # loads before anything is written

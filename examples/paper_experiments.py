@@ -33,11 +33,12 @@ starts (highest success, then lowest cost; saved when it is reached): ``best_val
 at one command on a six-core machine. Results are those of the runs made one after the other (seeded; the same
 numbers, ``tests/test_paper_experiments.py``); progress bars give way to each run's evaluation lines.
 
-Runs are resumable: each (agent, seed) is saved under ``--out`` when done and checkpointed (model, replay buffer,
-curve) every ``--checkpoint-every`` episodes and at its end; a rerun of the same command skips finished runs and
-continues interrupted ones, and a rerun with more ``--episodes`` trains finished runs on from their end (refusing
-those whose checkpoint is gone, e.g. result files copied in). Writes ``results.json`` and ``<experiment>.png`` to
-``--out``.
+Runs are resumable: each (agent, seed) is saved under ``--out`` when done and checkpointed every
+``--checkpoint-every`` episodes and at its end (model, replay buffer, evaluations and best model:
+``sb3_mpq.callbacks.ResumableCheckpoint``, SB3's ``CheckpointCallback`` made resumable); a rerun of the same command
+skips finished runs and continues interrupted ones, and a rerun with more ``--episodes`` trains finished runs on from
+their end (refusing those whose checkpoint is gone, e.g. result files copied in). Writes ``results.json`` and
+``<experiment>.png`` to ``--out``.
 """
 
 from __future__ import annotations
@@ -49,7 +50,6 @@ import os
 import platform
 import time
 from concurrent.futures import ProcessPoolExecutor
-from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -62,11 +62,11 @@ import numpy as np  # noqa: E402
 import torch  # noqa: E402
 from gymnasium.wrappers import FilterObservation, FlattenObservation  # noqa: E402
 from stable_baselines3 import SAC  # noqa: E402
-from stable_baselines3.common.callbacks import BaseCallback  # noqa: E402
 
 import mpq_envs  # noqa: E402, F401
 from mpq_envs.mujoco_model import PER_EPISODE_SCHEDULE, usable_cores  # noqa: E402
 from sb3_mpq import MPPI, MPQ, SoftQ  # noqa: E402
+from sb3_mpq.callbacks import FixedStartEvalCallback, ResumableCheckpoint  # noqa: E402
 from sb3_mpq.defaults import task_settings  # noqa: E402
 from sb3_mpq.evaluation import EpisodeRecords, evaluate_records  # noqa: E402
 
@@ -79,84 +79,56 @@ def features_only(env: gym.Env) -> gym.Env:
     return FlattenObservation(FilterObservation(env, ["observation"]))
 
 
-class Curve(BaseCallback):
-    """Evaluates every ``eval_every`` episodes on fixed start states and checkpoints; the curve holds
-    (episodes, success rate, mean cost, training wall-clock seconds). ``train_success`` records each training
-    episode's ``info["is_success"]`` at its end (NaN where the env reports none): on a sparse task a handful of fixed
-    evaluation starts can stay flat while the training episodes show the learning. The evaluation at episode k
-    comes before the gradient steps that follow episode k; the final test, after the last ones."""
+class Protocol(FixedStartEvalCallback):
+    """One run's evaluations on the fixed validation starts, with its best model kept (the library's callback), and
+    what its result file keeps besides: each training episode's ``info["is_success"]`` at its end (NaN where the env
+    reports none; on a sparse task a handful of fixed starts can stay flat while the training episodes show the
+    learning) and the training wall clock at each evaluation. The evaluation at episode k comes before the gradient
+    steps that follow episode k; the final test, after the last ones."""
 
-    def __init__(self, run: Run, progress: Progress):
-        super().__init__()
-        self.run, self.progress, self.wall_offset = run, progress, progress.wall_s
-        self.start = time.perf_counter()
-        self.checkpointed = len(progress.train_success)  # the episodes of the checkpoint resumed from, if any
-
-    @property
-    def episodes(self) -> int:
-        return self.num_timesteps // self.run.episode_steps
-
-    def at_episode_end(self, every: int) -> bool:
-        return self.num_timesteps % self.run.episode_steps == 0 and self.episodes % every == 0
+    def __init__(self, run: Run):
+        every = run.args.eval_every * run.episode_steps
+        super().__init__(run.eval_env, run.eval_seeds, every, best_model_save_path=run.checkpoint_dir / "best")
+        self.run = run
+        self.train_success: list[float] = []
+        self.eval_wall_s: list[float] = []  # training wall clock at each evaluation
+        self.wall_offset, self.start = 0.0, time.perf_counter()
 
     def wall_s(self) -> float:
         return self.wall_offset + time.perf_counter() - self.start
 
-    def evaluate(self) -> None:
-        episodes = self.episodes
-        curve = self.progress.curve
-        if curve and curve[-1][0] == episodes:
-            return
-        records = self.run.evaluate(self.model, self.run.eval_seeds)
-        success, cost = float(records.successes.mean()), float(records.costs.mean())
-        curve.append((episodes, success, cost, self.wall_s()))
-        self.progress.evaluations.append({"episode": episodes, **episode_fields(records)})
-        if self.progress.improves_on_best(success, cost):
-            self.run.save_best(self.model, episodes)
-            self.progress.best = [episodes, success, cost]
-        print(f"  {self.run.name}: episode {episodes}: success {success:.2f}, cost {cost:.2f}", flush=True)
+    def evaluate(self) -> EpisodeRecords:
+        records = super().evaluate()
+        self.eval_wall_s.append(self.wall_s())
+        episode = self.num_timesteps // self.run.episode_steps
+        print(f"  {self.run.name}: episode {episode}: success {records.successes.mean():.2f}, "
+              f"cost {records.costs.mean():.2f}", flush=True)  # fmt: skip
+        return records
+
+    def curve(self) -> list[tuple[int, float, float, float]]:
+        """(episodes, success rate, mean cost, training wall-clock seconds) per evaluation."""
+        return [
+            (steps // self.run.episode_steps, float(records.successes.mean()), float(records.costs.mean()), wall_s)
+            for (steps, records), wall_s in zip(self.history, self.eval_wall_s, strict=True)
+        ]
+
+    def state_dict(self) -> dict[str, Any]:
+        return super().state_dict() | {"train_success": self.train_success, "eval_wall_s": self.eval_wall_s,
+                                       "wall_s": self.wall_s()}  # fmt: skip
+
+    def load_state_dict(self, state: dict[str, Any]) -> None:
+        super().load_state_dict(state)
+        self.train_success, self.eval_wall_s, self.wall_offset = state["train_success"], state["eval_wall_s"], state["wall_s"]
 
     def _on_training_start(self) -> None:
         self.start = time.perf_counter()
-        self.evaluate()
+        super()._on_training_start()
 
     def _on_step(self) -> bool:
         for done, info in zip(self.locals["dones"], self.locals["infos"], strict=True):
             if done:
-                self.progress.train_success.append(float(info.get("is_success", np.nan)))
-        if self.at_episode_end(self.run.args.eval_every):
-            self.evaluate()
-        return True
-
-    def _on_rollout_start(self) -> None:
-        # SB3 trains between rollouts, so a checkpoint here holds the gradient steps after the episode just ended,
-        # and a resumed run takes as many as one run straight through.
-        if self.at_episode_end(self.run.args.checkpoint_every):
-            self.checkpoint()
-
-    def checkpoint(self) -> None:
-        if self.episodes != self.checkpointed:
-            self.progress.wall_s = self.wall_s()
-            self.run.checkpoint(self.model, self.progress)
-            self.checkpointed = self.episodes
-
-
-@dataclass
-class Progress:
-    """What a run has measured so far: the evaluation curve, training-episode successes, training wall-clock, and
-    its best evaluation (episode, success, cost), chosen among the evaluations from episode ``best_from`` on (later
-    than 0 for a run resumed from a checkpoint of a version that kept no best model); ``evaluations``: each
-    evaluation's episodes (:func:`episode_fields`)."""
-
-    curve: list = field(default_factory=list)
-    train_success: list = field(default_factory=list)
-    wall_s: float = 0.0
-    best: list = field(default_factory=list)
-    best_from: int = 0
-    evaluations: list = field(default_factory=list)
-
-    def improves_on_best(self, success: float, cost: float) -> bool:
-        return not self.best or (success, -cost) > (self.best[1], -self.best[2])
+                self.train_success.append(float(info.get("is_success", np.nan)))
+        return super()._on_step()
 
 
 class Run:
@@ -172,14 +144,14 @@ class Run:
         self.test_seeds = range(args.test_seed, args.test_seed + args.test_episodes)
         self.result_path = args.out / "runs" / f"{self.name}.json"
         self.checkpoint_dir = args.out / "checkpoints" / self.name
+        self.eval_env = features_only(self.true_env) if agent == "sac" else self.true_env  # what the agent observes
 
     @staticmethod
     def name_of(agent: str, horizon: int | None, seed: int) -> str:
         return f"{agent}" + ("" if horizon is None else f"_h{horizon}") + f"_seed{seed}"
 
     def evaluate(self, agent: Any, seeds) -> EpisodeRecords:
-        env = features_only(self.true_env) if self.agent == "sac" else self.true_env
-        return evaluate_records(agent, env, seeds)
+        return evaluate_records(agent, self.eval_env, seeds)
 
     def planner_kwargs(self) -> dict[str, Any]:
         kwargs: dict[str, Any] = {} if self.horizon is None else {"horizon": self.horizon}
@@ -222,125 +194,89 @@ class Run:
         # The real system's env (its control step checked against the model's), the task's model env.
         return MPPI("MlpPolicy", self.true_env, model_env=args.env, seed=self.seed, **self.planner_kwargs())
 
-    @property
-    def has_checkpoint(self) -> bool:
-        return (self.checkpoint_dir / "curve.json").is_file()
+    def checkpoints(self, protocol: Protocol | None = None) -> ResumableCheckpoint:
+        """Every ``--checkpoint-every`` episodes: the model, its replay buffer and ``protocol``'s evaluations."""
+        every = self.args.checkpoint_every * self.episode_steps
+        return ResumableCheckpoint(every, self.checkpoint_dir, "model", [protocol] if protocol else [])
 
-    def checkpoint(self, model, progress: Progress) -> None:
-        self.checkpoint_dir.mkdir(parents=True, exist_ok=True)
-        model.save(self.checkpoint_dir / "model")
-        if hasattr(model, "replay_buffer"):
-            model.save_replay_buffer(self.checkpoint_dir / "replay_buffer")
-        (self.checkpoint_dir / "curve.json").write_text(json.dumps(asdict(progress)))
-        # The checkpoint names its best; models of earlier bests go. (Until the next checkpoint a later best is saved
-        # beside it, so that a run stopped in between resumes with its checkpoint's best model still there.)
-        for path in self.checkpoint_dir.glob("best_model_episode*.zip"):
-            if not progress.best or path.stem != self.best_model_path(progress.best[0]).name:
-                path.unlink()
-
-    def best_model_path(self, episode: int) -> Path:
-        return self.checkpoint_dir / f"best_model_episode{episode}"
-
-    def save_best(self, model, episode: int) -> None:
-        self.checkpoint_dir.mkdir(parents=True, exist_ok=True)  # the first evaluation comes before any checkpoint
-        model.save(self.best_model_path(episode))
-
-    def test_best(self, progress: Progress) -> dict[str, Any]:
+    def test_best(self, protocol: Protocol) -> dict[str, Any]:
         """The test of the model saved at the run's best evaluation (the paper's "best theta on validation")."""
-        episode, eval_success, eval_cost = progress.best
-        model = LEARNER_CLASSES[self.agent].load(self.best_model_path(episode), env=self.training_env())
+        steps, eval_success, eval_cost = protocol.best
+        model = LEARNER_CLASSES[self.agent].load(protocol.best_model_path, env=self.training_env())
         records = self.evaluate(model, self.test_seeds)
+        episode = steps // self.episode_steps
         print(f"  {self.name}: best evaluation at episode {episode}: test success {records.successes.mean():.2f}", flush=True)
         return {
             "episode": episode,
-            "chosen_from_episode": progress.best_from,
             "eval_success": eval_success,
             "eval_cost": eval_cost,
             "test_success": float(records.successes.mean()),
             "test_cost": float(records.costs.mean()),
-            **episode_fields(records, "test_"),
+            **records.fields("test_"),
         }
 
-    def resume(self) -> tuple[Any, Progress]:
-        """The checkpointed model and its progress, or a new model."""
-        if not self.has_checkpoint:
-            return self.build(), Progress()
-        saved = json.loads((self.checkpoint_dir / "curve.json").read_text())
-        model = LEARNER_CLASSES[self.agent].load(self.checkpoint_dir / "model", env=self.training_env())
-        model.load_replay_buffer(self.checkpoint_dir / "replay_buffer")
-        print(f"  {self.name}: resuming at {model.num_timesteps} steps", flush=True)
-        curve = [tuple(point) for point in saved["curve"]]
-        unrecorded = [np.nan] * (model.num_timesteps // self.episode_steps)  # checkpoints of older versions kept none
-        best_from = saved.get("best_from", model.num_timesteps // self.episode_steps + 1)  # older checkpoints: none
-        train_success = saved.get("train_success", unrecorded)
-        evaluations = saved.get("evaluations", [])
-        return model, Progress(curve, train_success, saved["wall_s"], saved.get("best", []), best_from, evaluations)
+    def learn(self) -> tuple[Any, Protocol]:
+        """Train to ``--episodes``, from the newest checkpoint if there is one."""
+        protocol = Protocol(self)
+        checkpoints = self.checkpoints(protocol)
+        model = checkpoints.resume(LEARNER_CLASSES[self.agent], self.training_env())
+        if model is None:
+            model = self.build()
+        else:
+            print(f"  {self.name}: resuming at {model.num_timesteps} steps", flush=True)
+        total = self.args.episodes * self.episode_steps
+        progress_bar = self.args.jobs == 1  # bars of runs side by side would overwrite each other
+        model.learn(total - model.num_timesteps, callback=[protocol, checkpoints], reset_num_timesteps=False,
+                    progress_bar=progress_bar)  # fmt: skip
+        if protocol.history[-1][0] != model.num_timesteps:  # --episodes not a multiple of --eval-every
+            protocol.evaluate()
+            checkpoints.save()
+        return model, protocol
 
     def run(self) -> dict[str, Any]:
         if self.result_path.is_file():
             result = json.loads(self.result_path.read_text())
-            trained = result.get("train_success")  # results of older versions kept none: finished as they are
-            if self.agent.startswith("mppi") or trained is None or len(trained) >= self.args.episodes:
+            trained = len(result["train_success"])
+            if self.agent.startswith("mppi") or trained >= self.args.episodes:
                 return result
-            if not self.has_checkpoint:
+            if self.checkpoints().latest() is None:
                 raise SystemExit(
-                    f"{self.result_path} has {len(trained)} training episodes and no checkpoint in {self.checkpoint_dir} "
-                    f"to train on from: ask for --episodes {len(trained)}, or delete it to train anew"
+                    f"{self.result_path} has {trained} training episodes and no checkpoint in {self.checkpoint_dir} "
+                    f"to train on from: ask for --episodes {trained}, or delete it to train anew"
                 )
         print(f"{self.name}", flush=True)
+        result = {"agent": self.agent, "seed": self.seed, "dt": getattr(self.true_env.unwrapped, "dt", None)}
         if self.agent.startswith("mppi"):  # nothing learned: one evaluation
             start = time.perf_counter()
             model = self.build()
             records = self.evaluate(model, self.test_seeds)
-            progress = Progress()
+            result |= {"curve": [], "train_success": [], "evaluations": []}
         else:
-            model, progress = self.resume()
-            callback = Curve(self, progress)
-            total = self.args.episodes * self.episode_steps
-            progress_bar = self.args.jobs == 1  # bars of runs side by side would overwrite each other
-            model.learn(total - model.num_timesteps, callback=callback, reset_num_timesteps=False, progress_bar=progress_bar)
-            callback.evaluate()
-            callback.checkpoint()  # the trained model, from which more --episodes continue
-            start = time.perf_counter() - callback.wall_s()
+            model, protocol = self.learn()
+            start = time.perf_counter() - protocol.wall_s()
             records = self.evaluate(model, self.test_seeds)
+            evaluations = [{"episode": steps // self.episode_steps, **saved.fields()} for steps, saved in protocol.history]
+            result |= {"curve": protocol.curve(), "train_success": protocol.train_success, "evaluations": evaluations}
         wall_s = time.perf_counter() - start  # training, evaluations and the final model's test
-        result = {
-            "agent": self.agent,
+        result |= {
             "horizon": self.horizon if self.horizon is not None else getattr(model, "horizon", None),
-            "seed": self.seed,
-            "curve": progress.curve,
-            "train_success": progress.train_success,
-            "evaluations": progress.evaluations,
-            "dt": getattr(self.true_env.unwrapped, "dt", None),
             "test_success": float(np.mean(records.successes)) if self.test_seeds else float("nan"),
             "test_cost": float(np.mean(records.costs)) if self.test_seeds else float("nan"),
             "test_episodes": len(records.successes),
-            **episode_fields(records, "test_"),  # per start state, in the order of the test seeds
+            **records.fields("test_"),  # per start state, in the order of the test seeds
             "gradient_steps": getattr(model, "_n_updates", 0),
             "wall_s": wall_s,
         }
-        if progress.best and self.test_seeds:
-            result["best_validation"] = self.test_best(progress)
+        if not self.agent.startswith("mppi") and self.test_seeds:
+            result["best_validation"] = self.test_best(protocol)
         self.result_path.parent.mkdir(parents=True, exist_ok=True)
         self.result_path.write_text(json.dumps(result))
         print(f"  {self.name}: test success {result['test_success']:.2f}, cost {result['test_cost']:.2f}", flush=True)
         return result
 
 
-def episode_fields(records: EpisodeRecords, prefix: str = "") -> dict[str, list]:
-    """Per-episode lists of a result file: successes, costs, first-success steps (-1: never) and the starts' boolean
-    reset flags (BallInCupSparse's ``ball_below_rim``), keys prefixed ``prefix`` (``"test_"``)."""
-    flags = {key for info in records.start_infos for key, value in info.items() if isinstance(value, bool)} - {"is_success"}
-    return {
-        f"{prefix}episode_successes": records.successes.tolist(),
-        f"{prefix}episode_costs": records.costs.tolist(),
-        f"{prefix}first_success_steps": records.first_success_steps.tolist(),
-        **{f"{prefix}start_{key}": [bool(info.get(key, False)) for info in records.start_infos] for key in sorted(flags)},
-    }
-
-
 def catch_report(episodes: dict[str, list], dt: float, prefix: str = "", late_s: float = 0.5) -> dict[str, float] | None:
-    """BallInCupSparse's swing-up metrics of one set of episodes (:func:`episode_fields`), None for other tasks:
+    """BallInCupSparse's swing-up metrics of one set of episodes (``EpisodeRecords.fields``), None for other tasks:
     the share of wins whose first catch comes after ``late_s`` seconds (a swing up, not a ball nudged in as it falls),
     the share of wins from starts with the ball below the cup's rim, and the success rate on those "swing" starts and
     on the others."""

@@ -1,9 +1,13 @@
-"""SB3 callbacks of the paper's protocol: evaluation on fixed, seeded start states, keeping the best model.
+"""SB3 callbacks of the paper's protocol: evaluation on fixed, seeded start states keeping the best model, and
+checkpoints that a stopped run resumes from with nothing lost.
 
-    from sb3_mpq.callbacks import FixedStartEvalCallback
-    callback = FixedStartEvalCallback(gym.make("MPQ/BallInCupSparse-v0"), seeds=range(1000, 1040), eval_freq=2000,
-                                      best_model_save_path="runs/best")
-    MPQ("MlpPolicy", "MPQ/BallInCupSparse-v0").learn(28_000, callback=callback)
+    from sb3_mpq.callbacks import FixedStartEvalCallback, ResumableCheckpoint
+    env = gym.make("MPQ/BallInCupSparse-v0")
+    evaluation = FixedStartEvalCallback(gym.make("MPQ/BallInCupSparse-v0"), seeds=range(1000, 1040), eval_freq=2000,
+                                        best_model_save_path="runs/best")
+    checkpoint = ResumableCheckpoint(2000, "runs/checkpoints", callbacks=[evaluation])
+    model = checkpoint.resume(MPQ, env) or MPQ("MlpPolicy", env)  # the newest checkpoint, if a run stopped
+    model.learn(28_000 - model.num_timesteps, callback=[evaluation, checkpoint], reset_num_timesteps=False)
 
 From rl-zoo3, in a hyperparameters file (the eval env is made from its id)::
 
@@ -16,13 +20,18 @@ From rl-zoo3, in a hyperparameters file (the eval env is made from its id)::
 
 from __future__ import annotations
 
+import json
 import os
-from collections.abc import Iterable
+import re
+import shutil
+from collections.abc import Iterable, Sequence
+from pathlib import Path
 from typing import Any
 
 import gymnasium as gym
 import numpy as np
-from stable_baselines3.common.callbacks import BaseCallback
+from stable_baselines3.common.base_class import BaseAlgorithm
+from stable_baselines3.common.callbacks import BaseCallback, CheckpointCallback
 
 from sb3_mpq.evaluation import EpisodeRecords, evaluate_records
 
@@ -34,6 +43,10 @@ class FixedStartEvalCallback(BaseCallback):
     log ``eval/success_rate``, ``eval/mean_cost`` and ``eval/first_success_step`` (the median, among episodes that
     succeeded), and save the model whenever it is the best so far (highest success rate, then lowest mean cost), as
     the paper's Algorithm 1 returns "the best theta on validation".
+
+    Evaluations fall where the model's ``num_timesteps`` reaches a multiple of ``eval_freq`` (per env), so a run
+    resumed with ``reset_num_timesteps=False`` keeps its schedule. :meth:`state_dict` / :meth:`load_state_dict` carry
+    the evaluations and the best so far across a resume (:class:`ResumableCheckpoint` does it).
 
     :param eval_env: the env to evaluate on (the real system), or None with ``env_id``
     :param seeds: the start states' seeds, or how many from :data:`VALIDATION_SEED` on
@@ -50,8 +63,8 @@ class FixedStartEvalCallback(BaseCallback):
         eval_env: gym.Env | None = None,
         seeds: Iterable[int] | int = 10,
         eval_freq: int = 1000,
-        best_model_save_path: str | None = None,
-        log_path: str | None = None,
+        best_model_save_path: str | os.PathLike | None = None,
+        log_path: str | os.PathLike | None = None,
         env_id: str | None = None,
         env_kwargs: dict[str, Any] | None = None,
         verbose: int = 0,
@@ -70,6 +83,10 @@ class FixedStartEvalCallback(BaseCallback):
         self.best: tuple[int, float, float] | None = None  # (timesteps, success rate, mean cost)
         self.history: list[tuple[int, EpisodeRecords]] = []
 
+    @property
+    def best_model_path(self) -> Path | None:
+        return None if self.best_model_save_path is None else Path(self.best_model_save_path) / "best_model.zip"
+
     def evaluate(self) -> EpisodeRecords:
         """One evaluation now: log it, keep the model if it is the best so far, and return its records."""
         records = evaluate_records(self.model, self.eval_env, self.seeds)
@@ -82,8 +99,8 @@ class FixedStartEvalCallback(BaseCallback):
             self.logger.record("eval/first_success_step", float(np.median(first)))
         if self.best is None or (success, -cost) > (self.best[1], -self.best[2]):
             self.best = (self.num_timesteps, success, cost)
-            if self.best_model_save_path is not None:
-                self.model.save(os.path.join(self.best_model_save_path, "best_model"))
+            if self.best_model_path is not None:
+                self.model.save(self.best_model_path)
         if self.log_path is not None:
             self._write_log()
         if self.verbose:
@@ -101,11 +118,141 @@ class FixedStartEvalCallback(BaseCallback):
             first_success_steps=np.stack([records.first_success_steps for _, records in self.history]),
         )
 
+    def state_dict(self) -> dict[str, Any]:
+        """The evaluations so far and the best (JSON-safe); the best model's file travels beside it
+        (:meth:`state_files`)."""
+        history = [{"timesteps": timesteps, **records.to_dict()} for timesteps, records in self.history]
+        return {"seeds": self.seeds, "best": self.best, "history": history}
+
+    def load_state_dict(self, state: dict[str, Any]) -> None:
+        if state["seeds"] != self.seeds:
+            raise ValueError(f"The saved evaluations are on seeds {state['seeds']}, this callback's on {self.seeds}")
+        self.best = None if state["best"] is None else tuple(state["best"])
+        self.history = [(saved["timesteps"], EpisodeRecords.from_dict(saved)) for saved in state["history"]]
+
+    def state_files(self) -> list[Path]:
+        """The files a checkpoint keeps with :meth:`state_dict`: the best model, as it was at the checkpoint."""
+        path = self.best_model_path
+        return [path] if path is not None and path.is_file() else []
+
+    def _init_callback(self) -> None:
+        if self.best_model_save_path is not None:
+            os.makedirs(self.best_model_save_path, exist_ok=True)
+
     def _on_training_start(self) -> None:
         if not self.history or self.history[-1][0] != self.num_timesteps:
             self.evaluate()
 
     def _on_step(self) -> bool:
-        if self.n_calls % self.eval_freq == 0:
+        if self.num_timesteps % (self.eval_freq * self.training_env.num_envs) == 0:
             self.evaluate()
         return True
+
+
+class ResumableCheckpoint(CheckpointCallback):
+    """SB3's ``CheckpointCallback`` for a run that stops and resumes with nothing lost: every ``save_freq`` env steps
+    of the model's ``num_timesteps`` it saves the model, its replay buffer, and the state of ``callbacks`` (those with
+    ``state_dict`` / ``load_state_dict`` / ``state_files``, e.g. :class:`FixedStartEvalCallback`'s evaluations and
+    best model), and removes the checkpoint before. :meth:`resume` loads the newest.
+
+    It saves when the next rollout starts, not at the step that reaches ``save_freq``: after the gradient steps that
+    step triggers, so a resumed run takes as many gradient steps as one run straight through (SB3 trains after each
+    rollout, and a model loaded before that training would skip it).
+
+    :param save_freq: env steps between checkpoints (of all envs together)
+    :param save_path: the checkpoints' folder
+    :param name_prefix: their file names' prefix
+    :param callbacks: callbacks whose state the checkpoint keeps
+    :param verbose: 2 prints each checkpoint's path
+    """
+
+    def __init__(
+        self,
+        save_freq: int,
+        save_path: str | os.PathLike,
+        name_prefix: str = "rl_model",
+        callbacks: Sequence[BaseCallback] = (),
+        verbose: int = 0,
+    ):
+        if isinstance(save_freq, bool) or not isinstance(save_freq, int) or save_freq < 1:
+            raise ValueError(f"save_freq (env steps between checkpoints) must be an integer >= 1, got {save_freq!r}")
+        # SB3's own saving runs on every call of its _on_step, which this class calls only when a checkpoint is due.
+        super().__init__(1, str(save_path), name_prefix, save_replay_buffer=True, verbose=verbose)
+        self.every, self.stateful = save_freq, list(callbacks)
+        self.saved_at = -1
+
+    def _on_step(self) -> bool:
+        return True
+
+    def _on_rollout_start(self) -> None:
+        if self.num_timesteps % self.every == 0 and self.num_timesteps not in (0, self.saved_at):
+            self.save()
+
+    def _on_training_end(self) -> None:
+        if self.num_timesteps != self.saved_at:
+            self.save()  # the trained model, from which a longer run continues
+
+    def save(self) -> Path:
+        """Checkpoint now; returns the state file's path."""
+        older = self._files()
+        super()._on_step()
+        state_path = self._path("state_", self.num_timesteps, "json")
+        files_dir = state_path.with_suffix("")
+        files_dir.mkdir(parents=True, exist_ok=True)
+        states = []
+        for callback in self.stateful:
+            files = []
+            for path in callback.state_files():
+                files.append([str(files_dir / f"{len(states)}_{path.name}"), str(path)])  # [the copy, the original]
+                shutil.copy(*reversed(files[-1]))
+            states.append({"state": callback.state_dict(), "files": files})
+        state_path.write_text(json.dumps({"num_timesteps": self.num_timesteps, "callbacks": states}))
+        kept = set(self._files(self.num_timesteps))
+        for path in older:  # after the new one is whole: a run stopped while saving keeps the one before
+            if path not in kept:
+                shutil.rmtree(path) if path.is_dir() else path.unlink()
+        self.saved_at = self.num_timesteps
+        return state_path
+
+    def _files(self, steps: int | None = None) -> list[Path]:
+        """This prefix's checkpoint files (those of ``steps`` env steps only, if given)."""
+        folder = Path(self.save_path)
+        number = r"\d+" if steps is None else str(steps)
+        pattern = re.compile(rf"{re.escape(self.name_prefix)}_(replay_buffer_|state_)?{number}_steps(\.\w+)?")
+        return sorted(p for p in folder.iterdir() if pattern.fullmatch(p.name)) if folder.is_dir() else []
+
+    def latest(self) -> int | None:
+        """The env steps of the newest whole checkpoint (its state file written last), None for none."""
+        states = [p for p in self._files() if p.name.startswith(f"{self.name_prefix}_state_") and p.suffix == ".json"]
+        return max((json.loads(p.read_text())["num_timesteps"] for p in states), default=None)
+
+    def model_path(self, steps: int) -> Path:
+        """The model file of the checkpoint at ``steps`` env steps."""
+        return self._path("", steps, "zip")
+
+    def _path(self, kind: str, steps: int, extension: str) -> Path:
+        """SB3's checkpoint file names (``CheckpointCallback._checkpoint_path``) at any ``steps``."""
+        return Path(self.save_path) / f"{self.name_prefix}_{kind}{steps}_steps.{extension}"
+
+    def resume(self, algo_class: type[BaseAlgorithm], env: Any, **load_kwargs: Any) -> BaseAlgorithm | None:
+        """The newest checkpoint's model (loaded with ``algo_class.load(path, env=env, **load_kwargs)``), its replay
+        buffer and the callbacks' states restored (their files put back where they were); None without one."""
+        steps = self.latest()
+        if steps is None:
+            return None
+        saved = json.loads(self._path("state_", steps, "json").read_text())
+        if len(saved["callbacks"]) != len(self.stateful):
+            raise ValueError(
+                f"The checkpoint keeps the state of {len(saved['callbacks'])} callbacks, not {len(self.stateful)}"
+            )
+        model = algo_class.load(self.model_path(steps), env=env, **load_kwargs)
+        buffer = self._path("replay_buffer_", steps, "pkl")
+        if buffer.is_file():
+            model.load_replay_buffer(buffer)
+        for callback, kept in zip(self.stateful, saved["callbacks"], strict=True):
+            callback.load_state_dict(kept["state"])
+            for copy, original in kept["files"]:
+                Path(original).parent.mkdir(parents=True, exist_ok=True)
+                shutil.copy(copy, original)
+        self.saved_at = steps
+        return model

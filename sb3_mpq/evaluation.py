@@ -33,6 +33,33 @@ class EpisodeRecords:
         """Episode costs (n_episodes,): the summed per-step costs."""
         return self.traces.sum(axis=1)
 
+    def fields(self, prefix: str = "") -> dict[str, list]:
+        """Per-episode lists, as result files keep them: successes, costs, first-success steps (-1: never) and the
+        starts' boolean reset flags (BallInCupSparse's ``ball_below_rim`` as ``start_ball_below_rim``), each key
+        prefixed ``prefix`` (``"test_"``)."""
+        flags = {key for info in self.start_infos for key, value in info.items() if isinstance(value, bool)}
+        return {
+            f"{prefix}episode_successes": self.successes.tolist(),
+            f"{prefix}episode_costs": self.costs.tolist(),
+            f"{prefix}first_success_steps": self.first_success_steps.tolist(),
+            **{
+                f"{prefix}start_{key}": [bool(info.get(key, False)) for info in self.start_infos]
+                for key in sorted(flags - {"is_success"})
+            },
+        }
+
+    def to_dict(self) -> dict[str, list]:
+        """A JSON-safe copy: :meth:`fields` and the per-step traces (:meth:`from_dict` reads it back)."""
+        return self.fields() | {"traces": self.traces.tolist()}
+
+    @classmethod
+    def from_dict(cls, saved: dict[str, list]) -> EpisodeRecords:
+        flags = {key.removeprefix("start_"): values for key, values in saved.items() if key.startswith("start_")}
+        start_infos = [dict(zip(flags, values, strict=True)) for values in zip(*flags.values(), strict=True)]
+        traces = np.array(saved["traces"], dtype=float).reshape(len(saved["episode_successes"]), -1)
+        successes, first = np.array(saved["episode_successes"], dtype=bool), np.array(saved["first_success_steps"])
+        return cls(traces, successes, first, start_infos or [{} for _ in successes])
+
 
 def evaluate_records(agent: Any, env: gym.Env, seeds: Sequence[int], progress: bool = False) -> EpisodeRecords:
     """Play one episode of ``agent`` per ``env.reset(seed=seed)`` and record it (:class:`EpisodeRecords`).

@@ -311,3 +311,33 @@ def test_fixed_start_evaluation_keeps_the_best_model(tmp_path):
     assert replay.shape == (2,) and np.isfinite(replay).all()
     with pytest.raises(ValueError, match="eval_env=.* or its registered id"):
         FixedStartEvalCallback()
+
+
+def test_a_run_stopped_and_resumed_from_its_checkpoint_loses_nothing(tmp_path):
+    """ResumableCheckpoint: the model, its replay buffer, the evaluations and the best model as they were at the
+    checkpoint come back; the resumed run takes the gradient steps of one run straight through and keeps its
+    evaluation schedule; only the newest checkpoint stays."""
+    from sb3_mpq.callbacks import FixedStartEvalCallback, ResumableCheckpoint
+
+    def run(folder, steps: int, resume: bool = False):
+        evaluation = FixedStartEvalCallback(gym.make(ENV_ID), seeds=1, eval_freq=100, best_model_save_path=folder / "best")
+        checkpoint = ResumableCheckpoint(100, folder / "checkpoints", callbacks=[evaluation])
+        model = checkpoint.resume(MPQ, gym.make(ENV_ID)) if resume else MPQ("MlpPolicy", ENV_ID, seed=0, **SMALL)
+        model.learn(steps - model.num_timesteps, callback=[evaluation, checkpoint], reset_num_timesteps=False)
+        return model, evaluation, checkpoint
+
+    straight, straight_eval, _ = run(tmp_path / "straight", 300)
+    first, first_eval, checkpoint = run(tmp_path / "split", 200)
+    assert sorted(path.name for path in (tmp_path / "split" / "checkpoints").iterdir()) == [
+        "rl_model_200_steps.zip", "rl_model_replay_buffer_200_steps.pkl", "rl_model_state_200_steps",
+        "rl_model_state_200_steps.json",
+    ]  # fmt: skip
+    best_at_checkpoint = first_eval.best
+    first.save(tmp_path / "split" / "best" / "best_model")  # as if a later best was saved, then the run stopped
+    resumed, resumed_eval, _ = run(tmp_path / "split", 300, resume=True)
+    assert resumed_eval.history[0][0] == 0 and resumed_eval.best[0] in (best_at_checkpoint[0], 300)
+    assert [steps for steps, _ in resumed_eval.history] == [steps for steps, _ in straight_eval.history] == [0, 100, 200, 300]
+    assert resumed._n_updates == straight._n_updates and resumed.replay_buffer.size() == straight.replay_buffer.size() == 300
+    assert MPQ.load(tmp_path / "split" / "best" / "best_model").num_timesteps == resumed_eval.best[0]
+    with pytest.raises(ValueError, match="save_freq .* must be an integer >= 1"):
+        ResumableCheckpoint(0, tmp_path)

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import json
 import os
+import shutil
 import subprocess
 import sys
 
@@ -21,6 +22,7 @@ from example_scripts import EXAMPLES, load_example
 import mpq_envs  # noqa: F401
 from mpq_envs.mujoco_model import usable_cores
 from sb3_mpq import MPQ
+from sb3_mpq.callbacks import ResumableCheckpoint
 
 SCRIPT = EXAMPLES / "paper_experiments.py"
 # One training episode of H = 1 with two tiny minibatches: seconds per run.
@@ -54,6 +56,12 @@ def tiny_with(**options: str) -> list[str]:
     for name, value in options.items():
         args[args.index("--" + name.replace("_", "-")) + 1] = value
     return args
+
+
+def final_model(out, name: str) -> MPQ:
+    """A learning run's final model: its last checkpoint's."""
+    checkpoints = ResumableCheckpoint(1, out / "checkpoints" / name, "model")
+    return MPQ.load(checkpoints.model_path(checkpoints.latest()))
 
 
 def best_episode(curve: list) -> int:
@@ -99,15 +107,14 @@ def test_jobs_reproduce_the_runs_made_one_after_the_other(paper_experiments, one
         without_clock = {key: value for key, value in serial.items() if key not in ("wall_s", "curve")}
         assert without_clock == {key: value for key, value in parallel.items() if key not in ("wall_s", "curve")}
         assert [point[:3] for point in serial["curve"]] == [point[:3] for point in parallel["curve"]]
-        weights = [MPQ.load(tmp_path / out / "checkpoints" / name / "model").policy.state_dict() for out in ("serial", "jobs")]
+        weights = [final_model(tmp_path / out, name).policy.state_dict() for out in ("serial", "jobs")]
         assert all(torch.equal(weights[0][key], weights[1][key]) for key in weights[0])
 
 
 @needs_two_cores
 def test_a_failed_run_among_jobs_stops_no_other(paper_experiments, tmp_path):
     paper_experiments("table2", *TINY, "--agents", "mpq", "--out", str(tmp_path))
-    for saved in (tmp_path / "checkpoints" / "mpq_h1_seed0").iterdir():
-        saved.unlink()  # mpq cannot be trained on to 2 episodes: refused in its worker
+    shutil.rmtree(tmp_path / "checkpoints" / "mpq_h1_seed0")  # mpq cannot be trained on to 2 episodes: refused in its worker
     ran = paper_experiments_command("table2", *tiny_with(episodes="2"), "--jobs", "2", "--out", str(tmp_path))
     assert ran.returncode != 0
     assert "1 of 2 runs failed" in ran.stderr and "mpq_h1_seed0: SystemExit" in ran.stderr
@@ -205,15 +212,14 @@ def test_a_run_trained_on_in_two_commands_takes_the_gradient_steps_of_one_straig
     assert runs[0]["gradient_steps"] == runs[1]["gradient_steps"] == 2 * 2  # after episodes 2 and 3: learning starts after 1
     assert [point[0] for point in runs[1]["curve"]] == [0, 1, 2, 3] and len(runs[1]["train_success"]) == 3
     best = runs[1]["best_validation"]  # chosen over both commands' evaluations
-    assert best["episode"] == best_episode(runs[1]["curve"]) and best["chosen_from_episode"] == 0
+    assert best["episode"] == best_episode(runs[1]["curve"])
     assert np.mean(runs[1]["test_episode_successes"]) == runs[1]["test_success"]
     assert np.mean(runs[1]["test_episode_costs"]) == runs[1]["test_cost"]
 
 
 def test_a_finished_run_without_its_checkpoint_is_not_trained_anew_for_more_episodes(paper_experiments, tmp_path):
     paper_experiments("table2", *TINY, "--agents", "mpq", "--out", str(tmp_path))
-    for saved in (tmp_path / "checkpoints" / "mpq_h1_seed0").iterdir():
-        saved.unlink()  # as for a result file copied from another folder
+    shutil.rmtree(tmp_path / "checkpoints" / "mpq_h1_seed0")  # as for a result file copied from another folder
     with pytest.raises(SystemExit, match="ask for --episodes 1, or delete it to train anew"):
         paper_experiments("table2", *tiny_with(episodes="2"), "--agents", "mpq", "--out", str(tmp_path))
     assert json.loads((tmp_path / "runs" / "mpq_h1_seed0.json").read_text())["test_episodes"] == 1  # kept
@@ -224,14 +230,13 @@ def test_a_learning_run_is_tested_with_its_best_evaluations_model_too(paper_expe
     printed = paper_experiments("table2", *longer, "--agents", "mpq", "--out", str(tmp_path))
     run = json.loads((tmp_path / "runs" / "mpq_h1_seed0.json").read_text())
     best = run["best_validation"]
-    assert best["episode"] == best_episode(run["curve"]) and best["chosen_from_episode"] == 0
+    assert best["episode"] == best_episode(run["curve"])
     point = next(point for point in run["curve"] if point[0] == best["episode"])
     assert (best["eval_success"], best["eval_cost"]) == (point[1], point[2])
     assert len(best["test_episode_costs"]) == run["test_episodes"] == 1
     assert np.isfinite(best["test_cost"]) and np.mean(best["test_episode_costs"]) == best["test_cost"]
-    best_models = list((tmp_path / "checkpoints" / "mpq_h1_seed0").glob("best_model*"))
-    assert [path.name for path in best_models] == [f"best_model_episode{best['episode']}.zip"]  # earlier bests go
-    assert MPQ.load(best_models[0]).num_timesteps == best["episode"] * 80  # the model as it was at that evaluation
+    best_model = tmp_path / "checkpoints" / "mpq_h1_seed0" / "best" / "best_model.zip"
+    assert MPQ.load(best_model).num_timesteps == best["episode"] * 80  # the model as it was at that evaluation
     assert "its best evaluations' models (episodes [" in printed
 
 
