@@ -8,7 +8,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Protocol
+from typing import NamedTuple, Protocol
 
 import numpy as np
 from gymnasium import spaces
@@ -49,13 +49,21 @@ class PlanResult:
     invalid_free_energy: np.ndarray
 
 
-def softmin(sample_costs: np.ndarray, temperature: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """MPPI's weights and free energy of sample costs S (E, N) at temperature lambda.
+class Softmin(NamedTuple):
+    """:func:`softmin`'s result for E states of N samples each."""
 
-    Returns (w (E, N) = softmax(-S / lambda) per row, F (E,) = -lambda * log(1/N sum_n exp(-S_n / lambda)),
-    non-finite mask (E, N)). A sample with an inf or NaN cost gets zero weight; when every sample of a row has one, the
-    weights are uniform and F is NONFINITE_COST (the planner flags it), so F is never NaN and the weights always form a
-    distribution.
+    weights: np.ndarray  # (E, N) = softmax(-S / lambda) per row
+    free_energy: np.ndarray  # (E,) = -lambda * log(1/N sum_n exp(-S_n / lambda)), NONFINITE_COST where invalid
+    nonfinite: np.ndarray  # (E, N): the samples whose cost was inf or NaN
+    invalid: np.ndarray  # (E,): no usable free energy (every sample non-finite, or F overflowed)
+
+
+def softmin(sample_costs: np.ndarray, temperature: float) -> Softmin:
+    """MPPI's weights and free energy of sample costs S (E, N) at temperature lambda (:class:`Softmin`).
+
+    A sample with an inf or NaN cost gets zero weight; when every sample of a row has one, the weights are uniform and
+    the row is invalid, so F is never NaN and the weights always form a distribution. A row is invalid too where a
+    finite best cost minus lambda * log(1/N ...) overflows (a huge best cost and temperature); its F is NONFINITE_COST.
 
     The exponent is shifted by each row's best cost before dividing by lambda, (S_n - S_min) / lambda >= 0, so that no
     finite cost and no temperature down to the smallest positive float makes inf - inf: a gap that overflows gives
@@ -69,9 +77,10 @@ def softmin(sample_costs: np.ndarray, temperature: float) -> tuple[np.ndarray, n
         gaps = (costs - best) / temperature  # (E, N), >= 0, 0 for the best sample
     unnormalized = np.exp(-gaps)  # (E, N) in [0, 1], the best sample is 1
     total = unnormalized.sum(axis=1, keepdims=True)  # (E, 1), in [1, N]
-    with np.errstate(over="ignore"):  # a huge best cost and temperature overflow to inf: the planner flags it
+    with np.errstate(over="ignore"):  # a huge best cost and temperature overflow to inf: flagged below
         free_energy = best[:, 0] - temperature * (np.log(total[:, 0]) - np.log(sample_costs.shape[1]))  # (E,)
-    return unnormalized / total, free_energy, nonfinite
+    invalid = every_sample[:, 0] | ~np.isfinite(free_energy)
+    return Softmin(unnormalized / total, np.where(invalid, NONFINITE_COST, free_energy), nonfinite, invalid)
 
 
 def check_count(value: object, name: str, meaning: str) -> int:
@@ -270,20 +279,14 @@ class MPPIPlanner:
         n_nonfinite = np.zeros(len(states), dtype=np.int64)
         for _ in range(n_iters):
             sample_costs, eps = self.sample_costs(flat_states, mean, terminal_cost)
-            weights, free_energy, nonfinite = softmin(sample_costs, self.temperature)
-            n_nonfinite += nonfinite.sum(axis=1)
+            soft = softmin(sample_costs, self.temperature)
+            n_nonfinite += soft.nonfinite.sum(axis=1)
             with np.errstate(over="ignore"):  # a step that overflows ends at the bound it heads for
-                mean = np.clip(mean + self.step_size * np.einsum("en,enhd->ehd", weights, eps), self.low, self.high)
+                mean = np.clip(mean + self.step_size * np.einsum("en,enhd->ehd", soft.weights, eps), self.low, self.high)
         if self.fresh_free_energy and for_value:
-            _, free_energy, nonfinite = softmin(self.sample_costs(flat_states, mean, terminal_cost)[0], self.temperature)
-            n_nonfinite += nonfinite.sum(axis=1)
-        invalid = nonfinite.all(axis=1) | ~np.isfinite(free_energy)  # a finite best minus lambda * log(1/N) can overflow
-        return PlanResult(
-            mean=mean,
-            free_energy=np.where(invalid, NONFINITE_COST, free_energy),
-            n_nonfinite=n_nonfinite,
-            invalid_free_energy=invalid,
-        )
+            soft = softmin(self.sample_costs(flat_states, mean, terminal_cost)[0], self.temperature)
+            n_nonfinite += soft.nonfinite.sum(axis=1)
+        return PlanResult(mean, soft.free_energy, n_nonfinite, invalid_free_energy=soft.invalid)
 
     def free_energy(self, states: np.ndarray, terminal_cost: TerminalCost | None = None, n_iters: int = 1) -> np.ndarray:
         """F(s) (E,) after ``n_iters`` cold-started iterations: the soft value used in MPQ's Q targets."""

@@ -25,7 +25,7 @@ faulty_costs = arrays(
 
 @given(costs=faulty_costs, temperature=temperatures)
 def test_weights_are_a_distribution_for_any_costs(costs, temperature):
-    weights, free_energy, _ = softmin(costs, temperature)
+    weights, free_energy, _, _ = softmin(costs, temperature)
     assert np.all(np.isfinite(weights)) and np.all(weights >= 0)
     np.testing.assert_allclose(weights.sum(axis=1), 1.0, rtol=1e-12)
     assert not np.any(np.isnan(free_energy))
@@ -33,8 +33,8 @@ def test_weights_are_a_distribution_for_any_costs(costs, temperature):
 
 @given(costs=finite_costs, temperature=temperatures, shift=st.floats(min_value=-1e3, max_value=1e3))
 def test_constant_cost_shift_moves_only_the_free_energy(costs, temperature, shift):
-    weights, free_energy, _ = softmin(costs, temperature)
-    shifted_weights, shifted_free_energy, _ = softmin(costs + shift, temperature)
+    weights, free_energy, _, _ = softmin(costs, temperature)
+    shifted_weights, shifted_free_energy, _, _ = softmin(costs + shift, temperature)
     # Rounding of costs + shift is relative to the costs' size, then divided by the temperature in the exponent.
     tolerance = 1e-9 * (1 + np.abs(costs).max() + abs(shift)) / temperature
     np.testing.assert_allclose(shifted_weights, weights, atol=max(1e-9, 10 * tolerance))
@@ -43,7 +43,7 @@ def test_constant_cost_shift_moves_only_the_free_energy(costs, temperature, shif
 
 @given(costs=finite_costs, temperature=temperatures)
 def test_free_energy_lies_between_the_best_cost_and_the_mean_cost(costs, temperature):
-    _, free_energy, _ = softmin(costs, temperature)
+    _, free_energy, _, _ = softmin(costs, temperature)
     best, n_samples = costs.min(axis=1), costs.shape[1]
     slack = 1e-9 * (1 + np.abs(costs).max(axis=1))
     assert np.all(free_energy >= best - slack)
@@ -98,11 +98,11 @@ def test_planned_actions_are_finite_and_within_bounds(action_bounds, noise_cov, 
 
 def test_nan_and_inf_samples_get_zero_weight_and_are_counted():
     costs = np.array([[1.0, np.nan, 2.0, np.inf], [np.nan, np.nan, np.nan, np.nan]])
-    weights, free_energy, nonfinite = softmin(costs, temperature=1.0)
+    weights, free_energy, nonfinite, invalid = softmin(costs, temperature=1.0)
     assert weights[0, 1] == 0.0 and weights[0, 3] == 0.0 and weights[0, 0] > weights[0, 2] > 0
     np.testing.assert_allclose(weights[1], 0.25)  # all equally bad: uniform, the mean moves by the mean noise
     assert np.isfinite(free_energy[0]) and not np.isnan(free_energy[1])
-    assert nonfinite.sum(axis=1).tolist() == [2, 4]
+    assert nonfinite.sum(axis=1).tolist() == [2, 4] and invalid.tolist() == [False, True]
 
 
 def test_nan_q_values_are_survived_and_counted():
@@ -132,8 +132,9 @@ extreme_costs = arrays(
 
 @given(costs=extreme_costs, temperature=st.one_of(st.floats(5e-324, 1e3), st.sampled_from([5e-324, 1e-308, 1e-300])))
 def test_weights_and_free_energy_survive_costs_up_to_1e308_and_temperatures_down_to_the_smallest_float(costs, temperature):
-    weights, free_energy, nonfinite = softmin(costs, temperature)
+    weights, free_energy, nonfinite, invalid = softmin(costs, temperature)
     assert np.all(np.isfinite(weights)) and np.all(weights >= 0)
+    assert np.all(invalid >= nonfinite.all(axis=1)) and np.all(np.isfinite(free_energy))  # flagged, not inf or NaN
     np.testing.assert_allclose(weights.sum(axis=1), 1.0, rtol=1e-12)
     assert not np.any(np.isnan(free_energy))
     finite_rows = ~nonfinite.all(axis=1)
