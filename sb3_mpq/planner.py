@@ -83,13 +83,12 @@ def softmin(sample_costs: np.ndarray, temperature: float) -> Softmin:
     return Softmin(unnormalized / total, np.where(invalid, NONFINITE_COST, free_energy), nonfinite, invalid)
 
 
-def check_count(value: object, name: str, meaning: str) -> int:
-    """``value`` as an int if it is a whole number >= 1 (an int or an integral float), else an error naming the
-    argument ``name`` and what it means."""
-    whole = isinstance(value, (int, np.integer)) or (isinstance(value, (float, np.floating)) and float(value).is_integer())
-    if isinstance(value, bool) or not whole or value < 1:  # type: ignore[operator]
-        raise ValueError(f"{name} must be an integer >= 1 ({meaning}), got {value!r}")
-    return int(value)  # type: ignore[arg-type]
+def check_count(value: object, name: str, meaning: str, minimum: int = 1) -> int:
+    """``value`` as an int if it is an integer (Python's or numpy's, not a bool) >= ``minimum``, else an error naming
+    the argument ``name`` and what it means: the one rule for every count of the planner and the algorithms."""
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < minimum:
+        raise ValueError(f"{name} must be an integer >= {minimum} ({meaning}), got {value!r}")
+    return int(value)
 
 
 class MPPIPlanner:

@@ -116,8 +116,8 @@ PLANNER_ARGUMENTS = [
 TRAINING_ARGUMENTS = [
     (dict(n_target_iters=0), ValueError, r"n_target_iters must be an integer >= 1"),
     (dict(batch_size=0), ValueError, r"batch_size must be an integer >= 1"),
-    (dict(learning_starts=-1), ValueError, r"learning_starts .* must be an integer >= 0"),
-    (dict(gradient_steps=-2), ValueError, r"gradient_steps must be an integer >= 0, or -1"),
+    (dict(learning_starts=-1), ValueError, r"learning_starts must be an integer >= 0 \(env steps before"),
+    (dict(gradient_steps=-2), ValueError, r"gradient_steps must be an integer >= 0 \(.*or -1"),
     (dict(tau=1.5), ValueError, r"tau .* must be in \[0, 1\]"),
     (dict(learning_rate=float("nan")), ValueError, r"learning_rate must be a finite number > 0"),
 ]

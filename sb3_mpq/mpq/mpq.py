@@ -37,10 +37,6 @@ def find_env_spec(env: GymEnv | str | None) -> EnvSpec | None:
     return env.spec
 
 
-def _is_integer(value: object, minimum: int) -> bool:
-    return isinstance(value, (int, np.integer)) and not isinstance(value, bool) and value >= minimum
-
-
 def _check_arguments(arguments: dict[str, Any]) -> None:
     """The constructor's arguments that SB3 and the planner do not check, each refused with its name and what is valid
     (the planner's own, such as ``horizon`` and ``temperature``, are checked when it is built, still in the constructor)."""
@@ -58,16 +54,10 @@ def _check_arguments(arguments: dict[str, Any]) -> None:
     for name, meaning in counts.items():
         if arguments[name] is not None:
             check_count(arguments[name], name, meaning)
-    if not _is_integer(arguments["learning_starts"], 0):
-        raise ValueError(
-            f"learning_starts (env steps before the first gradient step) must be an integer >= 0, "
-            f"got {arguments['learning_starts']!r}"
-        )
-    if arguments["gradient_steps"] is not None and not _is_integer(arguments["gradient_steps"], -1):
-        raise ValueError(
-            f"gradient_steps must be an integer >= 0, or -1 (as many as env steps collected), "
-            f"got {arguments['gradient_steps']!r}"
-        )
+    check_count(arguments["learning_starts"], "learning_starts", "env steps before the first gradient step", minimum=0)
+    if arguments["gradient_steps"] not in (None, -1):
+        meaning = "gradient steps after each rollout; or -1: as many as the env steps collected"
+        check_count(arguments["gradient_steps"], "gradient_steps", meaning, minimum=0)
     if not (isinstance(arguments["tau"], (int, float)) and 0 <= arguments["tau"] <= 1):
         raise ValueError(f"tau (the target network's Polyak coefficient) must be in [0, 1], got {arguments['tau']!r}")
     learning_rate = arguments["learning_rate"]
