@@ -35,7 +35,6 @@ from mpq_envs.mujoco_model import PER_EPISODE_SCHEDULE, MujocoModel, get_state, 
 from mpq_envs.mujoco_task import MujocoTaskEnv, frame_skip_of
 from mpq_envs.parameters import Parameter
 
-PHYSICS_STEP = 0.01  # s, the asset's timestep; every control step is a whole number of them
 CONTROL_STEP = 0.05  # s, the default env step
 ASSET = Path(__file__).resolve().parent / "assets" / "ball_in_cup.xml"
 
