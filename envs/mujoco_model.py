@@ -110,13 +110,10 @@ def sensor_slices(model: mujoco.MjModel) -> dict[str, slice]:
     return slices
 
 
-def usable_cores() -> list[int]:
-    """The cores this process may run on (its affinity where the OS has one, e.g. after ``taskset``)."""
-    return sorted(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else list(range(os.cpu_count() or 1))
-
-
 def default_thread_count() -> int:
-    return len(usable_cores())
+    """Rollout threads by default: the cores this process may run on (its affinity where the OS has one, e.g. after
+    ``taskset``), so that runs pinned side by side do not oversubscribe."""
+    return len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 1
 
 
 class MujocoModel:

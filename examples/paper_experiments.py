@@ -64,7 +64,7 @@ from gymnasium.wrappers import FilterObservation, FlattenObservation  # noqa: E4
 from stable_baselines3 import SAC  # noqa: E402
 
 import mpq_envs  # noqa: E402, F401
-from mpq_envs.mujoco_model import PER_EPISODE_SCHEDULE, usable_cores  # noqa: E402
+from mpq_envs.mujoco_model import PER_EPISODE_SCHEDULE  # noqa: E402
 from sb3_mpq import MPPI, MPQ, SoftQ  # noqa: E402
 from sb3_mpq.callbacks import FixedStartEvalCallback, ResumableCheckpoint  # noqa: E402
 from sb3_mpq.defaults import task_settings  # noqa: E402
@@ -319,6 +319,11 @@ def runs_of(args: argparse.Namespace) -> list[tuple[str, int | None]]:
         return [(agent, h) for h in args.horizons for agent in agents]
     long_horizon = {"mppi_long": args.long_horizon, "mppi_long_true": args.long_horizon}
     return [(agent, long_horizon.get(agent)) for agent in agents]
+
+
+def usable_cores() -> list[int]:
+    """The cores this process may run on (its affinity where the OS has one, e.g. after ``taskset``)."""
+    return sorted(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else list(range(os.cpu_count() or 1))
 
 
 def _pin_worker(core_groups: multiprocessing.Queue) -> None:

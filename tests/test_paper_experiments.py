@@ -20,7 +20,6 @@ import torch
 from example_scripts import EXAMPLES, load_example
 
 import mpq_envs  # noqa: F401
-from mpq_envs.mujoco_model import usable_cores
 from sb3_mpq import MPQ
 from sb3_mpq.callbacks import ResumableCheckpoint
 
@@ -92,7 +91,7 @@ def test_table2_runs_real_and_dr_apart_then_gathers_them(paper_experiments, tmp_
     assert (tmp_path / "table2.png").stat().st_size > 0
 
 
-needs_two_cores = pytest.mark.skipif(len(usable_cores()) < 2, reason="--jobs 2: 2 cores")
+needs_two_cores = pytest.mark.skipif(len(load_example("paper_experiments").usable_cores()) < 2, reason="--jobs 2: 2 cores")
 
 
 @needs_two_cores
