@@ -138,6 +138,7 @@ class BallInCupSparseEnv(MujocoTaskEnv):
         string stiffness drawn from Table 1's biased ranges at every reset) or a dict such as ``{"ball_mass": 0.1}``
     :param resample: when ``"biased"`` parameters are drawn: ``"reset"`` (once per episode) or ``"step"`` (every
         step: domain randomization, the simulated experience of the paper's MPQ-DR)
+    :param render_mode: ``"rgb_array"`` or None
     :param redraw_fraction: the planner's model's share of new parameter draws per call (:class:`MujocoTaskEnv`)
     """
 
@@ -153,16 +154,9 @@ class BallInCupSparseEnv(MujocoTaskEnv):
 
     model_class = BallInCupModel
 
-    def __init__(
-        self,
-        dynamics: str | dict[str, float] = "true",
-        render_mode: str | None = None,
-        resample: str = "reset",
-        redraw_fraction: float = 1.0,
-        control_step: float = CONTROL_STEP,
-    ):
+    def __init__(self, control_step: float = CONTROL_STEP, **kwargs: Any):
         model = build_model()
-        super().__init__(model, mujoco.MjData(model), PARAMETERS, dynamics, resample, render_mode, redraw_fraction, 12)
+        super().__init__(model, mujoco.MjData(model), PARAMETERS, 12, **kwargs)
         self.set_control_step(control_step)
         self.layout = StateLayout(self.model)
         self.action_space = action_space()

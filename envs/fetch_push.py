@@ -224,15 +224,13 @@ class FetchPushBlockEnv(MujocoTaskEnv):
     Block and goal are randomized every episode (gymnasium-robotics' ranges: 15 cm about the gripper).
 
     :param dynamics: ``"true"`` (gymnasium-robotics' block, the default), ``"biased"`` (the block's mass, inertia,
-        friction and size drawn from Table 1's biased distribution at every reset) or a dict such as
-        ``{"block_mass": 1.0}``
+        friction and size drawn from Table 1's biased distribution, read by ``bias_convention``, at every reset) or a
+        dict such as ``{"block_mass": 1.0}``
     :param resample: when ``"biased"`` parameters are drawn: ``"reset"`` or ``"step"`` (domain randomization)
     :param render_mode: ``"rgb_array"`` or None
     :param redraw_fraction: the planner's model's share of new parameter draws per call (:class:`MujocoTaskEnv`)
     :param model_substeps: physics steps per env step of the planner's model (:meth:`make_model`; the env itself always
         runs gymnasium-robotics' 20): fewer make a coarser, cheaper model of the same 0.04 s steps
-    :param bias_convention: how Table 1's bias and sigma give the biased range, for the env and its model: ``"code"``
-        (the default, the authors') or ``"caption"`` (:func:`mpq_envs.parameters.scaled_range`)
     """
 
     model_class = FetchPushModel
@@ -243,24 +241,11 @@ class FetchPushBlockEnv(MujocoTaskEnv):
         **PER_EPISODE_SCHEDULE,
     )  # fmt: skip
 
-    def __init__(
-        self,
-        dynamics: str | dict[str, float] = "true",
-        resample: str = "reset",
-        render_mode: str | None = None,
-        redraw_fraction: float = 1.0,
-        bias_convention: str = "code",
-        model_substeps: int = FRAME_SKIP,
-    ):
+    def __init__(self, model_substeps: int = FRAME_SKIP, **kwargs: Any):
         self.model_substeps = model_substeps
-        self.fetch = _FetchPushWithSensors(reward_type="dense", render_mode=render_mode)
-        self.bias_convention = bias_convention
-        parameters = with_convention(PARAMETERS, bias_convention)
+        self.fetch = _FetchPushWithSensors(reward_type="dense", render_mode=kwargs.get("render_mode"))
         layout = FetchLayout(self.fetch.model)
-        super().__init__(
-            self.fetch.model, self.fetch.data, parameters, dynamics, resample, render_mode, redraw_fraction, FEATURE_DIM,
-            layout.physics_dim + GOAL_DIM,
-        )  # fmt: skip
+        super().__init__(self.fetch.model, self.fetch.data, PARAMETERS, FEATURE_DIM, layout.physics_dim + GOAL_DIM, **kwargs)
         self.layout = layout
         self.action_space = action_space()
 

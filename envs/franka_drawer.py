@@ -228,7 +228,7 @@ class FrankaDrawerOpenEnv(MujocoTaskEnv):
     ``info["is_success"]``: the drawer within 1 cm of the target opening (read at the last step).
 
     :param dynamics: ``"true"`` (damping and frictionloss 0.1, the default), ``"biased"`` (both drawn from Table 1's
-        distribution at every reset) or a dict such as ``{"damping": 0.5}``
+        distribution, read by ``bias_convention``, at every reset) or a dict such as ``{"damping": 0.5}``
     :param resample: when ``"biased"`` parameters are drawn: ``"reset"`` or ``"step"`` (domain randomization)
     :param render_mode: ``"rgb_array"`` or None
     :param start_noise: half-width (rad) of the uniform draw of each arm joint about the pose facing the drawer at
@@ -236,8 +236,6 @@ class FrankaDrawerOpenEnv(MujocoTaskEnv):
     :param redraw_fraction: the planner's model's share of new parameter draws per call (:class:`MujocoTaskEnv`)
     :param control_step: seconds per env step, a multiple of the 4 ms physics step (default 0.04: 100 steps per 4 s
         episode, which the env truncates itself); the planner's model steps the same
-    :param bias_convention: how Table 1's bias and sigma give the biased range, for the env and its model: ``"code"``
-        (the default, the authors') or ``"caption"`` (:func:`mpq_envs.parameters.scaled_range`)
     """
 
     model_class = FrankaDrawerModel
@@ -250,23 +248,15 @@ class FrankaDrawerOpenEnv(MujocoTaskEnv):
 
     def __init__(
         self,
-        dynamics: str | dict[str, float] = "true",
-        resample: str = "reset",
-        render_mode: str | None = None,
         start_noise: float = START_NOISE,
-        redraw_fraction: float = 1.0,
-        bias_convention: str = "code",
         control_step: float = CONTROL_STEP,
+        **kwargs: Any,
     ):
         if not 0 <= start_noise <= np.pi:
             raise ValueError(f"start_noise (rad, about the nominal arm pose) must be in [0, pi], got {start_noise}")
         self.start_noise = float(start_noise)
-        self.bias_convention = bias_convention
         model = build_model()
-        parameters = with_convention(PARAMETERS, bias_convention)
-        super().__init__(
-            model, mujoco.MjData(model), parameters, dynamics, resample, render_mode, redraw_fraction, FEATURE_DIM
-        )
+        super().__init__(model, mujoco.MjData(model), PARAMETERS, FEATURE_DIM, **kwargs)
         self.layout = FrankaLayout(self.model)
         self.action_space = action_space()
         self._cabinet_body = self.model.body("cabinet").id

@@ -14,7 +14,7 @@ import numpy as np
 from gymnasium import spaces
 
 from mpq_envs.mujoco_model import MujocoModel, get_state
-from mpq_envs.parameters import EnvDynamics, Parameter, check_redraw_fraction
+from mpq_envs.parameters import EnvDynamics, Parameter, check_redraw_fraction, with_convention
 
 RENDER_SIZE = (240, 320)  # height, width
 EPISODE_SECONDS = 4.0  # the paper's MuJoCo tasks' episodes, at any control step
@@ -40,13 +40,20 @@ class MujocoTaskEnv(gym.Env):
     :param model: the env's MjModel (its parameters are written at every draw)
     :param data: its MjData
     :param parameters: the task's dynamics parameters (:mod:`mpq_envs.parameters`)
+    :param feature_dim: size of ``observation["observation"]``, the Q-features
+    :param state_dim: size of ``observation["state"]`` (None: MuJoCo's full physics state)
+
+    The keyword arguments every task takes, passed on by its constructor (as Gymnasium's MuJoCo envs pass theirs to
+    ``MujocoEnv``):
+
     :param dynamics: ``"true"``, ``"biased"`` or a dict of explicit values
     :param resample: ``"reset"`` (a draw per episode) or ``"step"`` (per step: domain randomization)
     :param render_mode: ``"rgb_array"`` or None
     :param redraw_fraction: for the planner's model under ``"biased"`` dynamics, the fraction of each planning call's
         parameter draws that are new, in (0, 1] (:class:`mpq_envs.parameters.ModelPool`)
-    :param feature_dim: size of ``observation["observation"]``, the Q-features
-    :param state_dim: size of ``observation["state"]`` (None: MuJoCo's full physics state)
+    :param bias_convention: how Table 1's bias and sigma give a parameter's biased range, for the env and (through
+        :meth:`model_kwargs`) its model: ``"code"`` (the default, the authors') or ``"caption"``
+        (:func:`mpq_envs.parameters.scaled_range`); parameters given as a range are unchanged
     """
 
     metadata: ClassVar[dict[str, Any]] = {"render_modes": ["rgb_array"], "render_fps": 25}
@@ -57,19 +64,22 @@ class MujocoTaskEnv(gym.Env):
         model: mujoco.MjModel,
         data: mujoco.MjData,
         parameters: Sequence[Parameter],
-        dynamics: str | dict[str, float],
-        resample: str,
-        render_mode: str | None,
-        redraw_fraction: float,
         feature_dim: int,
         state_dim: int | None = None,
+        *,
+        dynamics: str | dict[str, float] = "true",
+        resample: str = "reset",
+        render_mode: str | None = None,
+        redraw_fraction: float = 1.0,
+        bias_convention: str = "code",
     ):
         if render_mode not in (None, *self.metadata["render_modes"]):
             raise ValueError(f"render_mode must be None or one of {self.metadata['render_modes']}, got {render_mode!r}")
         self.render_mode = render_mode
         self.redraw_fraction = check_redraw_fraction(redraw_fraction)
         self.model, self.data = model, data
-        self.parameters = EnvDynamics(model, parameters, dynamics, resample)
+        self.bias_convention = bias_convention
+        self.parameters = EnvDynamics(model, with_convention(parameters, bias_convention), dynamics, resample)
         self.dynamics, self.resample = self.parameters.dynamics, self.parameters.resample
         state_dim = len(get_state(model, data)) if state_dim is None else state_dim
         self.observation_space = spaces.Dict(
