@@ -61,6 +61,8 @@ class EnvStepModel:
     it zero weight and counts it.
     """
 
+    dynamics = "true"  # the stock env's own physics, as every batched model says which it rolls out
+
     def __init__(self, env_id: str, env_kwargs: dict[str, Any] | None = None, n_threads: int | None = None):
         self.env_id, self.env_kwargs = env_id, dict(env_kwargs or {})
         self.n_threads = default_thread_count() if n_threads is None else max(1, int(n_threads))

@@ -161,38 +161,6 @@ def test_many_envs_and_evaluate_policy():
     assert np.isfinite(mean_reward) and mean_reward < 0
 
 
-@pytest.mark.parametrize("model_class", [MPQ, SoftQ, MPPI])
-def test_save_load_round_trip(tmp_path, model_class):
-    kwargs = dict(horizon=4, n_samples=8, temperature=0.2) if model_class is MPPI else dict(SMALL, temperature=0.2)
-    if model_class is SoftQ:
-        kwargs.pop("horizon")
-    model = model_class("MlpPolicy", ENV_ID, seed=0, model_env_kwargs={"dynamics": {"m": 1.2}}, **kwargs).learn(120)
-    model.save(tmp_path / "model.zip")
-    obs, _ = gym.make(ENV_ID).reset(seed=3)
-
-    for env in [None, gym.make(ENV_ID)]:
-        loaded = model_class.load(tmp_path / "model.zip", env=env)
-        for name in ["horizon", "n_samples", "noise_cov", "temperature", "step_size", "gamma", "n_iters", "n_target_iters"]:
-            assert getattr(loaded, name) == getattr(model, name), name
-        assert loaded.model_env_kwargs == {"dynamics": {"m": 1.2}}
-        assert loaded.planner is not None and loaded.planner.model.dynamics == {"m": 1.2, "l": 1.0}
-        for key, value in model.policy.state_dict().items():
-            th.testing.assert_close(loaded.policy.state_dict()[key], value)
-        actions = []
-        for agent in (model, loaded):
-            agent.set_random_seed(11)
-            actions.append(agent.predict(obs, episode_start=np.array([True]))[0])
-        np.testing.assert_array_equal(actions[0], actions[1])
-
-
-def test_loaded_model_keeps_learning(tmp_path):
-    model = MPQ("MlpPolicy", ENV_ID, seed=0, **SMALL).learn(100)
-    model.save(tmp_path / "model")
-    loaded = MPQ.load(tmp_path / "model", env=gym.make(ENV_ID))
-    loaded.learn(100, reset_num_timesteps=False)
-    assert loaded.num_timesteps == 200
-
-
 def test_noise_smoothing_reaches_the_planner_and_survives_save_load(tmp_path):
     model = MPPI("MlpPolicy", ENV_ID, horizon=4, n_samples=8, noise_smoothing=0.8)
     assert model.planner.noise_smoothing == 0.8

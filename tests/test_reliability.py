@@ -18,6 +18,7 @@ from stable_baselines3.common.env_util import make_vec_env
 from stable_baselines3.common.evaluation import evaluate_policy
 from stable_baselines3.common.logger import configure
 from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv, VecNormalize
+from task_checks import ENVS, build
 
 import mpq_envs  # noqa: F401
 from mpq_envs.gym_mujoco import EnvStepModel
@@ -89,6 +90,21 @@ def test_same_seed_gives_the_same_run_in_two_processes(tmp_path, model_class):
         np.testing.assert_array_equal(first[key], second[key], err_msg=key)
     run_fresh("train", model_class.__name__, "4", str(tmp_path / "c.npz"))
     assert not np.array_equal(np.load(tmp_path / "c.npz")["actions"], first["actions"])
+
+
+@pytest.mark.parametrize("env_id", list(ENVS))
+@pytest.mark.parametrize("model_class", [MPQ, SoftQ, MPPI])
+def test_the_same_seed_gives_the_same_run_on_every_env(model_class, env_id):
+    runs = []
+    for _ in range(2):
+        model = build(model_class, env_id)
+        if model_class is not MPPI:
+            model.learn(8)  # transitions collected by planning, two gradient steps
+        obs, _ = gym.make(env_id, **ENVS[env_id][0]).reset(seed=5)
+        runs.append((model.policy.state_dict(), model.predict(obs, episode_start=np.ones(1, dtype=bool))[0]))
+    (weights_a, action_a), (weights_b, action_b) = runs
+    assert all(th.equal(weights_a[key], weights_b[key]) for key in weights_a)
+    np.testing.assert_array_equal(action_a, action_b)
 
 
 def test_planner_noise_ignores_global_random_state():

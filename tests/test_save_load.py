@@ -1,0 +1,77 @@
+"""Save and load, as SB3's tests/test_save_load.py: every algorithm on every registered env keeps its settings, its
+Q-network, its planner's model and its next plan."""
+
+from __future__ import annotations
+
+import gymnasium as gym
+import numpy as np
+import pytest
+import torch as th
+from task_checks import ENVS, SETTINGS, build
+
+import mpq_envs  # noqa: F401
+from sb3_mpq import MPPI, MPQ, SoftQ
+
+PENDULUM = "MPQ/PendulumSwingup-v0"
+SMALL = dict(horizon=4, n_samples=8, learning_starts=50, batch_size=16)
+
+
+def test_every_registered_env_is_covered():
+    assert set(ENVS) == {env_id for env_id in gym.registry if env_id.startswith("MPQ/")}
+
+
+@pytest.mark.parametrize("env_id", list(ENVS))
+@pytest.mark.parametrize("model_class", [MPQ, SoftQ, MPPI])
+def test_a_saved_model_loads_with_its_settings_and_plans_the_same(model_class, env_id, tmp_path):
+    model = build(model_class, env_id)
+    if model_class is not MPPI:
+        model.learn(8)  # two gradient steps: a Q-network that is not the initial one
+    model.save(tmp_path / "model")
+    env = gym.make(env_id, **ENVS[env_id][0])
+    loaded = model_class.load(tmp_path / "model", env=env)
+    for name in SETTINGS:
+        assert getattr(loaded, name) == getattr(model, name), name
+    assert loaded.planner.model.dynamics == model.planner.model.dynamics
+    saved_weights, loaded_weights = model.policy.state_dict(), loaded.policy.state_dict()
+    assert saved_weights.keys() == loaded_weights.keys()
+    for key, value in saved_weights.items():
+        th.testing.assert_close(loaded_weights[key], value)
+    obs, _ = env.reset(seed=0)
+    actions = []
+    for agent in (model, loaded):
+        agent.set_random_seed(1)
+        actions.append(agent.predict(obs, episode_start=np.ones(1, dtype=bool))[0])
+    np.testing.assert_allclose(actions[0], actions[1], rtol=0, atol=1e-6)
+    assert env.action_space.contains(actions[0].astype(env.action_space.dtype))
+
+
+@pytest.mark.parametrize("model_class", [MPQ, SoftQ, MPPI])
+def test_explicit_model_dynamics_and_every_setting_survive_save_load(tmp_path, model_class):
+    kwargs = dict(horizon=4, n_samples=8, temperature=0.2) if model_class is MPPI else dict(SMALL, temperature=0.2)
+    if model_class is SoftQ:
+        kwargs.pop("horizon")
+    model = model_class("MlpPolicy", PENDULUM, seed=0, model_env_kwargs={"dynamics": {"m": 1.2}}, **kwargs).learn(120)
+    model.save(tmp_path / "model.zip")
+    obs, _ = gym.make(PENDULUM).reset(seed=3)
+
+    for env in [None, gym.make(PENDULUM)]:
+        loaded = model_class.load(tmp_path / "model.zip", env=env)
+        for name in ["horizon", "n_samples", "noise_cov", "temperature", "step_size", "gamma", "n_iters", "n_target_iters"]:
+            assert getattr(loaded, name) == getattr(model, name), name
+        assert loaded.model_env_kwargs == {"dynamics": {"m": 1.2}}
+        assert loaded.planner is not None and loaded.planner.model.dynamics == {"m": 1.2, "l": 1.0}
+        for key, value in model.policy.state_dict().items():
+            th.testing.assert_close(loaded.policy.state_dict()[key], value)
+        actions = []
+        for agent in (model, loaded):
+            agent.set_random_seed(11)
+            actions.append(agent.predict(obs, episode_start=np.array([True]))[0])
+        np.testing.assert_array_equal(actions[0], actions[1])
+
+
+def test_loaded_model_keeps_learning(tmp_path):
+    model = MPQ("MlpPolicy", PENDULUM, seed=0, **SMALL).learn(100)
+    model.save(tmp_path / "model")
+    loaded = MPQ.load(tmp_path / "model", env=gym.make(PENDULUM))
+    loaded.learn(100, reset_num_timesteps=False)
+    assert loaded.num_timesteps == 200
