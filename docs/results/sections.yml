@@ -1,0 +1,180 @@
+# The sections of docs/RESULTS.md, in order: the words around the committed result files (docs/make_results.py
+# computes every number from the files). machine: a template of the machines below.
+machines:
+  xeon: "the 2-core Intel Xeon box (480 MiB L3 as `lscpu` reports, 23 GiB), one core per run (`taskset`)"
+  amd: "the first 2-core AMD EPYC box (8 MB L3, 24 GiB)"
+  epyc32: "the 2-core AMD EPYC box with 32 MiB L3 (23 GiB), 2026-12-16/17"
+# Defaults of earlier versions, for commands that reproduce old runs today: FetchPushBlock's and FrankaDrawerOpen's
+# biased ranges by Table 1's caption (until 2026-12-18), BallInCupSparse's clipped samples (until 01:00 on 2026-12-18).
+earlier_defaults:
+  caption: &caption
+    "*": {"env_kwargs": {"bias_convention": "caption"}, "model_env_kwargs": {"bias_convention": "caption"}}
+  clipped: &clipped {"planner_kwargs": {"clip_samples": true}}
+sections:
+  - title: "The demo: PendulumSwingup, MPQ against MPPI"
+    text: >-
+      `make demo`: MPQ at H = 8 on the biased model (m, l ~ U[0.9, 1.5] per rollout) trained for 4,000 steps (20
+      episodes) on the true pendulum, 3 seeds, against MPPI at the same H on the same model and MPPI at H = 32 on the
+      true dynamics, on the same 10 seeded start states. MPPI alone at H = 8 never swings up; MPQ does.
+    machine: "{xeon}, 2026-12-18"
+    commands: ["make demo"]
+    table: demo
+  - title: "PendulumSwingup: Fig. 2, all six agents"
+    text: >-
+      20 training episodes, 3 seeds, 10 test starts each (mean episode cost; the pendulum reports no success). The
+      paper's ordering shows: MPQ at a short horizon on the biased model far below MPPI at the same H and at H = 64 on
+      the same model, and near MPPI at H = 64 on the true model; soft Q (H = 1) does not learn in 20 episodes.
+    machine: "{epyc32}"
+    files: ["fig2_pendulum3"]
+    figure: pendulum_fig2.png
+  - title: "BallInCupSparse: Table 2 at the defaults, MPQ-REAL (seeds 0 and 1 of 3) and MPPI"
+    text: >-
+      MPQ at H = 4 at the task's defaults (0.05 s a step, unclipped samples) trained on the real system for the
+      paper's 350 episodes, tested with its final model on 100 held-out starts per seed; MPPI at the same H on the
+      same biased model, 3 planner seeds, on the same starts. About half of MPQ's wins are swing-up catches and it
+      wins from below the cup's rim as often as from above; MPPI catches no ball that needs a swing. Seed 2, MPQ-DR
+      and H = 1: in progress.
+    machine: "{xeon}, 2026-12-18"
+    files: ["t2_bic", "t2_bic_mppi"]
+    file_labels: {"t2_bic": "trained 350 episodes", "t2_bic_mppi": "nothing learned"}
+    paper: {"mpq H=4": "0.85 (MPQ-REAL, 350 episodes)"}
+    figure: ballincup_t2.png
+  - title: "BallInCupSparse: the validation curves of those runs"
+    text: >-
+      Success on the 40 validation starts (seeds 1000-1039) every 25 episodes: learned within 75 episodes and kept to
+      episode 350 on both seeds, no collapse.
+    machine: "{xeon}, 2026-12-18"
+    commands: ["# the runs above"]
+    files: ["t2_bic"]
+    table: curves
+  - title: "BallInCupSparse: Table 2 at 0.05 s, MPQ-REAL, the paper's equations (seed 0)"
+    text: >-
+      MPQ at H = 4 trained on the real system for 300 of the paper's 350 episodes with clipped samples (the paper's
+      equations; the task's default is now unclipped samples, below), tested on 100 held-out starts with its final
+      model. Most wins are swing-up catches. The runs at the defaults are above.
+    machine: "{xeon}, 2026-12-17/18"
+    files: ["t2_bic_dt05"]
+    paper: {"mpq H=4": "0.85 (MPQ-REAL, 350 episodes)"}
+    figure: ballincup_t2_dt05.png
+    then: {"*": *clipped}
+  - title: "BallInCupSparse: the validation curve of that run"
+    text: >-
+      Success on the 40 validation starts (seeds 1000-1039) every 25 episodes: it does not collapse once learned.
+    machine: "{xeon}, 2026-12-17/18"
+    commands: ["# the run above"]
+    files: ["t2_bic_dt05"]
+    table: curves
+  - title: "BallInCupSparse: the control step"
+    text: >-
+      One seed, 100 episodes each, tested on the 40 validation starts only (`--test-seed 1000`). At 0.02 s a step (the
+      old default) nothing learns; at 0.05 s MPQ at H = 4 learns swing-up catches while MPPI at H = 4 and soft Q (H =
+      1) do not: the three conditions for the default (0.05 s, 80 steps per 4 s episode).
+    machine: "{xeon}, 2026-12-17"
+    files: ["bic_timescale/dt0.02", "bic_timescale/dt0.04", "bic_timescale/dt0.05"]
+    file_labels:
+      "bic_timescale/dt0.02": "0.02 s a step"
+      "bic_timescale/dt0.04": "0.04 s a step"
+      "bic_timescale/dt0.05": "0.05 s a step"
+    then: {"*": *clipped}
+  - title: "BallInCupSparse: the authors' MPPI details"
+    text: >-
+      Each of the authors' MPPI details as a planner option (`--planner-kwargs`), one seed, tested on the 40
+      validation starts: MPPI alone at H = 4 and 16 (nothing learned), then MPQ at H = 4. Unclipped samples measured
+      best and became this task's default; the noise filter adds nothing to them.
+    machine: "{xeon}, 2026-12-17/18"
+    files:
+      - "bic_mppi_options/paper"
+      - "bic_mppi_options/clip_samplesfalse"
+      - "bic_mppi_options/noise_filter"
+      - "bic_mppi_options/discount_control_costtrue"
+      - "bic_mpq_options/clip_samplesfalse"
+      - "bic_mpq_options/noise_filter"
+    file_labels:
+      "bic_mppi_options/paper": "the paper's equations"
+      "bic_mppi_options/clip_samplesfalse": "unclipped samples"
+      "bic_mppi_options/noise_filter": "noise filter"
+      "bic_mppi_options/discount_control_costtrue": "discounted control cost"
+      "bic_mpq_options/clip_samplesfalse": "unclipped samples"
+      "bic_mpq_options/noise_filter": "unclipped samples and noise filter"
+    table: curves
+    then:
+      "bic_mppi_options/paper": *clipped
+      "bic_mppi_options/clip_samplesfalse": *clipped
+      "bic_mppi_options/noise_filter": *clipped
+      "bic_mppi_options/discount_control_costtrue": *clipped
+  - title: "FetchPushBlock: Fig. 2 at the paper's 30 episodes (caption convention)"
+    text: >-
+      Two seeds, 10 test starts each, at a smaller target budget than the paper's, under the literal reading of Table
+      1's caption (`bias_convention="caption"`, the default until 2026-12-18, whose biased block falls on its floor in
+      12 % of draws). MPQ does not beat MPPI here; to be re-run under the authors' convention, now the default, at the
+      paper's budget.
+    machine: "{xeon}, 2026-12-14"
+    files: ["fig2_fetch30"]
+    paper: {"mpq H=10": "above MPPI at H = 64 within 30 episodes"}
+    figure: fetch_fig2_30.png
+    then: *caption
+  - title: "FetchPushBlock: a coarser planner model (`model_substeps`)"
+    text: >-
+      MPPI at H = 10 on the true parameters, 10 validation starts, with the planner's model at gymnasium-robotics' 20
+      physics steps per 0.04 s env step and at 10 and 5 longer ones (the env itself always runs 20). The same starts
+      are won at 10 substeps and all but two at 5, at the same mean cost, in half and a third of the time (the last
+      column): the option that can bring the paper's target budget within reach. The default stays 20 until a training
+      run at the paper's budget is measured with it.
+    machine: "{xeon}, 2026-12-18, one core beside a training run"
+    files: ["fetch_substeps/s20", "fetch_substeps/s10", "fetch_substeps/s5"]
+    file_labels:
+      "fetch_substeps/s20": "20 substeps"
+      "fetch_substeps/s10": "10 substeps"
+      "fetch_substeps/s5": "5 substeps"
+    wall_clock: true
+  - title: "FrankaDrawerOpen: Fig. 2 and Table 2 at H = 1 (caption convention)"
+    text: >-
+      Fig. 2 after 10 episodes (3 seeds, 10 test starts each) and Table 2 at H = 1 after 100 episodes (3 seeds, 50
+      test starts each). MPPI at H = 10 already opens the drawer nearly every time: this drawer is easier than the
+      paper's, so the paper's MPQ-over-MPPI claim cannot show on it yet.
+    machine: "Fig. 2: {epyc32}; Table 2: {amd}, 2026-12-13/14"
+    files: ["fig2_franka3", "t2_franka_h1"]
+    file_labels: {"fig2_franka3": "Fig. 2, 10 episodes", "t2_franka_h1": "Table 2, 100 episodes"}
+    paper: {"mpq H=1": "0.0 (MPQ-REAL, 200 episodes)", "mpq_dr H=1": "0.0 (MPQ-DR, 200 episodes)"}
+    figure: franka_fig2.png
+    then: *caption
+  - title: "FrankaDrawerOpen: the control step"
+    text: >-
+      BallInCupSparse's time-scale study on the drawer: MPPI at H = 10 on the biased model (nothing learned), 4 s
+      episodes, on 10 validation starts, at the default 0.04 s a step and at 0.02 and 0.008 s, where the same H looks
+      0.2 and 0.08 s ahead. It still opens the drawer nearly every time: the dense cost leads a greedy planner to the
+      handle and back, so a shorter time scale does not make this task the paper's, where MPPI at H = 10 fails often.
+      The task stays as it is.
+    machine: "{xeon}, 2026-12-18"
+    files: ["franka_timescale/dt0.04", "franka_timescale/dt0.02", "franka_timescale/dt0.008"]
+    file_labels:
+      "franka_timescale/dt0.04": "0.04 s a step"
+      "franka_timescale/dt0.02": "0.02 s a step"
+      "franka_timescale/dt0.008": "0.008 s a step"
+    paper: {"mppi H=10": "under a fifth of MPQ at H = 10 (its text)"}
+  - title: "Planner speed on MuJoCo: the planner against raw `mujoco.rollout`"
+    text: >-
+      `make bench`: the planner's physics steps per second against `mujoco.rollout` alone on the same batch (argument
+      checks excluded from both). BallInCupSparse's single planning command misses the 80 % aim: its 288 physics steps
+      take less time than the parameter draws, Q-network and numpy around them. Its target batches do not.
+    machine: "{epyc32}"
+    commands: ["make bench"]
+    table: bench
+  - title: "Your own MuJoCo model: examples/custom_mujoco_task.py"
+    text: >-
+      The recipe's MJCF pendulum with a biased mass and damping: the model at true parameters reproduces the env, then
+      MPQ at H = 8 trains for 4,000 steps against MPPI at the same H, 3 seeds, 5 starts.
+    machine: "{epyc32}"
+    commands: [".venv/bin/python examples/custom_mujoco_task.py --seeds 0 1 2"]
+    files: ["custom_mujoco_task/seeds012.log"]
+    table: log
+readme_rows:  # the README's one table: task, what, result file (or demo), row label, the paper's claim
+  - ["PendulumSwingup", "MPQ, H = 8, biased model (cost)", "demo", "MPQ H=8 (biased model)", "below MPPI at the same H"]
+  - ["", "MPPI, H = 8, biased model (cost)", "demo", "MPPI H=8 (biased model)", ""]
+  - ["", "MPPI, H = 32, true model (cost)", "demo", "MPPI H=32 (true dynamics)", ""]
+  - ["BallInCupSparse", "MPQ-REAL, H = 4 (success; 350 episodes)", "t2_bic", "mpq H=4", "0.85"]
+  - ["", "MPPI, H = 4, biased model (success)", "t2_bic_mppi", "mppi H=4", ""]
+  - ["FetchPushBlock", "MPQ, H = 10 (success; caption convention)", "fig2_fetch30", "mpq H=10", "above MPPI at H = 64"]
+  - ["", "MPPI, H = 10 (success; caption convention)", "fig2_fetch30", "mppi H=10", ""]
+  - ["FrankaDrawerOpen", "MPPI, H = 10 (success; caption convention)", "fig2_franka3", "mppi H=10", "under a fifth of MPQ"]
+  - ["", "MPQ, H = 10, 10 episodes (success; caption convention)", "fig2_franka3", "mpq H=10", "0.53 after 200"]
