@@ -16,7 +16,8 @@ and plots leave it out for a task that reports none, PendulumSwingup) and mean e
 Agents of fig2: ``mpq`` (the paper's H for the task), ``mppi`` (same H), ``mppi_long`` (H = ``--long-horizon``),
 ``mppi_long_true`` (H = ``--long-horizon``, true dynamics), ``softq`` (H = 1, target network), ``sac`` (SB3, observing
 the Q-features); of table2: ``mpq`` and ``mpq_dr``; of fig3: ``mpq`` and ``mppi``. ``--agents`` runs only some of
-them, e.g. two commands side by side that write into one ``--out``; a last command without it gathers them.
+them, e.g. two commands side by side that write into one ``--out``; a last command without it gathers them, and
+``--gather`` makes the table and plot of the runs finished so far without training the others.
 
 ``--env-kwargs`` (a JSON dict) goes to the real system's env, for training and tests, e.g. FrankaDrawerOpen's
 ``start_noise``; the planner's model is the task's own. SAC trains with SB3's defaults (one gradient step per env
@@ -344,6 +345,11 @@ def run_all(args: argparse.Namespace) -> list[dict[str, Any]]:
     """Every (agent, horizon, seed) of the command: one after the other, or ``--jobs`` at once in worker processes.
     Results in the same order either way."""
     runs = [(agent, horizon, seed) for agent, horizon in runs_of(args) for seed in args.seeds]
+    if args.gather:  # the finished runs only, e.g. while others of the same experiment still train
+        finished = [run for run in runs if (args.out / "runs" / f"{Run.name_of(*run)}.json").is_file()]
+        if not finished:
+            raise SystemExit(f"--gather: no finished run of this command under {args.out / 'runs'}")
+        return [json.loads((args.out / "runs" / f"{Run.name_of(*run)}.json").read_text()) for run in finished]
     if args.jobs == 1:
         return [Run(args, *run).run() for run in runs]
     cores = usable_cores()
@@ -545,6 +551,7 @@ def main(argv: list[str] | None = None) -> None:
                         "'{\"train_freq\": [1, \"episode\"], \"gradient_steps\": 20, \"batch_size\": 64}'")  # fmt: skip
     parser.add_argument("--out", type=Path, default=None, help="default: runs/<experiment>_<task>")
     parser.add_argument("--jobs", type=int, default=1, help="runs at once, each in a process on its share of the cores")
+    parser.add_argument("--gather", action="store_true", help="train nothing: the table and plot of the runs finished")
     args = parser.parse_args(argv)
     if args.jobs < 1:
         parser.error(f"--jobs must be >= 1, got {args.jobs}")

@@ -78,9 +78,15 @@ def one_torch_thread():
 
 
 def test_table2_runs_real_and_dr_apart_then_gathers_them(paper_experiments, tmp_path):
+    with pytest.raises(SystemExit, match="--gather: no finished run"):
+        paper_experiments("table2", *TINY, "--gather", "--out", str(tmp_path))
     for agent in ("mpq", "mpq_dr"):
         paper_experiments("table2", *TINY, "--agents", agent, "--out", str(tmp_path))
         assert (tmp_path / "runs" / f"{agent}_h1_seed0.json").is_file()
+        if agent == "mpq":  # the finished run's table while the other has not trained
+            paper_experiments("table2", *TINY, "--gather", "--out", str(tmp_path))
+            assert list(json.loads((tmp_path / "results.json").read_text())["summary"]) == ["mpq H=1"]
+            assert not (tmp_path / "runs" / "mpq_dr_h1_seed0.json").exists()
     gathered = paper_experiments("table2", *TINY, "--out", str(tmp_path))
     assert "episode 0" not in gathered  # finished runs are read back, not trained again
     results = json.loads((tmp_path / "results.json").read_text())
