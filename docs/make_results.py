@@ -178,12 +178,34 @@ def bench_table(section: Section) -> list[str]:
     return lines
 
 
+def probe_table(section: Section) -> list[str]:
+    """A probe's JSON measurements (besides its arguments), one row each, nested keys joined."""
+    lines = ["| measure | value |", "|---|---|"]
+
+    def rows(prefix: str, value) -> None:
+        if isinstance(value, dict):
+            for key, inner in value.items():
+                rows(f"{prefix} {key}".strip(), inner)
+        else:
+            lines.append(f"| {prefix.replace('_', ' ')} | {value:,.3g} |")
+
+    rows("", {k: v for k, v in json.loads((RESULTS / section.files[0]).read_text()).items() if k != "args"})
+    return lines
+
+
 def log_tail(section: Section) -> list[str]:
     text = (RESULTS / section.files[0]).read_text().strip().splitlines()
     return ["```", *text[-5:], "```"]
 
 
-RENDERERS = {"summary": summary_table, "curves": curves_table, "demo": demo_table, "bench": bench_table, "log": log_tail}
+RENDERERS = {
+    "summary": summary_table,
+    "curves": curves_table,
+    "demo": demo_table,
+    "bench": bench_table,
+    "log": log_tail,
+    "probe": probe_table,
+}
 
 
 def load_sections(path: Path = RESULTS / "sections.yml") -> tuple[list[Section], list[tuple[str, ...]]]:

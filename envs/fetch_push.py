@@ -47,8 +47,11 @@ FINGER_JOINTS = ("robot0:r_gripper_finger_joint", "robot0:l_gripper_finger_joint
 FEATURE_DIM = 33
 # A copy of the model (its meshes) takes about 8 MB: larger batches share these many fresh draws per call.
 MAX_MODEL_COPIES = 64
+# contacts="task": the robot collides with the table and the block only, not with itself or the floor (its base's
+# mesh on the floor and its torso's on its shoulder took most of each physics step: docs/results/fetch_contacts/). Bit 0: the floor's contacts,
+# bit 1: the table's and the block's; a pair collides where one geom's contype meets the other's conaffinity.
+ROBOT_CONTACT_BITS, OBJECT_CONTACT_BITS = (0, 2), (3, 3)  # (contype, conaffinity); the floor keeps (1, 1)
 
-# The planner's kinematics, read from sensors: (name, sensor type, object type, object).
 SENSORS = (
     ("gripper_pos", mujoco.mjtSensor.mjSENS_FRAMEPOS, mujoco.mjtObj.mjOBJ_XBODY, "robot0:gripper_link"),
     ("gripper_quat", mujoco.mjtSensor.mjSENS_FRAMEQUAT, mujoco.mjtObj.mjOBJ_XBODY, "robot0:gripper_link"),
@@ -74,10 +77,19 @@ PARAMETERS = (
 )
 
 
-def build_model() -> mujoco.MjModel:
-    """gymnasium-robotics' push.xml with the planner's sensors and its mocap weld reset (as its env setup does)."""
+def build_model(contacts: str = "all") -> mujoco.MjModel:
+    """gymnasium-robotics' push.xml with the planner's sensors and its mocap weld reset (as its env setup does);
+    ``contacts="task"``: the robot collides with the table and the block only (:data:`ROBOT_CONTACT_BITS`)."""
+    if contacts not in ("all", "task"):
+        raise ValueError(f"contacts must be 'all' or 'task' (the robot's with the table and block only), got {contacts!r}")
     spec = mujoco.MjSpec.from_file(PUSH_XML)
     add_sensors(spec, SENSORS)
+    if contacts == "task":
+        for geom in spec.geoms:
+            if geom.parent.name.startswith("robot0:") and geom.contype:
+                geom.contype, geom.conaffinity = ROBOT_CONTACT_BITS
+            elif geom.parent.name in ("table0", "object0"):
+                geom.contype, geom.conaffinity = OBJECT_CONTACT_BITS
     model = spec.compile()
     mujoco_utils.reset_mocap_welds(model, mujoco.MjData(model))
     return model
@@ -144,16 +156,23 @@ class FetchPushModel(MujocoModel):
         (:func:`mpq_envs.parameters.scaled_range`)
     :param substeps: physics steps per env step; fewer than the env's 20 lengthen the physics step so that an env step
         still lasts 0.04 s (a coarser, cheaper simulator of the same task: it is a biased one anyway)
+    :param contacts: ``"all"`` (gymnasium-robotics') or ``"task"``: the robot collides with the table and the block
+        only, not with itself or the floor, a cheaper simulator of the same push
     ``options`` go to :class:`~mpq_envs.mujoco_model.MujocoModel`: ``n_threads``, ``seed``, ``redraw_fraction``."""
 
     control_spec = mujoco.mjtState.mjSTATE_MOCAP_POS.value | mujoco.mjtState.mjSTATE_MOCAP_QUAT.value
 
     def __init__(
-        self, dynamics: str | dict[str, float] = "biased", bias_convention: str = "code", substeps: int = FRAME_SKIP, **options
+        self,
+        dynamics: str | dict[str, float] = "biased",
+        bias_convention: str = "code",
+        substeps: int = FRAME_SKIP,
+        contacts: str = "all",
+        **options,
     ):
         if isinstance(substeps, bool) or not isinstance(substeps, int) or substeps < 1:
             raise ValueError(f"substeps (physics steps per 0.04 s env step) must be an integer >= 1, got {substeps!r}")
-        model = build_model()
+        model = build_model(contacts)
         model.opt.timestep *= FRAME_SKIP / substeps  # the same 0.04 s per env step
         super().__init__(
             model,
@@ -231,6 +250,9 @@ class FetchPushBlockEnv(MujocoTaskEnv):
     :param redraw_fraction: the planner's model's share of new parameter draws per call (:class:`MujocoTaskEnv`)
     :param model_substeps: physics steps per env step of the planner's model (:meth:`make_model`; the env itself always
         runs gymnasium-robotics' 20): fewer make a coarser, cheaper model of the same 0.04 s steps
+    :param model_contacts: the planner's model's contacts: ``"task"`` (the default: the robot's with the table and the
+        block only: faster physics, the same plans at true parameters, docs/RESULTS.md) or
+        ``"all"`` (gymnasium-robotics'); the env itself keeps them all
     """
 
     model_class = FetchPushModel
@@ -241,8 +263,8 @@ class FetchPushBlockEnv(MujocoTaskEnv):
         **PER_EPISODE_SCHEDULE,
     )  # fmt: skip
 
-    def __init__(self, model_substeps: int = FRAME_SKIP, **kwargs: Any):
-        self.model_substeps = model_substeps
+    def __init__(self, model_substeps: int = FRAME_SKIP, model_contacts: str = "task", **kwargs: Any):
+        self.model_substeps, self.model_contacts = model_substeps, model_contacts
         self.fetch = _FetchPushWithSensors(reward_type="dense", render_mode=kwargs.get("render_mode"))
         layout = FetchLayout(self.fetch.model)
         super().__init__(self.fetch.model, self.fetch.data, PARAMETERS, FEATURE_DIM, layout.physics_dim + GOAL_DIM, **kwargs)
@@ -250,7 +272,7 @@ class FetchPushBlockEnv(MujocoTaskEnv):
         self.action_space = action_space()
 
     def model_kwargs(self) -> dict[str, Any]:
-        return {"bias_convention": self.bias_convention, "substeps": self.model_substeps}
+        return {"bias_convention": self.bias_convention, "substeps": self.model_substeps, "contacts": self.model_contacts}
 
     def _state(self) -> np.ndarray:
         return np.concatenate([get_state(self.model, self.data), self.fetch.goal])

@@ -198,3 +198,25 @@ def test_a_coarser_model_keeps_the_env_step_and_its_features():
     np.testing.assert_allclose(coarse_costs, fine_costs, atol=5e-3)
     with pytest.raises(ValueError, match="substeps .* must be an integer >= 1"):
         FetchPushBlockEnv(model_substeps=0).make_model()
+
+
+def test_the_task_contacts_model_pushes_the_block_as_the_full_one():
+    """model_contacts="task": in the planner's model the robot collides with the table and the block only, and a push
+    that moves the block moves it as with every contact; the env itself keeps them all."""
+
+    env = FetchPushBlockEnv()  # the default
+    obs, _ = env.reset(seed=0)
+    task, full = env.make_model(), FetchPushBlockEnv(model_contacts="all").make_model()
+    robot = np.array([task.model.body(int(b)).name.startswith("robot0:") for b in task.model.geom_bodyid])
+    assert np.all(task.model.geom_contype[robot] == 0) and np.all(env.model.geom_contype[5:] == 1)
+    layout = task.layout
+    block, gripper = obs["state"][layout.block], env.data.site("robot0:grip").xpos.copy()
+    toward = (block - gripper) / np.abs(block - gripper).max()
+    actions = np.broadcast_to(0.5 * toward, (1, 25, 3))  # a push at the block, half speed, 1 s
+    pushed = [m.env_step_trajectory(obs["state"][None, : m.physics_dim], actions)[0][0][:, layout.block] for m in (task, full)]
+    moved = np.linalg.norm(pushed[1] - block, axis=1)
+    assert moved.max() > 0.02
+    at = int(np.argmax(moved > 0.02))  # the push has moved the block 2 cm: the two models within 5 mm of each other
+    assert np.linalg.norm(pushed[0][at] - pushed[1][at]) < 5e-3
+    with pytest.raises(ValueError, match="contacts must be 'all' or 'task'"):
+        FetchPushBlockEnv(model_contacts="none").make_model()

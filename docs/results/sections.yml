@@ -5,11 +5,16 @@ machines:
   amd: "the first 2-core AMD EPYC box (8 MB L3, 24 GiB)"
   epyc32: "the 2-core AMD EPYC box with 32 MiB L3 (23 GiB), 2026-12-16/17"
 # Defaults of earlier versions, for commands that reproduce old runs today: FetchPushBlock's and FrankaDrawerOpen's
-# biased ranges by Table 1's caption (until 2026-12-18), BallInCupSparse's clipped samples (until 01:00 on 2026-12-18).
+# biased ranges by Table 1's caption (until 2026-12-18), BallInCupSparse's clipped samples (until 01:00 on 2026-12-18),
+# FetchPushBlock's planner model with every contact (until 07:00 on 2026-12-18).
 earlier_defaults:
   caption: &caption
     "*": {"env_kwargs": {"bias_convention": "caption"}, "model_env_kwargs": {"bias_convention": "caption"}}
+  caption_fetch: &caption_fetch
+    "*": {"env_kwargs": {"bias_convention": "caption"},
+          "model_env_kwargs": {"bias_convention": "caption", "model_contacts": "all"}}
   clipped: &clipped {"planner_kwargs": {"clip_samples": true}}
+  all_contacts: &all_contacts {"model_env_kwargs": {"model_contacts": "all"}}
 sections:
   - title: "The demo: PendulumSwingup, MPQ against MPPI"
     text: >-
@@ -46,23 +51,6 @@ sections:
     machine: "{xeon}, 2026-12-18"
     commands: ["# the runs above"]
     files: ["t2_bic"]
-    table: curves
-  - title: "BallInCupSparse: Table 2 at 0.05 s, MPQ-REAL, the paper's equations (seed 0)"
-    text: >-
-      MPQ at H = 4 trained on the real system for 300 of the paper's 350 episodes with clipped samples (the paper's
-      equations; the task's default is now unclipped samples, below), tested on 100 held-out starts with its final
-      model. Most wins are swing-up catches. The runs at the defaults are above.
-    machine: "{xeon}, 2026-12-17/18"
-    files: ["t2_bic_dt05"]
-    paper: {"mpq H=4": "0.85 (MPQ-REAL, 350 episodes)"}
-    figure: ballincup_t2_dt05.png
-    then: {"*": *clipped}
-  - title: "BallInCupSparse: the validation curve of that run"
-    text: >-
-      Success on the 40 validation starts (seeds 1000-1039) every 25 episodes: it does not collapse once learned.
-    machine: "{xeon}, 2026-12-17/18"
-    commands: ["# the run above"]
-    files: ["t2_bic_dt05"]
     table: curves
   - title: "BallInCupSparse: the control step"
     text: >-
@@ -112,21 +100,43 @@ sections:
     files: ["fig2_fetch30"]
     paper: {"mpq H=10": "above MPPI at H = 64 within 30 episodes"}
     figure: fetch_fig2_30.png
-    then: *caption
-  - title: "FetchPushBlock: a coarser planner model (`model_substeps`)"
+    then: *caption_fetch
+  - title: "FetchPushBlock: a cheaper planner model (`model_substeps`, `model_contacts`)"
     text: >-
-      MPPI at H = 10 on the true parameters, 10 validation starts, with the planner's model at gymnasium-robotics' 20
-      physics steps per 0.04 s env step and at 10 and 5 longer ones (the env itself always runs 20). The same starts
-      are won at 10 substeps and all but two at 5, at the same mean cost, in half and a third of the time (the last
-      column): the option that can bring the paper's target budget within reach. The default stays 20 until a training
-      run at the paper's budget is measured with it.
+      MPPI at H = 10 on the true parameters, 10 validation starts, the planner's model at 20, 10 and 5 physics steps
+      per 0.04 s env step (the env always runs 20), with every contact or with the robot colliding with the table and
+      the block only (`model_contacts="task"`; the others, its base's mesh on the floor and its torso's on its
+      shoulder, took most of each step: the probe below). At 20 and 10 substeps the task's contacts win the same
+      starts at the same costs; at 5 either loses one start and wins another. Acting on one state is Python-bound (the
+      last column); the 64-state target batches are physics-bound (`make bench`), where the probe's rates apply. The
+      task's contacts are now the default; the substeps stay 20 until a training run is measured with fewer.
     machine: "{xeon}, 2026-12-18, one core beside a training run"
-    files: ["fetch_substeps/s20", "fetch_substeps/s10", "fetch_substeps/s5"]
+    files: ["fetch_substeps/s20", "fetch_contacts/s20_task", "fetch_substeps/s10", "fetch_contacts/s10_task",
+            "fetch_substeps/s5", "fetch_contacts/s5_task"]
     file_labels:
-      "fetch_substeps/s20": "20 substeps"
-      "fetch_substeps/s10": "10 substeps"
-      "fetch_substeps/s5": "5 substeps"
+      "fetch_substeps/s20": "20 substeps, all contacts"
+      "fetch_contacts/s20_task": "20 substeps, the task's contacts"
+      "fetch_substeps/s10": "10 substeps, all contacts"
+      "fetch_contacts/s10_task": "10 substeps, the task's contacts"
+      "fetch_substeps/s5": "5 substeps, all contacts"
+      "fetch_contacts/s5_task": "5 substeps, the task's contacts"
+    then:
+      "fetch_substeps/s20": *all_contacts
+      "fetch_substeps/s10": *all_contacts
+      "fetch_substeps/s5": *all_contacts
     wall_clock: true
+  - title: "FetchPushBlock: the planner models' physics against the env's"
+    text: >-
+      `docs/results/fetch_contacts/probe.py`: 50 validation starts, 1 s of noisy pushes at the block on each model at
+      true parameters. Physics steps per second on one thread, the share of a step in collision detection, how far the env's own physics (all contacts, 20
+      substeps) moved the block after 1 s, and how far each model's block is from it then (median and 90th
+      percentile). Most pushes tip the block off the table within the second, where small differences grow; while it
+      is on the table the models agree within millimetres (`tests/test_fetch_push.py`). Fewer substeps move the block
+      farther from the env's physics than the task's contacts do.
+    machine: "{xeon}, 2026-12-18, one core beside a training run"
+    commands: [".venv/bin/python docs/results/fetch_contacts/probe.py --starts 50 --substeps 5"]
+    files: ["fetch_contacts/probe_s5.json"]
+    table: probe
   - title: "FrankaDrawerOpen: Fig. 2 and Table 2 at H = 1 (caption convention)"
     text: >-
       Fig. 2 after 10 episodes (3 seeds, 10 test starts each) and Table 2 at H = 1 after 100 episodes (3 seeds, 50
