@@ -101,9 +101,10 @@ def bench(
     dynamics: str,
     max_model_copies: int | None = None,
     redraw_fraction: float = 1.0,
+    env_kwargs: dict | None = None,
 ) -> dict:
     # An mpq_envs task plans on its model with these dynamics ("biased": a parameter draw per rollout, as MPQ does).
-    task_kwargs = {"dynamics": dynamics, "redraw_fraction": redraw_fraction}
+    task_kwargs = {"dynamics": dynamics, "redraw_fraction": redraw_fraction, **(env_kwargs or {})}
     env = gym.make(env_id, **(task_kwargs if env_id.startswith("MPQ/") else {}))
     env.reset(seed=0)
     is_task = hasattr(env.unwrapped, "make_model")  # an mpq_envs task: its own model (biased: a draw per rollout)
@@ -228,6 +229,12 @@ def main() -> None:
         default=1.0,
         help="mpq_envs tasks: the share of each call's parameter draws that are new (1: all, the default)",
     )
+    parser.add_argument(
+        "--env-kwargs",
+        type=json.loads,
+        default={},
+        help="mpq_envs tasks: a JSON dict of the env's arguments, e.g. FetchPushBlock's '{\"model_substeps\": 5}'",
+    )
     args = parser.parse_args()
     torch.set_num_threads(args.torch_threads)
     rows = [
@@ -242,12 +249,14 @@ def main() -> None:
             args.dynamics,
             args.max_model_copies,
             args.redraw_fraction,
+            args.env_kwargs,
         )
         for threads in sorted({1, default_thread_count()})
     ]
     batch = f"E={args.states} states x N={args.samples} samples x H={args.horizon} env steps"
     redraws = f", redraw fraction {args.redraw_fraction:g}" if args.redraw_fraction != 1 else ""
-    print(f"{args.env} ({args.dynamics}{redraws}): {batch}, {platform.machine()}")
+    env_kwargs = f", {args.env_kwargs}" if args.env_kwargs else ""
+    print(f"{args.env} ({args.dynamics}{redraws}{env_kwargs}): {batch}, {platform.machine()}")
     for row in rows:
         fallback = row["clone_and_step_steps_per_s"]
         print(
