@@ -159,7 +159,7 @@ class ResumableCheckpoint(CheckpointCallback):
     step triggers, so a resumed run takes as many gradient steps as one run straight through (SB3 trains after each
     rollout, and a model loaded before that training would skip it).
 
-    :param save_freq: env steps between checkpoints (of all envs together)
+    :param save_freq: env steps between checkpoints (of all envs together; at the first rollout end past each multiple)
     :param save_path: the checkpoints' folder
     :param name_prefix: their file names' prefix
     :param callbacks: callbacks whose state the checkpoint keeps
@@ -185,7 +185,9 @@ class ResumableCheckpoint(CheckpointCallback):
         return True
 
     def _on_rollout_start(self) -> None:
-        if self.num_timesteps % self.every == 0 and self.num_timesteps not in (0, self.saved_at):
+        # Due once num_timesteps has passed a multiple of save_freq since the last checkpoint: rollouts of several
+        # steps (an episode, several envs) need not end on one.
+        if self.num_timesteps // self.every > max(self.saved_at, 0) // self.every:
             self.save()
 
     def _on_training_end(self) -> None:

@@ -309,3 +309,14 @@ def test_a_run_stopped_and_resumed_from_its_checkpoint_loses_nothing(tmp_path):
     assert MPQ.load(tmp_path / "split" / "best" / "best_model").num_timesteps == resumed_eval.best[0]
     with pytest.raises(ValueError, match="save_freq .* must be an integer >= 1"):
         ResumableCheckpoint(0, tmp_path)
+
+
+def test_a_checkpoint_is_due_at_the_first_rollout_end_past_each_multiple(tmp_path):
+    """Rollouts of 3 steps end at 99 and 102: the checkpoint every 100 steps is written at 102, and one at the end."""
+    from sb3_mpq.callbacks import ResumableCheckpoint
+
+    checkpoint, saved = ResumableCheckpoint(100, tmp_path), []
+    save = checkpoint.save
+    checkpoint.save = lambda: (saved.append(checkpoint.num_timesteps), save())[1]
+    model = MPQ("MlpPolicy", ENV_ID, seed=0, **dict(SMALL, train_freq=3)).learn(110, callback=checkpoint)
+    assert saved == [102, model.num_timesteps] and model.num_timesteps >= 110
