@@ -31,7 +31,7 @@ import mujoco
 import numpy as np
 from gymnasium import spaces
 
-from mpq_envs.mujoco_model import PER_EPISODE_SCHEDULE, MujocoModel, get_state, qpos_index, qvel_index, reset_data
+from mpq_envs.mujoco_model import PER_EPISODE_SCHEDULE, MujocoModel, TaskLayout, get_state, reset_data
 from mpq_envs.mujoco_task import MujocoTaskEnv, frame_skip_of
 from mpq_envs.parameters import Parameter
 
@@ -51,13 +51,14 @@ def build_model() -> mujoco.MjModel:
     return mujoco.MjModel.from_xml_path(str(ASSET))
 
 
-class StateLayout:
+class BallInCupLayout(TaskLayout):
     """Indices of the full physics state [time, qpos (cup_x, cup_z, ball_x, ball_z, ball_roll), qvel (same), ...],
     and the geometry the cost and features need, read from the model (the asset)."""
 
     def __init__(self, model: mujoco.MjModel):
-        self.cup, self.cup_vel = qpos_index(model, ("cup_x", "cup_z")), qvel_index(model, ("cup_x", "cup_z"))
-        self.ball, self.ball_vel = qpos_index(model, ("ball_x", "ball_z")), qvel_index(model, ("ball_x", "ball_z"))
+        super().__init__(model)
+        self.cup, self.cup_vel = self.joint(("cup_x", "cup_z"))
+        self.ball, self.ball_vel = self.joint(("ball_x", "ball_z"))
         self.cup_height = float(model.body("cup").pos[2])  # world z of the cup body at cup_z = 0: its rim
         self.ball_offset = np.array([0.0, model.body("ball").pos[2]])  # world (x, z) of the ball at ball_x = ball_z = 0
         self.target_offset = np.array([0.0, self.cup_height + model.site("target").pos[2]])
@@ -111,7 +112,7 @@ class BallInCupModel(MujocoModel):
         model = build_model()
         frame_skip = frame_skip_of(control_step, float(model.opt.timestep))
         super().__init__(model, frame_skip, action_space(), 12, parameters=PARAMETERS, dynamics=dynamics, **options)
-        self.layout = StateLayout(model)
+        self.layout = BallInCupLayout(model)
 
     def step_costs(self, next_states, next_sensordata, actions):
         return (~self.layout.in_cup(next_states)).astype(np.float64)
@@ -158,7 +159,7 @@ class BallInCupSparseEnv(MujocoTaskEnv):
         model = build_model()
         super().__init__(model, mujoco.MjData(model), PARAMETERS, 12, **kwargs)
         self.set_control_step(control_step)
-        self.layout = StateLayout(self.model)
+        self.layout = BallInCupLayout(self.model)
         self.action_space = action_space()
 
     def model_kwargs(self) -> dict[str, Any]:

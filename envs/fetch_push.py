@@ -22,17 +22,7 @@ from gymnasium import spaces
 from gymnasium_robotics.envs.fetch.push import MODEL_XML_PATH, MujocoFetchPushEnv
 from gymnasium_robotics.utils import mujoco_utils, rotations
 
-from mpq_envs.mujoco_model import (
-    PER_EPISODE_SCHEDULE,
-    STATE_SPEC,
-    MujocoModel,
-    add_sensors,
-    get_state,
-    qpos_index,
-    qvel_index,
-    sensor_slices,
-    set_state,
-)
+from mpq_envs.mujoco_model import PER_EPISODE_SCHEDULE, MujocoModel, TaskLayout, add_sensors, get_state, set_state
 from mpq_envs.mujoco_task import MujocoTaskEnv
 from mpq_envs.parameters import Parameter, with_convention
 
@@ -48,8 +38,9 @@ FEATURE_DIM = 33
 # A copy of the model (its meshes) takes about 8 MB: larger batches share these many fresh draws per call.
 MAX_MODEL_COPIES = 64
 # contacts="task": the robot collides with the table and the block only, not with itself or the floor (its base's
-# mesh on the floor and its torso's on its shoulder took most of each physics step: docs/results/fetch_contacts/). Bit 0: the floor's contacts,
-# bit 1: the table's and the block's; a pair collides where one geom's contype meets the other's conaffinity.
+# mesh on the floor and its torso's on its shoulder took most of each physics step: docs/results/fetch_contacts/).
+# Bit 0: the floor's contacts, bit 1: the table's and the block's; a pair collides where one geom's contype meets the
+# other's conaffinity.
 ROBOT_CONTACT_BITS, OBJECT_CONTACT_BITS = (0, 2), (3, 3)  # (contype, conaffinity); the floor keeps (1, 1)
 
 SENSORS = (
@@ -95,15 +86,14 @@ def build_model(contacts: str = "all") -> mujoco.MjModel:
     return model
 
 
-class FetchLayout:
+class FetchLayout(TaskLayout):
     """Where things are in the state [full physics state, goal (3)] and in the sensordata."""
 
     def __init__(self, model: mujoco.MjModel, substeps: int = FRAME_SKIP):
-        self.physics_dim = mujoco.mj_stateSize(model, STATE_SPEC)
-        self.fingers, self.finger_vels = qpos_index(model, FINGER_JOINTS), qvel_index(model, FINGER_JOINTS)
-        self.block = qpos_index(model, "object0:joint") + np.arange(3)  # free joint: its position
+        super().__init__(model)
+        self.fingers, self.finger_vels = self.joint(FINGER_JOINTS)
+        self.block = self.joint("object0:joint")[0] + np.arange(3)  # free joint: its position
         self.goal = self.physics_dim + np.arange(GOAL_DIM)
-        self.sensor = sensor_slices(model)
         self.dt = substeps * model.opt.timestep  # an env step, 0.04 s, whatever the model's physics step
 
     def distance(self, states: np.ndarray) -> np.ndarray:

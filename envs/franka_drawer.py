@@ -25,17 +25,7 @@ import mujoco
 import numpy as np
 from gymnasium import spaces
 
-from mpq_envs.mujoco_model import (
-    PER_EPISODE_SCHEDULE,
-    STATE_SPEC,
-    MujocoModel,
-    add_sensors,
-    get_state,
-    qpos_index,
-    qvel_index,
-    sensor_slices,
-    set_state,
-)
+from mpq_envs.mujoco_model import PER_EPISODE_SCHEDULE, MujocoModel, TaskLayout, add_sensors, get_state, set_state
 from mpq_envs.mujoco_task import MujocoTaskEnv, frame_skip_of
 from mpq_envs.parameters import Parameter, with_convention, write_parameters
 
@@ -109,14 +99,13 @@ def build_model() -> mujoco.MjModel:
     return model
 
 
-class FrankaLayout:
+class FrankaLayout(TaskLayout):
     """Indices of the full physics state [time, qpos (7 arm, 2 fingers, drawer), qvel (same)] and the sensors."""
 
     def __init__(self, model: mujoco.MjModel):
-        self.physics_dim = mujoco.mj_stateSize(model, STATE_SPEC)
-        self.arm = qpos_index(model, ARM_JOINTS)
-        self.drawer, self.drawer_vel = qpos_index(model, "drawer"), qvel_index(model, "drawer")
-        self.sensor = sensor_slices(model)
+        super().__init__(model)
+        self.arm = self.joint(ARM_JOINTS)[0]
+        self.drawer, self.drawer_vel = self.joint("drawer")
 
     def remaining(self, states: np.ndarray) -> np.ndarray:
         """The drawer's distance to its target opening, (...,)."""
@@ -288,7 +277,7 @@ class FrankaDrawerOpenEnv(MujocoTaskEnv):
             while True:  # a random arm configuration about the nominal pose, clear of the cabinet
                 noise = self.np_random.uniform(-self.start_noise, self.start_noise, len(ARM_JOINTS))
                 self.data.qpos[self.layout.arm - 1] = NOMINAL_ARM + noise
-                self.data.qpos[[self.model.jnt_qposadr[self.model.joint(n).id] for n in FINGER_JOINTS]] = 0.04
+                self.data.qpos[self.layout.joint(FINGER_JOINTS)[0] - 1] = 0.04
                 mujoco.mj_forward(self.model, self.data)
                 if not self._touches_cabinet():
                     break

@@ -110,6 +110,21 @@ def sensor_slices(model: mujoco.MjModel) -> dict[str, slice]:
     return slices
 
 
+class TaskLayout:
+    """The base of a task's layout: where things lie in its state, which starts with MuJoCo's full physics state
+    [time, qpos, qvel, ...] (its first ``physics_dim`` values), and in its ``sensordata`` (``sensor``: a slice per
+    named sensor). A task's layout adds the indices and the geometry that its cost and features read."""
+
+    def __init__(self, model: mujoco.MjModel):
+        self.physics_dim = mujoco.mj_stateSize(model, STATE_SPEC)
+        self.sensor = sensor_slices(model)
+        self._model = model
+
+    def joint(self, joints: str | Sequence[str]) -> tuple[int, int] | tuple[np.ndarray, np.ndarray]:
+        """Where joints' (first) qpos and qvel entries lie in the state: two ints for a name, two arrays for several."""
+        return qpos_index(self._model, joints), qvel_index(self._model, joints)
+
+
 def default_thread_count() -> int:
     """Rollout threads by default: the cores this process may run on (its affinity where the OS has one, e.g. after
     ``taskset``), so that runs pinned side by side do not oversubscribe."""

@@ -32,7 +32,7 @@ import mujoco
 import numpy as np
 from gymnasium import spaces
 
-from mpq_envs.mujoco_model import MujocoModel, get_state, qpos_index, qvel_index, reset_data
+from mpq_envs.mujoco_model import MujocoModel, TaskLayout, get_state, reset_data
 from mpq_envs.parameters import EnvDynamics, Parameter
 from mpq_envs.pendulum import pendulum_cost, pendulum_features
 from sb3_mpq import MPPI, MPQ
@@ -73,12 +73,13 @@ def action_space() -> spaces.Box:
     return spaces.Box(-1.0, 1.0, shape=(1,), dtype=np.float32)
 
 
-class PendulumLayout:
+class PendulumLayout(TaskLayout):
     """Cost and Q-features from full physics states [time, qpos (hinge), qvel (hinge), ...], any leading shape: the
     env calls them on one state, the model on (B, H, state_dim) at once."""
 
     def __init__(self, model: mujoco.MjModel):
-        self.angle, self.angle_vel = qpos_index(model, "hinge"), qvel_index(model, "hinge")
+        super().__init__(model)
+        self.angle, self.angle_vel = self.joint("hinge")
 
     # The paper's pendulum cost and features, those of MPQ/PendulumSwingup-v0 (your task writes its own here).
     def cost(self, states: np.ndarray) -> np.ndarray:

@@ -230,9 +230,9 @@ def test_domain_randomization_draws_parameters_every_step(resample, n_distinct):
 def test_the_asset_is_the_model_the_env_steps():
     """The MJCF lives in envs/assets/ball_in_cup.xml; its timestep is the one control steps are multiples of, and the
     catch test reads the target and ball sizes from it."""
-    from mpq_envs.ball_in_cup import ASSET, StateLayout, build_model
+    from mpq_envs.ball_in_cup import ASSET, BallInCupLayout, build_model
 
     model = build_model()
     assert ASSET.is_file() and model.opt.timestep == 0.01  # the physics step the module's docstring states
-    layout = StateLayout(model)
+    layout = BallInCupLayout(model)
     np.testing.assert_allclose(layout.catch_margin, [0.025, 0.025])  # the Suite's target box less the ball's radius
