@@ -3,7 +3,7 @@
 Trains MPQ (H = 8, the paper's Table 3 settings) on the real pendulum (m = l = 1) while planning on a biased model
 (m, l ~ U[0.9, 1.5] per rollout), one run per ``--seeds`` seed and ``--config`` (JSON dicts of MPQ keyword
 arguments, a settings sweep; ``"lin_1e-3"`` as a learning rate decays linearly to 0, as in rl-zoo3's configs), then
-tests on the same ``--eval-episodes`` seeded start states (seeds 1000, ...):
+tests on the same ``--eval-episodes`` seeded start states (seeds 1000, ... or from ``--test-seed``):
 
 - MPQ, H = 8, biased model, the learned Q as terminal cost (its final model; with ``--eval-freq`` also the model of
   its best validation, on other starts: seeds 3000, ..., as the paper's Algorithm 1 returns "the best theta on
@@ -45,7 +45,7 @@ from sb3_mpq.callbacks import FixedStartEvalCallback  # noqa: E402
 from sb3_mpq.evaluation import discounted_costs, evaluate_records  # noqa: E402
 
 ENV_ID = "MPQ/PendulumSwingup-v0"
-TEST_SEED, VALIDATION_SEED = 1000, 3000
+VALIDATION_SEED = 3000
 GAMMA = 0.9  # the planners' discount (the paper's Table 3), for the discounted episode costs
 EXTRA_SWING = 50.0  # an episode this much above the reference's on the same start took at least one more swing
 
@@ -76,7 +76,8 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--timesteps", type=int, default=4000, help="MPQ training steps (200 per episode)")
     parser.add_argument("--seeds", type=int, nargs="+", default=[0], help="training seeds of MPQ")
     parser.add_argument("--config", nargs="+", default=["{}"], help="JSON dicts of MPQ keyword arguments")
-    parser.add_argument("--eval-episodes", type=int, default=10, help="test starts: seeds 1000, 1001, ...")
+    parser.add_argument("--eval-episodes", type=int, default=10, help="test starts: seeds --test-seed, ...")
+    parser.add_argument("--test-seed", type=int, default=1000, help="the first test start's seed")
     parser.add_argument("--eval-freq", type=int, default=0, help="steps between validations (0: none)")
     parser.add_argument("--validation-episodes", type=int, default=10, help="validation starts: seeds 3000, ...")
     parser.add_argument("--horizon", type=int, default=8)
@@ -84,8 +85,15 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--sac-timesteps", type=int, default=0, help="0: no SAC")
     parser.add_argument("--out", type=Path, default=Path("runs/demo"))
     args = parser.parse_args(argv)
+    test_seeds = range(args.test_seed, args.test_seed + args.eval_episodes)
+    validation_seeds = range(VALIDATION_SEED, VALIDATION_SEED + args.validation_episodes)
+    if args.eval_freq and set(test_seeds) & set(validation_seeds):
+        parser.error(
+            f"the test starts (seeds {test_seeds.start}-{test_seeds.stop - 1}) must not include validation starts "
+            f"(seeds {validation_seeds.start}-{validation_seeds.stop - 1}): choose another --test-seed"
+        )
     args.out.mkdir(parents=True, exist_ok=True)
-    test_env, test_seeds = gym.make(ENV_ID), range(TEST_SEED, TEST_SEED + args.eval_episodes)
+    test_env = gym.make(ENV_ID)
     mpq_label = f"MPQ H={args.horizon} (biased model)"
     baselines = {
         f"MPPI H={args.horizon} (biased model)": dict(horizon=args.horizon),
@@ -105,7 +113,7 @@ def main(argv: list[str] | None = None) -> None:
             validation = None
             if args.eval_freq:
                 validation = FixedStartEvalCallback(
-                    gym.make(ENV_ID), range(VALIDATION_SEED, VALIDATION_SEED + args.validation_episodes),
+                    gym.make(ENV_ID), validation_seeds,
                     args.eval_freq, best_model_save_path=args.out / f"best_{len(curves)}",
                 )  # fmt: skip
             start = time.perf_counter()

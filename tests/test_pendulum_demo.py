@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 
+import pytest
 from example_scripts import load_example
 
 import mpq_envs  # noqa: F401
@@ -30,3 +31,11 @@ def test_a_sweep_with_validation_and_sac_tests_every_agent_on_the_same_starts(tm
     assert [steps for steps, _ in results["sac_curves"][0]] == list(range(0, 101, 10))
     assert f"{mpq[0]} / MPPI H=4 (true dynamics): " in printed
     assert (tmp_path / "learning_curve.png").stat().st_size > 0
+
+
+def test_test_starts_that_overlap_the_validation_starts_are_refused(tmp_path, capsys):
+    demo = load_example("pendulum_demo")
+    with pytest.raises(SystemExit):
+        demo.main(["--eval-freq", "100", "--test-seed", "3005", "--out", str(tmp_path)])
+    assert "choose another --test-seed" in capsys.readouterr().err
+    assert not (tmp_path / "results.json").exists()
