@@ -21,7 +21,7 @@ sections:
       `make demo`: MPQ at H = 8 on the biased model (m, l ~ U[0.9, 1.5] per rollout) trained for 4,000 steps (20
       episodes) on the true pendulum, 3 seeds, against MPPI at the same H on the same model and MPPI at H = 32 on the
       true dynamics, on the same 10 seeded start states. MPPI alone at H = 8 never swings up; MPQ does.
-    machine: "{xeon}, 2026-12-18"
+    machine: "the 2-core Intel Xeon box (480 MiB L3 as `lscpu` reports, 23 GiB), a fresh clone, beside two training runs, 2026-12-18"
     commands: ["make demo"]
     table: demo
   - title: "PendulumSwingup: Fig. 2, all six agents"
@@ -32,22 +32,22 @@ sections:
     machine: "{epyc32}"
     files: ["fig2_pendulum3"]
     figure: pendulum_fig2.png
-  - title: "BallInCupSparse: Table 2 at the defaults, MPQ-REAL (seeds 0 and 1 of 3) and MPPI"
+  - title: "BallInCupSparse: Table 2 at the defaults, MPQ-REAL, MPQ-DR (seed 0 of 3) and MPPI"
     text: >-
       MPQ at H = 4 at the task's defaults (0.05 s a step, unclipped samples) trained on the real system for the
       paper's 350 episodes, tested with its final model on 100 held-out starts per seed; MPPI at the same H on the
       same biased model, 3 planner seeds, on the same starts. About half of MPQ's wins are swing-up catches and it
-      wins from below the cup's rim as often as from above; MPPI catches no ball that needs a swing. Seed 2, MPQ-DR
-      and H = 1: in progress.
+      wins from below the cup's rim as often as from above; MPPI catches no ball that needs a swing. MPQ-DR (biased
+      parameters redrawn every step) learns the swing-up too, far above the paper's. Its seeds 1, 2 and H = 1: to come.
     machine: "{xeon}, 2026-12-18"
     files: ["t2_bic", "t2_bic_mppi"]
     file_labels: {"t2_bic": "trained 350 episodes", "t2_bic_mppi": "nothing learned"}
-    paper: {"mpq H=4": "0.85 (MPQ-REAL, 350 episodes)"}
+    paper: {"mpq H=4": "0.85 (MPQ-REAL, 350 episodes)", "mpq_dr H=4": "0.41 (MPQ-DR, 350 episodes)"}
     figure: ballincup_t2.png
   - title: "BallInCupSparse: the validation curves of those runs"
     text: >-
       Success on the 40 validation starts (seeds 1000-1039) every 25 episodes: learned within 75 episodes and kept to
-      episode 350 on both seeds, no collapse.
+      episode 350 on every seed, no collapse.
     machine: "{xeon}, 2026-12-18"
     commands: ["# the runs above"]
     files: ["t2_bic"]
@@ -152,9 +152,8 @@ sections:
     text: >-
       BallInCupSparse's time-scale study on the drawer: MPPI at H = 10 on the biased model (nothing learned), 4 s
       episodes, on 10 validation starts, at the default 0.04 s a step and at 0.02 and 0.008 s, where the same H looks
-      0.2 and 0.08 s ahead. It still opens the drawer nearly every time: the dense cost leads a greedy planner to the
-      handle and back, so a shorter time scale does not make this task the paper's, where MPPI at H = 10 fails often.
-      The task stays as it is.
+      0.2 and 0.08 s ahead. It still opens the drawer nearly every time (the dense cost leads a greedy planner to the
+      handle and back), unlike the paper's MPPI at H = 10. The task stays as it is.
     machine: "{xeon}, 2026-12-18"
     files: ["franka_timescale/dt0.04", "franka_timescale/dt0.02", "franka_timescale/dt0.008"]
     file_labels:
@@ -183,6 +182,7 @@ readme_rows:  # the README's one table: task, what, result file (or demo), row l
   - ["", "MPPI, H = 8, biased model (cost)", "demo", "MPPI H=8 (biased model)", ""]
   - ["", "MPPI, H = 32, true model (cost)", "demo", "MPPI H=32 (true dynamics)", ""]
   - ["BallInCupSparse", "MPQ-REAL, H = 4 (success; 350 episodes)", "t2_bic", "mpq H=4", "0.85"]
+  - ["", "MPQ-DR, H = 4 (success; 350 episodes)", "t2_bic", "mpq_dr H=4", "0.41"]
   - ["", "MPPI, H = 4, biased model (success)", "t2_bic_mppi", "mppi H=4", ""]
   - ["FetchPushBlock", "MPQ, H = 10 (success; caption convention)", "fig2_fetch30", "mpq H=10", "above MPPI at H = 64"]
   - ["", "MPPI, H = 10 (success; caption convention)", "fig2_fetch30", "mppi H=10", ""]
