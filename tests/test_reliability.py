@@ -88,7 +88,9 @@ def test_same_seed_gives_the_same_run_in_two_processes(tmp_path, model_class):
     assert np.isfinite(first["losses"][60:]).all()  # updates from step 40 on: losses are real numbers
     for key in ("actions", "losses", "costs"):
         np.testing.assert_array_equal(first[key], second[key], err_msg=key)
-    run_fresh("train", model_class.__name__, "4", str(tmp_path / "c.npz"))
+    from fresh_process import train
+
+    train(model_class.__name__, "4", str(tmp_path / "c.npz"))  # another seed: no second process needed to differ
     assert not np.array_equal(np.load(tmp_path / "c.npz")["actions"], first["actions"])
 
 
