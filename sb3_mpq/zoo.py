@@ -60,8 +60,12 @@ def main(argv: list[str] | None = None) -> None:
     register_algorithms()
     # Imported one by one, not through rl_zoo3.cli: its plot scripts need pandas and seaborn, which train does not.
     run = getattr(importlib.import_module(ZOO_SCRIPTS[script]), script)
-    sys.argv = [f"rl_zoo3 {script}", *flags]
-    run()
+    # rl-zoo3's scripts parse sys.argv; restored so that a caller in this process (a test, a notebook) keeps its own.
+    argv_before, sys.argv = sys.argv, [f"rl_zoo3 {script}", *flags]
+    try:
+        run()
+    finally:
+        sys.argv = argv_before
 
 
 if __name__ == "__main__":

@@ -34,26 +34,23 @@ def zoo_train(algo: str, folder: Path, *flags: str) -> list[str]:
 
 
 @pytest.mark.parametrize("algo", ["mpq", "mppi", "softq", "sac"])
-def test_zoo_train_checkpoints_and_enjoy(tmp_path, algo):
-    subprocess.run(
-        zoo_train(algo, tmp_path, "-n", "400", "--eval-freq", "200", "--eval-episodes", "1", "--save-freq", "200"),
-        check=True,
-        timeout=300,
-    )
+def test_zoo_train_checkpoints_and_enjoy(tmp_path, capsys, algo):
+    # In this process (the command's own main, the same flags): the Ctrl-C and plot tests run the command itself.
+    from sb3_mpq import zoo
+
+    argv = list(sys.argv)
+    flags = zoo_train(algo, tmp_path, "-n", "400", "--eval-freq", "200", "--eval-episodes", "1", "--save-freq", "200")
+    zoo.main(flags[len(ZOO) :])
+    assert sys.argv == argv  # rl-zoo3 parses sys.argv: the caller's is given back
     run = tmp_path / algo / RUN_FOLDER
     for name in ("MPQ-PendulumSwingup-v0.zip", "rl_model_200_steps.zip", "rl_model_400_steps.zip", "0.monitor.csv"):
         assert (run / name).is_file(), name
     evaluations = np.load(run / "evaluations.npz")
     assert evaluations["timesteps"].tolist() == [200, 400]
     assert np.isfinite(evaluations["results"]).all() and (evaluations["results"] < 0).all()
-    enjoyed = subprocess.run(
-        [*ZOO, "enjoy", "--algo", algo, "--env", ENV_ID, "-f", str(tmp_path), "--no-render", "-n", "200"],
-        check=True,
-        timeout=300,
-        capture_output=True,
-        text=True,
-    )
-    mean_reward = float(enjoyed.stdout.split("Mean reward:")[1].split()[0])
+    capsys.readouterr()
+    zoo.main(["enjoy", "--algo", algo, "--env", ENV_ID, "-f", str(tmp_path), "--no-render", "-n", "200"])
+    mean_reward = float(capsys.readouterr().out.split("Mean reward:")[1].split()[0])
     assert np.isfinite(mean_reward) and mean_reward < 0
 
 
