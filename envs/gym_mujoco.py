@@ -4,6 +4,14 @@ and a model that plans on copies of the env itself with cost = -reward.
     env = gym.make("MPQ/GymMujoco-v0", env_id="InvertedPendulum-v5")
     model = MPQ("MlpPolicy", env, model_env_kwargs={"dynamics": "true"}, horizon=5)
 
+Name the parameters you are unsure of (:func:`mpq_envs.parameters.uncertain_parameters`) and the env takes biased
+dynamics, domain randomization and per-rollout draws, as the paper's tasks do:
+
+    uncertain = {"pole_mass": {"field": "body_mass", "name": "pole", "range": [0.5, 2.0], "scale": True},
+                 "hinge_damping": {"field": "dof_damping", "name": "hinge", "range": [0.0, 0.5]}}
+    env = gym.make("MPQ/GymMujoco-v0", env_id="InvertedPendulum-v5", uncertain=uncertain)
+    model = MPQ("MlpPolicy", env, horizon=5)  # plans on the biased model: a fresh draw per rollout
+
 The model is the clone-and-step fallback: the env's reward is Python code that cannot be vectorized in general, so
 each rollout restores the start state into one of ``n_threads`` private copies of the env and calls its ``step``
 H times. It is exact (it is the env's own code) and slow next to :class:`mpq_envs.mujoco_model.MujocoModel`: it
@@ -24,6 +32,14 @@ from gymnasium import spaces
 from gymnasium.envs.mujoco import MujocoEnv
 
 from mpq_envs.mujoco_model import PER_EPISODE_SCHEDULE, MujocoWarnings, default_thread_count, get_state, set_state
+from mpq_envs.parameters import (
+    EnvDynamics,
+    Parameter,
+    ParameterWriter,
+    parse_dynamics,
+    sample_parameters,
+    uncertain_parameters,
+)
 
 # MuJoCo's warnings for a state it resets because the simulation diverged (mj_checkPos / Vel / Acc).
 DIVERGENCE_WARNINGS = (
@@ -59,28 +75,47 @@ class EnvStepModel:
     diverged, which MuJoCo silently resets to the model's initial state, gets NaN costs from that step on (and NaN
     features if it diverged before s_{H-1}), as :class:`~mpq_envs.mujoco_model.MujocoModel`'s do: the planner gives
     it zero weight and counts it.
+
+    With ``parameters``, ``dynamics`` is ``"true"`` (the env's own values), explicit values, or ``"biased"``: a
+    fresh draw for every rollout, written into its env copy before the rollout (a few array writes and
+    ``mj_setConst``, microseconds beside the Python of its steps).
     """
 
-    dynamics = "true"  # the stock env's own physics, as every batched model says which it rolls out
-
-    def __init__(self, env_id: str, env_kwargs: dict[str, Any] | None = None, n_threads: int | None = None):
+    def __init__(
+        self,
+        env_id: str,
+        env_kwargs: dict[str, Any] | None = None,
+        n_threads: int | None = None,
+        parameters: tuple[Parameter, ...] = (),
+        dynamics: str | dict[str, float] = "true",
+        seed: int | None = None,
+    ):
         self.env_id, self.env_kwargs = env_id, dict(env_kwargs or {})
+        self.parameters, self.dynamics = tuple(parameters), parse_dynamics(dynamics, parameters)
         self.n_threads = default_thread_count() if n_threads is None else max(1, int(n_threads))
         self.envs = [make_mujoco_env(env_id, env_kwargs) for _ in range(self.n_threads)]
         template = self.envs[0]
         self.action_space = template.action_space
         self.state_dim = len(get_state(template.model, template.data))
         self.feature_dim = int(np.prod(template.observation_space.shape))
+        self._writer = ParameterWriter(template.model, self.parameters)  # the copies share the template's layout
+        self._scratch = [mujoco.MjData(env.model) for env in self.envs]  # mj_setConst's workspaces
+        if isinstance(self.dynamics, dict):  # explicit values: written once
+            for env, scratch in zip(self.envs, self._scratch, strict=True):
+                self._writer.write(env.model, [self.dynamics[p.name] for p in self.parameters], scratch)
+        self.rng = np.random.default_rng(seed)
         self._executor = ThreadPoolExecutor(self.n_threads) if self.n_threads > 1 else None
         self.n_warnings = 0  # MuJoCo warnings (diverged rollouts) raised during this model's rollouts
         MujocoWarnings.install()
 
     def seed(self, seed: int | None = None) -> None:
-        pass  # deterministic: no parameter draws
+        self.rng = np.random.default_rng(seed)
 
-    def _rollout_chunk(self, env: MujocoEnv, states, actions, costs, features) -> None:
+    def _rollout_chunk(self, env: MujocoEnv, scratch, states, actions, values, costs, features) -> None:
         horizon = actions.shape[1]
         for i in range(len(states)):
+            if values is not None:  # this rollout's parameter draw
+                self._writer.write(env.model, values[i], scratch)
             set_state(env.model, env.data, states[i])
             features[i] = env._get_obs()
             costs[i] = 0.0
@@ -102,14 +137,21 @@ class EnvStepModel:
         """states (B, state_dim), actions (B, H, A) -> costs (B, H), features of s_{H-1} (B, feature_dim)."""
         costs = np.empty(actions.shape[:2])
         features = np.empty((len(states), self.feature_dim))
+        values = None
+        if self.dynamics == "biased":  # drawn here, in one stream, so that a seed gives the same draws on any thread count
+            drawn = sample_parameters("biased", self.parameters, self.rng, len(states))
+            values = np.stack([drawn[p.name] for p in self.parameters], axis=1)  # (B, n_parameters)
         chunks = np.array_split(np.arange(len(states)), len(self.envs))
-        jobs = [(env, idx) for env, idx in zip(self.envs, chunks, strict=True) if len(idx)]
+        jobs = [(k, idx) for k, idx in enumerate(chunks) if len(idx)]
 
         def run(job):
-            env, idx = job
+            k, idx = job
             chunk_costs = np.empty((len(idx), actions.shape[1]))
             chunk_features = np.empty((len(idx), self.feature_dim))
-            self._rollout_chunk(env, states[idx], actions[idx], chunk_costs, chunk_features)
+            chunk_values = None if values is None else values[idx].tolist()
+            self._rollout_chunk(
+                self.envs[k], self._scratch[k], states[idx], actions[idx], chunk_values, chunk_costs, chunk_features
+            )
             costs[idx], features[idx] = chunk_costs, chunk_features
 
         warnings_before = MujocoWarnings.count
@@ -141,7 +183,11 @@ class MujocoStateObservation(gym.ObservationWrapper):
     :param env: a Gymnasium MuJoCo env (made from a registered id: the model makes copies of it by that id), or its id
     :param env_id: instead of ``env``, a registered Gymnasium MuJoCo env id, e.g. ``"InvertedPendulum-v5"``
     :param env_kwargs: with ``env_id``, its keyword arguments
-    :param dynamics: only ``"true"``: a stock env comes without a distribution of biased parameters
+    :param uncertain: the parameters you are unsure of, by name (:func:`mpq_envs.parameters.uncertain_parameters`);
+        None: the env's own physics only
+    :param dynamics: ``"true"`` (the env's own values), ``"biased"`` (a draw from the uncertain ranges per episode or
+        step; the model: per rollout) or a dict of explicit values; anything but ``"true"`` needs ``uncertain``
+    :param resample: ``"reset"`` (a draw per episode) or ``"step"`` (per step: domain randomization)
     :param n_threads: threads of the model (:meth:`make_model`)
     """
 
@@ -154,7 +200,9 @@ class MujocoStateObservation(gym.ObservationWrapper):
         env: gym.Env | str | None = None,
         env_id: str | None = None,
         env_kwargs: dict[str, Any] | None = None,
-        dynamics: str = "true",
+        uncertain: dict[str, dict] | None = None,
+        dynamics: str | dict[str, float] = "true",
+        resample: str = "reset",
         n_threads: int | None = None,
     ):
         if isinstance(env, str):  # MujocoStateObservation("Hopper-v5"), as the class it replaces was called
@@ -167,14 +215,22 @@ class MujocoStateObservation(gym.ObservationWrapper):
             raise ValueError("The wrapped env must come from gym.make(<registered id>): its model makes copies of it by id")
         else:
             env_id, env_kwargs = env.spec.id, env.spec.kwargs
-        if dynamics != "true":
+        if uncertain is None and dynamics != "true":
             raise ValueError(
                 f"{env_id!r} has no biased parameter distribution, so dynamics must be 'true', got {dynamics!r}. "
-                "Plan on the true model with MPQ(..., model_env_kwargs={'dynamics': 'true'})."
+                "Name the parameters you are unsure of with uncertain={'pole_mass': {'field': 'body_mass', 'name': "
+                "'pole', 'range': [0.5, 2.0], 'scale': True}, ...} (mpq_envs.parameters.uncertain_parameters), or plan "
+                "on the true model with MPQ(..., model_env_kwargs={'dynamics': 'true'})."
             )
         super().__init__(env)
-        self.env_id, self.env_kwargs, self.n_threads, self.dynamics = env_id, dict(env_kwargs or {}), n_threads, dynamics
+        self.env_id, self.env_kwargs, self.n_threads = env_id, dict(env_kwargs or {}), n_threads
         self._mujoco_env = mujoco_env_of(env, env_id)
+        # Read from the env's model before any draw is written into it: the MJCF's own values are the true ones.
+        self.uncertain = uncertain
+        self.parameters = () if uncertain is None else uncertain_parameters(self._mujoco_env.model, uncertain)
+        self._dynamics = EnvDynamics(self._mujoco_env.model, self.parameters, dynamics, resample)
+        self.dynamics, self.resample = self._dynamics.dynamics, self._dynamics.resample
+        self._draws = np.random.default_rng()
         self._models: weakref.WeakSet[EnvStepModel] = weakref.WeakSet()
         state_dim = len(get_state(self._mujoco_env.model, self._mujoco_env.data))
         self.observation_space = spaces.Dict(
@@ -184,12 +240,25 @@ class MujocoStateObservation(gym.ObservationWrapper):
             }
         )
 
+    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
+        """The episode's parameter draw (under ``"biased"`` dynamics), then the env's own reset. The draws have a
+        generator of their own, seeded from ``seed``, so that the env's start states are those of the stock env."""
+        if seed is not None:
+            self._draws = np.random.default_rng([seed, 1])
+        self._dynamics.draw(self._draws)
+        return super().reset(seed=seed, options=options)
+
+    def step(self, action):
+        self._dynamics.before_step(self._draws)  # domain randomization: a draw every step
+        return super().step(action)
+
     def observation(self, observation: np.ndarray) -> dict[str, np.ndarray]:
         return {"observation": observation, "state": get_state(self._mujoco_env.model, self._mujoco_env.data)}
 
     def make_model(self, seed: int | None = None) -> EnvStepModel:
-        """The clone-and-step model of this env; :meth:`close` closes it too."""
-        model = EnvStepModel(self.env_id, self.env_kwargs, self.n_threads)
+        """The clone-and-step model of this env, with its dynamics (``"biased"``: a draw per rollout); :meth:`close`
+        closes it too."""
+        model = EnvStepModel(self.env_id, self.env_kwargs, self.n_threads, self.parameters, self.dynamics, seed)
         self._models.add(model)
         return model
 

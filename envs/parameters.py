@@ -1,7 +1,10 @@
 """Dynamics parameters of MuJoCo tasks: true values, the paper's biased distributions (Table 1), per-rollout draws.
 
 A task lists its :class:`Parameter` s; ``dynamics`` is then ``"true"``, ``"biased"`` (uniform over each biased range)
-or a dict of explicit values.
+or a dict of explicit values. Any MuJoCo model's parameters can be named the same way, as Table 1 lists the paper's
+(:func:`uncertain_parameters`):
+
+    {"pole_mass": {"field": "body_mass", "name": "pole", "range": [0.5, 2.0], "scale": True}}
 
 One rule for values below a parameter's physical floor (a small positive mass, inertia or size; zero for a damping,
 friction or stiffness), on every task: an explicit value must be finite and at or above the floor, or it is refused
@@ -34,6 +37,10 @@ class Parameter:
     :param element: which row of that array: (element kind, name), e.g. ``("body", "ball")``, or (kind, names) for
         one value shared by several rows; for ``dof_`` fields the kind is ``"joint"`` (its degree of freedom)
     :param column: which entry of the row (e.g. 0, the sliding friction of ``geom_friction``); None: all of them
+    :param bias_sigma: Table 1's (bias, sigma), where the biased range is given by them (:meth:`scaled`)
+    :param nominal: None: the value is written as it is. Otherwise the value is a factor (``true`` is then 1) on these
+        nominal entries, the model's own (its rows, or their ``column``, flattened): a scaled inertia keeps its axes'
+        ratios, a scaled damping its joints' differences
     """
 
     name: str
@@ -43,7 +50,8 @@ class Parameter:
     field: str
     element: tuple[str, str | tuple[str, ...]]
     column: int | None = None
-    bias_sigma: tuple[float, float] | None = None  # Table 1's (bias, sigma) where the range is given by them
+    bias_sigma: tuple[float, float] | None = None
+    nominal: tuple[float, ...] | None = None
 
     @classmethod
     def scaled(
@@ -69,11 +77,24 @@ class Parameter:
         return dataclasses.replace(self, biased_range=scaled_range(self.true, *self.bias_sigma, convention))
 
     def row(self, model: mujoco.MjModel) -> int | np.ndarray:
+        """The field's row (an int) or rows (an array: several names, or a joint with several degrees of freedom)."""
         kind, names = self.element
-        ids = np.array([getattr(model, kind)(name).id for name in ((names,) if isinstance(names, str) else names)])
-        if self.field.startswith("dof_"):
-            ids = model.jnt_dofadr[ids]
-        return int(ids[0]) if isinstance(names, str) else ids
+        ids = [getattr(model, kind)(name).id for name in ((names,) if isinstance(names, str) else names)]
+        if self.field.startswith("dof_"):  # every degree of freedom of each joint (a ball joint has 3)
+            ids = [dof for joint in ids for dof in joint_dofs(model, joint)]
+        return int(ids[0]) if isinstance(names, str) and len(ids) == 1 else np.array(ids)
+
+    def index(self, model: mujoco.MjModel):
+        """Where the parameter's entries lie in its field: the row(s), with the column where one is given."""
+        row = self.row(model)
+        return row if self.column is None else (row, self.column)
+
+
+def joint_dofs(model: mujoco.MjModel, joint: int) -> range:
+    """The degrees of freedom (``dof_`` rows) of a joint: 6 for a free joint, 3 for a ball, 1 for a hinge or slide."""
+    start = int(model.jnt_dofadr[joint])
+    end = int(model.jnt_dofadr[joint + 1]) if joint + 1 < model.njnt else model.nv
+    return range(start, end)
 
 
 BIAS_CONVENTIONS = ("code", "caption")
@@ -144,9 +165,8 @@ def check_values(values: dict[str, object], floors: dict[str, float]) -> dict[st
         except (TypeError, ValueError):
             number = math.nan
         if not (math.isfinite(number) and number >= floors[name]):
-            raise ValueError(
-                f"dynamics[{name!r}] must be a finite number >= {floors[name]:g} (its physical floor), got {value!r}"
-            )
+            bound = f" >= {floors[name]:g} (its physical floor)" if math.isfinite(floors[name]) else ""
+            raise ValueError(f"dynamics[{name!r}] must be a finite number{bound}, got {value!r}")
         checked[name] = number
     return checked
 
@@ -158,6 +178,131 @@ def parse_dynamics(dynamics: str | dict[str, float], parameters: Sequence[Parame
         return dynamics
     values = {p.name: dynamics.get(p.name, p.true) for p in parameters}
     return check_values(values, {p.name: p.floor for p in parameters})
+
+
+# What a name in an uncertain-parameter spec names, by the MjModel field's prefix, and how many of them a model has.
+ELEMENT_KINDS = {
+    "body_": ("body", "nbody"),
+    "geom_": ("geom", "ngeom"),
+    "jnt_": ("joint", "njnt"),
+    "dof_": ("joint", "nv"),  # a dof is named by its joint
+    "tendon_": ("tendon", "ntendon"),
+    "actuator_": ("actuator", "nu"),
+}
+ELEMENT_COUNTS = {"body": "nbody", "geom": "ngeom", "joint": "njnt", "tendon": "ntendon", "actuator": "nu"}
+# Physical floors of a spec's values (for "scale": of the factor): above zero for these, at or above it for those.
+POSITIVE_FIELDS = frozenset({"body_mass", "body_inertia", "geom_size"})
+POSITIVE_FLOOR = 1e-9
+NONNEGATIVE_FIELDS = frozenset(
+    {"geom_friction", "dof_damping", "dof_frictionloss", "dof_armature", "jnt_stiffness", "jnt_margin",
+     "tendon_stiffness", "tendon_damping", "tendon_frictionloss", "tendon_armature", "geom_margin"}
+)  # fmt: skip
+SPEC_KEYS = ("field", "name", "range", "scale", "column", "floor")
+# Fields that MuJoCo derives from the others (mj_setConst, the compiler): a value written there would be overwritten.
+DERIVED_FIELDS = frozenset(
+    {"body_subtreemass", "body_invweight0", "dof_invweight0", "dof_M0", "tendon_length0", "tendon_invweight0",
+     "actuator_length0", "actuator_acc0", "geom_rbound", "geom_aabb"}
+)  # fmt: skip
+
+
+def parameter_fields(model: mujoco.MjModel, prefix: str) -> list[str]:
+    """The MjModel's float arrays with one row per element of the prefix's kind: what a spec's "field" may be."""
+    count = getattr(model, ELEMENT_KINDS[prefix][1])
+    return sorted(
+        name
+        for name in dir(model)
+        if name.startswith(prefix)
+        and name not in DERIVED_FIELDS
+        and isinstance(array := getattr(model, name), np.ndarray)
+        and array.dtype == np.float64
+        and array.shape[:1] == (count,)
+    )
+
+
+def default_floor(field: str) -> float:
+    if field in POSITIVE_FIELDS:
+        return POSITIVE_FLOOR
+    return 0.0 if field in NONNEGATIVE_FIELDS else -math.inf
+
+
+def uncertain_parameter(model: mujoco.MjModel, name: str, entry: dict) -> Parameter:
+    """One entry of :func:`uncertain_parameters`' spec as a :class:`Parameter` of ``model``, or a clear error."""
+    where = f"uncertain parameter {name!r}"
+    if not isinstance(entry, dict):
+        raise TypeError(f"{where} must be a dict with keys {SPEC_KEYS}, got {entry!r}")
+    unknown = sorted(set(entry) - set(SPEC_KEYS))
+    missing = [key for key in ("field", "name", "range") if key not in entry]
+    if unknown or missing:
+        raise ValueError(f"{where}: unknown keys {unknown}, missing keys {missing}; the keys are {SPEC_KEYS}")
+    field = entry["field"]
+    prefix = next((prefix for prefix in ELEMENT_KINDS if str(field).startswith(prefix)), None)
+    if prefix is None or field not in parameter_fields(model, prefix):
+        valid = parameter_fields(model, prefix) if prefix else list(ELEMENT_KINDS)
+        what = f"the {ELEMENT_KINDS[prefix][0]} fields of this model are" if prefix else "a field starts with one of"
+        raise ValueError(f"{where}: {field!r} is not an MjModel field it can set; {what} {valid}")
+    kind = ELEMENT_KINDS[prefix][0]
+    names = entry["name"]
+    names = (names,) if isinstance(names, str) else tuple(names)
+    known = [getattr(model, kind)(i).name for i in range(getattr(model, ELEMENT_COUNTS[kind]))]
+    if not names or any(element not in known for element in names):
+        named = [element for element in known if element]
+        raise ValueError(f"{where}: no {kind} named {sorted(set(names) - set(known)) or names}; this model's are {named}")
+    element = (kind, names[0] if len(names) == 1 else names)
+    scale = entry.get("scale", False)
+    if not isinstance(scale, bool):
+        raise TypeError(f"{where}: 'scale' must be true or false, got {scale!r}")
+    width = getattr(model, field).shape[1] if getattr(model, field).ndim > 1 else 1
+    column = entry.get("column")
+    if column is not None and (isinstance(column, bool) or not isinstance(column, int) or not 0 <= column < width):
+        raise ValueError(f"{where}: 'column' of {field} must be an int from 0 to {width - 1}, got {column!r}")
+    floor = float(entry.get("floor", default_floor(field)))
+    low, high = check_range(where, entry["range"], floor)
+    probe = Parameter(name, 1.0, (low, high), floor, field, element, column)
+    nominal = np.array(getattr(model, field)[probe.index(model)], dtype=np.float64).ravel()
+    if scale:
+        return dataclasses.replace(probe, nominal=tuple(nominal.tolist()))
+    if not np.all(nominal == nominal[0]):
+        raise ValueError(
+            f"{where}: {field} of {names} has {nominal.size} different entries {nominal.tolist()}, and one value would "
+            f"replace them all: give 'scale': true to scale them together"
+            + (f", or 'column' (0 to {width - 1}) for one entry of each row" if width > 1 and column is None else "")
+        )
+    return dataclasses.replace(probe, true=float(nominal[0]))
+
+
+def check_range(where: str, bounds: object, floor: float) -> tuple[float, float]:
+    try:
+        low, high = (float(bound) for bound in bounds)  # type: ignore[union-attr]
+    except (TypeError, ValueError):
+        low = high = math.nan
+    if not (math.isfinite(low) and math.isfinite(high) and floor <= low <= high):
+        above = f", at or above {floor:g} (its physical floor)" if math.isfinite(floor) else ""
+        raise ValueError(f"{where}: 'range' must be [low, high], finite, low <= high{above}; got {bounds!r}")
+    return low, high
+
+
+def uncertain_parameters(model: mujoco.MjModel, spec: dict[str, dict]) -> tuple[Parameter, ...]:
+    """Parameters of any MuJoCo model, named as Table 1 names the paper's: ``{name: entry}``, where an entry is
+
+    - ``"field"``: an MjModel array with a row per body, geom, joint, dof, tendon or actuator, e.g. ``"body_mass"``,
+      ``"geom_friction"``, ``"dof_damping"`` (a ``dof_`` field is named by its joint: all of the joint's dofs);
+    - ``"name"``: the element's name in the MJCF, or a list of names that share the value;
+    - ``"range"``: [low, high] of the uniform biased draw;
+    - ``"scale"`` (default false): the range (and an explicit value in ``dynamics``) is a factor on the model's own
+      values, which keeps their ratios (an inertia's axes); otherwise it is the value itself, whose true value is the
+      model's;
+    - ``"column"`` (optional): one entry of each row (0: the sliding friction of ``geom_friction``);
+    - ``"floor"`` (optional): the physical floor that explicit values must respect; by default above 0 for masses,
+      inertias and sizes, at or above 0 for frictions, dampings and stiffnesses, none otherwise.
+
+    The true values are read from ``model`` now, so give it with the MJCF's own values.
+    """
+    if not isinstance(spec, dict) or not spec:
+        raise TypeError(
+            "uncertain must be a non-empty dict {name: {'field': ..., 'name': ..., 'range': [low, high]}}, e.g. "
+            f"{{'pole_mass': {{'field': 'body_mass', 'name': 'pole', 'range': [0.5, 2.0], 'scale': True}}}}; got {spec!r}"
+        )
+    return tuple(uncertain_parameter(model, str(name), entry) for name, entry in spec.items())
 
 
 def sample_parameters(
@@ -185,10 +330,16 @@ class ParameterWriter:
 
     def __init__(self, model: mujoco.MjModel, parameters: Sequence[Parameter]):
         self.parameters = list(parameters)
-        rows = [p.row(model) for p in self.parameters]
-        self._indices = [row if p.column is None else (row, p.column) for p, row in zip(self.parameters, rows, strict=True)]
+        self._indices = [p.index(model) for p in self.parameters]
+        # A scaled parameter's value multiplies its nominal entries, shaped as the entries it is written to.
+        self._nominals = [
+            None if p.nominal is None else np.reshape(p.nominal, getattr(model, p.field)[index].shape)
+            for p, index in zip(self.parameters, self._indices, strict=True)
+        ]
         # A geom's collision bounds are derived from its size by the compiler (a box: from its half-sizes).
-        self._geom_size_rows = [row for p, row in zip(self.parameters, rows, strict=True) if p.field == "geom_size"]
+        self._geom_size_rows = [
+            int(row) for p in self.parameters if p.field == "geom_size" for row in np.atleast_1d(p.row(model))
+        ]
 
     def fields(self, model: mujoco.MjModel) -> list[np.ndarray]:
         """The model's arrays of the parameters (views), for callers that write into the same model often."""
@@ -216,10 +367,11 @@ class ParameterWriter:
         :meth:`fields`). One loop for all models: a batch of draws is dominated by ``mj_setConst`` (a few
         microseconds a model), so the Python around it is kept to the assignments."""
         fields = [self.fields(model) for model in models] if fields is None else fields
-        indices, geom_size_rows, set_const = self._indices, self._geom_size_rows, mujoco.mj_setConst
+        indices, nominals, geom_size_rows = self._indices, self._nominals, self._geom_size_rows
+        set_const = mujoco.mj_setConst
         for model, model_fields, row_values in zip(models, fields, values, strict=True):
-            for field, index, value in zip(model_fields, indices, row_values, strict=True):
-                field[index] = value
+            for field, index, nominal, value in zip(model_fields, indices, nominals, row_values, strict=True):
+                field[index] = value if nominal is None else value * nominal
             for row in geom_size_rows:
                 model.geom_rbound[row] = float(np.linalg.norm(model.geom_size[row]))
                 model.geom_aabb[row, 3:] = model.geom_size[row]
@@ -314,6 +466,8 @@ class EnvDynamics:
         self._writer = ParameterWriter(model, self.parameters)
 
     def draw(self, rng: np.random.Generator) -> None:
+        if not self.parameters:  # a stock env's own physics: nothing to write, no constants to recompute
+            return
         values = sample_parameters(self.dynamics, self.parameters, rng, 1)
         self._writer.write(self.model, [values[p.name][0] for p in self.parameters], self._scratch)
 

@@ -2,8 +2,9 @@
 
 Three pieces make an MJCF a task MPQ can plan on, the same three every ``MPQ/...`` MuJoCo task has:
 
-1. its **dynamics parameters** (:class:`mpq_envs.parameters.Parameter`: the real system's value, the biased range the
-   planner's model draws from, a physical floor, and where the value lives in the MjModel);
+1. its **uncertain parameters**, named as the paper's Table 1 names its own: which MjModel field of which body, geom,
+   joint, tendon or actuator, and the biased range the planner's model draws from
+   (:func:`mpq_envs.parameters.uncertain_parameters`; the real system's values are the MJCF's);
 2. a **batched model**, a subclass of :class:`mpq_envs.mujoco_model.MujocoModel` that says, vectorized over the batch,
    what an env step costs and what the Q-features of a state are (the rollouts, threads and parameter draws are the
    base class's);
@@ -33,7 +34,7 @@ import numpy as np
 from gymnasium import spaces
 
 from mpq_envs.mujoco_model import MujocoModel, TaskLayout, get_state, reset_data
-from mpq_envs.parameters import EnvDynamics, Parameter
+from mpq_envs.parameters import EnvDynamics, uncertain_parameters
 from mpq_envs.pendulum import pendulum_cost, pendulum_features
 from sb3_mpq import MPPI, MPQ
 from sb3_mpq.evaluation import evaluate_records
@@ -57,16 +58,18 @@ PENDULUM_XML = """
 </mujoco>
 """
 
-# The real system's values and the planner's belief about them (the model's pendulum is heavier and more damped).
-# Floors: a positive mass, a non-negative damping.
-PARAMETERS = (
-    Parameter("pole_mass", 1.01, (0.9, 1.5), 1e-3, "body_mass", ("body", "pole")),
-    Parameter("hinge_damping", 0.05, (0.05, 0.5), 0.0, "dof_damping", ("joint", "hinge")),
-)
+# The planner's belief about the real system (the MJCF's 1.01 kg and 0.05 N m s): a heavier, more damped pendulum.
+UNCERTAIN = {
+    "pole_mass": {"field": "body_mass", "name": "pole", "range": [0.9, 1.5]},
+    "hinge_damping": {"field": "dof_damping", "name": "hinge", "range": [0.05, 0.5]},
+}
 
 
 def build_model() -> mujoco.MjModel:
     return mujoco.MjModel.from_xml_string(PENDULUM_XML)
+
+
+PARAMETERS = uncertain_parameters(build_model(), UNCERTAIN)
 
 
 def action_space() -> spaces.Box:
