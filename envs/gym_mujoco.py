@@ -1,5 +1,5 @@
 """Any Gymnasium MuJoCo env (``gymnasium.envs.mujoco``) for MPQ: its observation plus MuJoCo's full physics state,
-and a model that plans on copies of the env itself with cost = -reward.
+and a batched model of it with cost = -reward.
 
     env = gym.make("MPQ/GymMujoco-v0", env_id="InvertedPendulum-v5")
     model = MPQ("MlpPolicy", env, model_env_kwargs={"dynamics": "true"}, horizon=5)
@@ -12,11 +12,14 @@ dynamics, domain randomization and per-rollout draws, as the paper's tasks do:
     env = gym.make("MPQ/GymMujoco-v0", env_id="InvertedPendulum-v5", uncertain=uncertain)
     model = MPQ("MlpPolicy", env, horizon=5)  # plans on the biased model: a fresh draw per rollout
 
-The model is the clone-and-step fallback: the env's reward is Python code that cannot be vectorized in general, so
-each rollout restores the start state into one of ``n_threads`` private copies of the env and calls its ``step``
-H times. It is exact (it is the env's own code) and slow next to :class:`mpq_envs.mujoco_model.MujocoModel`: it
-runs at Python speed, about the env's own steps per second per thread (benchmarks/). The paper's tasks have
-vectorized models instead.
+Two models, both the env's own steps to machine precision (tests/test_gym_mujoco_rewards.py):
+
+- :class:`GymMujocoModel`, for the v5 envs whose reward, termination and observation are functions of qpos, qvel
+  and the action (HalfCheetah, Hopper, InvertedPendulum, Swimmer, Walker2d: :mod:`mpq_envs.gym_mujoco_rewards`):
+  ``mujoco.rollout`` on a thread pool, as the paper's tasks' models run;
+- :class:`EnvStepModel`, the clone-and-step fallback for the others (their rewards read contact forces or site
+  positions): each rollout restores the start state into one of ``n_threads`` private copies of the env and calls
+  its ``step`` H times, at Python speed, about the env's own steps per second per thread.
 """
 
 from __future__ import annotations
@@ -31,7 +34,15 @@ import numpy as np
 from gymnasium import spaces
 from gymnasium.envs.mujoco import MujocoEnv
 
-from mpq_envs.mujoco_model import PER_EPISODE_SCHEDULE, MujocoWarnings, default_thread_count, get_state, set_state
+from mpq_envs.gym_mujoco_rewards import VECTORIZED_REWARDS
+from mpq_envs.mujoco_model import (
+    PER_EPISODE_SCHEDULE,
+    MujocoModel,
+    MujocoWarnings,
+    default_thread_count,
+    get_state,
+    set_state,
+)
 from mpq_envs.parameters import (
     EnvDynamics,
     Parameter,
@@ -172,6 +183,60 @@ class EnvStepModel:
             env.close()
 
 
+class GymMujocoModel(MujocoModel):
+    """Batched model of a Gymnasium MuJoCo v5 env whose reward is vectorized (:mod:`mpq_envs.gym_mujoco_rewards`):
+    ``mujoco.rollout`` on the env's MjModel with the env's frame skip, costs = -reward, features = the env's
+    observation, and what :class:`EnvStepModel` does at a termination (the rollout stays where it ended at cost 0;
+    the features are the terminal observation). Parameter draws per rollout, as the paper's tasks' models do.
+
+    :param env_id: a registered id of one of the envs in ``VECTORIZED_REWARDS``
+    :param env_kwargs: its keyword arguments (the reward's weights and ranges among them)
+    """
+
+    def __init__(
+        self,
+        env_id: str,
+        env_kwargs: dict[str, Any] | None = None,
+        n_threads: int | None = None,
+        parameters: tuple[Parameter, ...] = (),
+        dynamics: str | dict[str, float] = "true",
+        seed: int | None = None,
+    ):
+        env = make_mujoco_env(env_id, env_kwargs)
+        self.env_id, self.env_kwargs = env_id, dict(env_kwargs or {})
+        self.terms = VECTORIZED_REWARDS[type(env)](env)
+        self.nq, self.nv = env.model.nq, env.model.nv
+        feature_dim = int(np.prod(env.observation_space.shape))
+        super().__init__(
+            env.model, env.frame_skip, env.action_space, feature_dim, n_threads, seed, parameters=parameters, dynamics=dynamics
+        )
+
+    def rollout(self, states: np.ndarray, actions: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """states (B, state_dim), actions (B, H, A) -> costs (B, H), features (B, feature_dim)."""
+        states = np.asarray(states, dtype=np.float64)
+        horizon = actions.shape[1]
+        next_states, _ = self.env_step_trajectory(states, actions)
+        path = np.concatenate([states[:, None], next_states], axis=1)  # s_0 .. s_H: (B, H + 1, state_dim)
+        qpos, qvel = path[..., 1 : 1 + self.nq], path[..., 1 + self.nq : 1 + self.nq + self.nv]
+        rewards, terminated = self.terms.reward(qpos[:, :-1], qpos[:, 1:], qvel[:, 1:], actions)
+        ended_before = (np.cumsum(terminated, axis=1) - terminated) > 0  # steps after the episode's end
+        costs = np.where(ended_before, 0.0, -rewards)
+        first_end = np.where(terminated.any(axis=1), terminated.argmax(axis=1), horizon)
+        feature_step = np.where(first_end < horizon, first_end + 1, horizon - 1)  # into path: s_{H-1} or the end
+        rows = np.arange(len(states))
+        features = self.terms.observation(qpos[rows, feature_step], qvel[rows, feature_step]).astype(np.float64)
+        # Time (state entry 0) advances by timestep at every physics step unless MuJoCo stopped a diverged rollout.
+        expected_time = states[:, :1] + self.dt * np.arange(1, horizon + 1)
+        late = np.abs(next_states[:, :, 0] - expected_time) > 0.5 * self.model.opt.timestep
+        diverged = np.maximum.accumulate(late, axis=1)
+        costs[diverged & ~ended_before] = np.nan
+        features[(feature_step > 0) & diverged[rows, np.maximum(feature_step - 1, 0)]] = np.nan
+        return costs, features
+
+    def step_costs(self, next_states, next_sensordata, actions):
+        raise NotImplementedError("GymMujocoModel computes its costs in rollout (they need the state before each step)")
+
+
 class MujocoStateObservation(gym.ObservationWrapper):
     """Any Gymnasium MuJoCo env with Dict observations: ``"observation"`` (the env's own, the Q-features) and
     ``"state"`` (MuJoCo's full physics state, float64), and its batched model (:meth:`make_model`, clone-and-step).
@@ -255,10 +320,12 @@ class MujocoStateObservation(gym.ObservationWrapper):
     def observation(self, observation: np.ndarray) -> dict[str, np.ndarray]:
         return {"observation": observation, "state": get_state(self._mujoco_env.model, self._mujoco_env.data)}
 
-    def make_model(self, seed: int | None = None) -> EnvStepModel:
-        """The clone-and-step model of this env, with its dynamics (``"biased"``: a draw per rollout); :meth:`close`
-        closes it too."""
-        model = EnvStepModel(self.env_id, self.env_kwargs, self.n_threads, self.parameters, self.dynamics, seed)
+    def make_model(self, seed: int | None = None) -> GymMujocoModel | EnvStepModel:
+        """The batched model of this env, with its dynamics (``"biased"``: a draw per rollout): through
+        ``mujoco.rollout`` where its reward is vectorized (:class:`GymMujocoModel`), else clone-and-step
+        (:class:`EnvStepModel`); :meth:`close` closes it too."""
+        model_class = GymMujocoModel if type(self._mujoco_env) in VECTORIZED_REWARDS else EnvStepModel
+        model = model_class(self.env_id, self.env_kwargs, self.n_threads, self.parameters, self.dynamics, seed)
         self._models.add(model)
         return model
 

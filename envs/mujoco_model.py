@@ -189,7 +189,7 @@ class MujocoModel:
         self.state_dim = self.physics_dim + self.extra_state_dim
         self.n_threads = default_thread_count() if n_threads is None else int(n_threads)
         self.rng = np.random.default_rng(seed)
-        self.dynamics = parse_dynamics(dynamics, parameters)
+        self.parameters, self.dynamics = tuple(parameters), parse_dynamics(dynamics, parameters)
         self.pool = ModelPool(model, parameters, max_model_copies, redraw_fraction) if parameters else None
         if self.dynamics != "true":  # explicit values (and a first draw for "biased"): in the shared model
             values = sample_parameters(self.dynamics, parameters, self.rng, 1)

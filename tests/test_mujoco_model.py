@@ -8,7 +8,7 @@ import pytest
 from gymnasium import spaces
 
 import mpq_envs  # noqa: F401
-from mpq_envs.gym_mujoco import EnvStepModel, MujocoStateObservation
+from mpq_envs.gym_mujoco import EnvStepModel, GymMujocoModel, MujocoStateObservation
 from mpq_envs.mujoco_model import MujocoModel, get_state
 from sb3_mpq import MPQ
 from sb3_mpq.planner import MPPIPlanner
@@ -151,7 +151,7 @@ def test_any_gym_mujoco_env_trains_mpq(tmp_path):
     kwargs = dict(model_env_kwargs={"dynamics": "true"}, horizon=3, n_samples=8, learning_starts=20, batch_size=8)
     # SB3's per-step schedule, so that learn(80) stops at 80 steps (the default, per episode, ends the episode).
     model = MPQ("MlpPolicy", env, seed=0, train_freq=1, gradient_steps=1, **kwargs).learn(80)
-    assert model.num_timesteps == 80 and isinstance(model.planner.model, EnvStepModel)
+    assert model.num_timesteps == 80 and isinstance(model.planner.model, GymMujocoModel)  # its reward is vectorized
     model.save(tmp_path / "mpq")
     loaded = MPQ.load(tmp_path / "mpq", env=env)
     action, _ = loaded.predict(obs)
@@ -199,7 +199,7 @@ def test_the_state_wrapper_adds_the_state_to_any_mujoco_env_and_plans():
     model = MPQ(
         "MlpPolicy", wrapped, model_env="MPQ/GymMujoco-v0", model_env_kwargs={"env_id": GYM_ENV}, horizon=2, n_samples=4
     )
-    assert isinstance(model.planner.model, EnvStepModel) and model.planner.model.env_id == GYM_ENV
+    assert isinstance(model.planner.model, GymMujocoModel) and model.planner.model.env_id == GYM_ENV
     action, _ = model.predict(obs)
     assert action.shape == wrapped.action_space.shape
 
@@ -217,11 +217,9 @@ def test_closing_the_model_or_its_env_stops_the_rollout_threads():
     franka.rollout(np.stack([start, start]), np.zeros((2, 1, *env.action_space.shape)))
     env.close()
     assert franka._pool is None
-    wrapped = gym.make("MPQ/GymMujoco-v0", env_id=GYM_ENV, n_threads=2)
-    clone_and_step = (
-        wrapped.unwrapped.make_model()
-        if hasattr(wrapped.unwrapped, "make_model")
-        else wrapped.get_wrapper_attr("make_model")()
-    )
-    wrapped.close()
-    assert clone_and_step._executor is None
+    for env_id in (GYM_ENV, "InvertedDoublePendulum-v5"):  # vectorized, and clone-and-step
+        wrapped = gym.make("MPQ/GymMujoco-v0", env_id=env_id, n_threads=2)
+        stock = wrapped.get_wrapper_attr("make_model")()
+        stock.rollout(np.zeros((2, stock.state_dim)), np.zeros((2, 1, *wrapped.action_space.shape)))
+        wrapped.close()
+        assert (stock._pool if isinstance(stock, GymMujocoModel) else stock._executor) is None
