@@ -177,9 +177,9 @@ class FetchPushModel(MujocoModel):
         )
         self.layout = FetchLayout(model, substeps)
 
-    def env_step_trajectory(self, states, actions):
+    def env_step_trajectory(self, states, actions, models=None):
         n_rollouts, horizon = actions.shape[:2]
-        models = self.models_for(n_rollouts)  # one draw per rollout for all its steps
+        models = self.models_for(n_rollouts) if models is None else models  # one draw per rollout for all its steps
         sensordata = self.sensors_at(states, models)  # (B, nsensordata) of s_0
         next_states = np.empty((n_rollouts, horizon, self.physics_dim))
         next_sensordata = np.empty((n_rollouts, horizon, self.model.nsensordata))

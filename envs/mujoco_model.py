@@ -7,6 +7,7 @@ qpos, qvel, act, mocap, ...), the same vector the env returns as ``observation["
 
 from __future__ import annotations
 
+import dataclasses
 import os
 import warnings
 from collections.abc import Sequence
@@ -191,6 +192,7 @@ class MujocoModel:
         self.rng = np.random.default_rng(seed)
         self.parameters, self.dynamics = tuple(parameters), parse_dynamics(dynamics, parameters)
         self.pool = ModelPool(model, parameters, max_model_copies, redraw_fraction) if parameters else None
+        self._calibration_pool: ModelPool | None = None
         if self.dynamics != "true":  # explicit values (and a first draw for "biased"): in the shared model
             values = sample_parameters(self.dynamics, parameters, self.rng, 1)
             write_parameters(model, parameters, {name: v[0] for name, v in values.items()}, mujoco.MjData(model))
@@ -229,6 +231,34 @@ class MujocoModel:
             return self.model
         assert self.pool is not None  # "biased" needs parameters
         return self.pool.models(self.dynamics, self.rng, n_rollouts)
+
+    # Calibration: the parameter distribution and predictions at given parameters (sb3_mpq.calibration) ------------
+
+    def parameter_ranges(self) -> dict[str, tuple[float, float]]:
+        """The uniform ranges that ``"biased"`` draws come from."""
+        return {p.name: p.biased_range for p in self.parameters}
+
+    def set_parameter_ranges(self, ranges: dict[str, tuple[float, float]]) -> None:
+        """Draw ``"biased"`` parameters from these ranges from now on (a calibrated distribution)."""
+        self.parameters = tuple(dataclasses.replace(p, biased_range=tuple(ranges[p.name])) for p in self.parameters)
+        if self.pool is not None:
+            self.pool.parameters = list(self.parameters)
+
+    def dynamics_state(self, states: np.ndarray) -> np.ndarray:
+        """The part of states (..., state_dim) that the dynamics move and a calibration compares: qpos and qvel."""
+        return states[..., 1 : 1 + self.model.nq + self.model.nv]
+
+    def predict_states(self, values: dict[str, np.ndarray], states: np.ndarray, actions: np.ndarray) -> np.ndarray:
+        """The states (P, W, k, state_dim) that P parameter draws (``values``: (P,) per parameter) predict from W
+        real states (W, state_dim) under the real actions that followed them (W, k, A)."""
+        table = np.stack([np.asarray(values[p.name], dtype=np.float64) for p in self.parameters], axis=1)  # (P, n)
+        if self._calibration_pool is None:  # its own copies: the planner's keep their draws
+            self._calibration_pool = ModelPool(self.model, self.parameters, max_models=512)
+        n_draws, n_windows = len(table), len(states)
+        models = [model for model in self._calibration_pool.models_with(table) for _ in range(n_windows)]
+        physics = np.tile(np.asarray(states, dtype=np.float64)[:, : self.physics_dim], (n_draws, 1))
+        next_states, _ = self.env_step_trajectory(physics, np.tile(actions, (n_draws, 1, 1)), models)
+        return next_states.reshape(n_draws, n_windows, actions.shape[1], self.physics_dim)
 
     # The batched rollout -----------------------------------------------------------------------------------------
 
@@ -280,9 +310,12 @@ class MujocoModel:
         self.n_warnings += MujocoWarnings.count - warnings_before
         return out_states, (out_sensordata if self.model.nsensordata else None)
 
-    def env_step_trajectory(self, states: np.ndarray, actions: np.ndarray) -> tuple[np.ndarray, np.ndarray | None]:
+    def env_step_trajectory(
+        self, states: np.ndarray, actions: np.ndarray, models: list[mujoco.MjModel] | None = None
+    ) -> tuple[np.ndarray, np.ndarray | None]:
         """Physics states (B, physics_dim), actions (B, H, A) -> the physics states s_1 .. s_H reached after each env
-        step (B, H, physics_dim) and their sensors (B, H, nsensordata), or None without sensors.
+        step (B, H, physics_dim) and their sensors (B, H, nsensordata), or None without sensors (``models``: one
+        per rollout, default :meth:`models_for`).
 
         Open loop, one ``mujoco.rollout`` call. With sensors it runs one physics step more than the H env steps,
         because the sensors of a state are computed at the step that leaves it."""
@@ -290,7 +323,7 @@ class MujocoModel:
         controls = np.repeat(self.controls(actions), self.frame_skip, axis=1)  # (B, H * frame_skip, ncontrol)
         if self.model.nsensordata:
             controls = np.concatenate([controls, controls[:, -1:]], axis=1)
-        physics_states, physics_sensordata = self.physics_rollout(states, controls)
+        physics_states, physics_sensordata = self.physics_rollout(states, controls, models)
         env_step_ends = np.arange(1, horizon + 1) * self.frame_skip - 1  # physics step that ends env step t
         next_sensordata = None if physics_sensordata is None else physics_sensordata[:, env_step_ends + 1]
         return physics_states[:, env_step_ends], next_sensordata
@@ -342,5 +375,5 @@ class MujocoModel:
     def __getstate__(self) -> dict:
         # MjData and the thread pool are rebuilt where the model is used (after a copy or in a worker process).
         state = self.__dict__.copy()
-        state.update(_datas=[], _pool=None, _outputs={}, _checked_shapes=set())
+        state.update(_datas=[], _pool=None, _outputs={}, _checked_shapes=set(), _calibration_pool=None)
         return state

@@ -417,13 +417,26 @@ class ModelPool:
         self._scratch = mujoco.MjData(model)
         self._writer = ParameterWriter(model, self.parameters)  # the copies share the template's layout
 
-    def models(self, dynamics: str | dict[str, float], rng: np.random.Generator, n: int) -> list[mujoco.MjModel]:
-        n_copies = min(n, self.max_models)
+    def _grow(self, n_copies: int) -> bool:
+        """At least ``n_copies`` copies; whether new ones were made."""
         grows = len(self._copies) < n_copies
         while len(self._copies) < n_copies:
             model_copy = copy.copy(self.template)  # an independent MjModel (mj_copyModel)
             self._copies.append(model_copy)
             self._fields.append(self._writer.fields(model_copy))  # views, made once
+        return grows
+
+    def models_with(self, values: np.ndarray) -> list[mujoco.MjModel]:
+        """Copies with the given values (n, n_parameters), one each: at most ``max_models`` of them."""
+        if len(values) > self.max_models:
+            raise ValueError(f"models_with: {len(values)} value rows for a pool of at most {self.max_models} copies")
+        self._grow(len(values))
+        self._writer.write_many(self._copies[: len(values)], np.asarray(values).tolist(), self._scratch, self._fields)
+        return self._copies[: len(values)]
+
+    def models(self, dynamics: str | dict[str, float], rng: np.random.Generator, n: int) -> list[mujoco.MjModel]:
+        n_copies = min(n, self.max_models)
+        grows = self._grow(n_copies)
         if self.redraw_fraction == 1.0:
             copies = self._copies[:n_copies]
             self._redraw(copies, self._fields[:n_copies], dynamics, rng)

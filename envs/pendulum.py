@@ -67,13 +67,23 @@ def _parse_dynamics(dynamics: str | dict[str, float]) -> str | dict[str, float]:
     return check_values({**TRUE_PARAMS, **dynamics}, PHYSICAL_FLOORS)
 
 
-def _sample_params(dynamics: str | dict[str, float], rng: np.random.Generator, size: int | None) -> dict[str, Any]:
-    """Parameters for ``size`` rollouts (None: one scalar draw). Fixed dynamics stay scalars and broadcast."""
+def _sample_params(
+    dynamics: str | dict[str, float], rng: np.random.Generator, size: int | None, ranges: dict | None = None
+) -> dict[str, Any]:
+    """Parameters for ``size`` rollouts (None: one scalar draw) from ``ranges`` (default Table 1's). Fixed dynamics
+    stay scalars and broadcast."""
     if dynamics == "true":
         return dict(TRUE_PARAMS)
     if dynamics == "biased":
-        return {name: rng.uniform(low, high, size=size) for name, (low, high) in BIASED_RANGES.items()}
+        return {name: rng.uniform(low, high, size=size) for name, (low, high) in (ranges or BIASED_RANGES).items()}
     return dict(dynamics)
+
+
+def pendulum_trajectory(thetas: np.ndarray, theta_dots: np.ndarray, torques: np.ndarray, coefficients) -> None:
+    """Step rows 0 .. T-2 of ``thetas`` and ``theta_dots`` (T, B) into rows 1 .. T-1 under ``torques`` (T-1, B), in
+    place: the batched rollouts of one call."""
+    for t in range(len(torques)):
+        thetas[t + 1], theta_dots[t + 1] = pendulum_step(thetas[t], theta_dots[t], torques[t], coefficients)
 
 
 class PendulumModel:
@@ -91,9 +101,33 @@ class PendulumModel:
         self.dynamics = _parse_dynamics(dynamics)
         self.action_space = spaces.Box(-MAX_TORQUE, MAX_TORQUE, shape=(1,), dtype=np.float32)
         self.rng = np.random.default_rng(seed)
+        self.ranges = dict(BIASED_RANGES)
 
     def seed(self, seed: int | None = None) -> None:
         self.rng = np.random.default_rng(seed)
+
+    def parameter_ranges(self) -> dict[str, tuple[float, float]]:
+        """The uniform ranges that ``"biased"`` draws come from."""
+        return dict(self.ranges)
+
+    def set_parameter_ranges(self, ranges: dict[str, tuple[float, float]]) -> None:
+        """Draw ``"biased"`` parameters from these ranges from now on (a calibrated distribution)."""
+        self.ranges = {name: tuple(ranges[name]) for name in BIASED_RANGES}
+
+    def dynamics_state(self, states: np.ndarray) -> np.ndarray:
+        """What a calibration compares: the whole state (theta, theta_dot)."""
+        return states
+
+    def predict_states(self, values: dict[str, np.ndarray], states: np.ndarray, actions: np.ndarray) -> np.ndarray:
+        """The states (P, W, k, 2) that P draws of m and l predict from W real states (W, 2) under the real actions
+        that followed them (W, k, 1)."""
+        n_draws, (n_windows, k) = len(values["m"]), actions.shape[:2]
+        m, l = (np.repeat(np.asarray(values[name], dtype=np.float64), n_windows) for name in ("m", "l"))
+        thetas, theta_dots = np.empty((k + 1, n_draws * n_windows)), np.empty((k + 1, n_draws * n_windows))
+        thetas[0], theta_dots[0] = np.tile(states[:, 0], n_draws), np.tile(states[:, 1], n_draws)
+        torques = np.tile(actions[:, :, 0], (n_draws, 1)).T  # (k, P * W)
+        pendulum_trajectory(thetas, theta_dots, torques, pendulum_coefficients(m, l))
+        return np.stack([thetas[1:], theta_dots[1:]], axis=-1).transpose(1, 0, 2).reshape(n_draws, n_windows, k, 2)
 
     def rollout(self, states: np.ndarray, actions: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Roll ``states`` (B, 2) through ``actions`` (B, H, 1).
@@ -102,13 +136,12 @@ class PendulumModel:
             the state in which the last action is taken.
         """
         n_rollouts, horizon = actions.shape[:2]
-        params = _sample_params(self.dynamics, self.rng, n_rollouts)
+        params = _sample_params(self.dynamics, self.rng, n_rollouts, self.ranges)
         coefficients = pendulum_coefficients(params["m"], params["l"])
         torques = np.ascontiguousarray(actions[:, :, 0].T, dtype=np.float64)  # (H, B): one row per step
         thetas, theta_dots = np.empty((horizon, n_rollouts)), np.empty((horizon, n_rollouts))  # s_0 .. s_{H-1}
         thetas[0], theta_dots[0] = states[:, 0], states[:, 1]
-        for t in range(horizon - 1):
-            thetas[t + 1], theta_dots[t + 1] = pendulum_step(thetas[t], theta_dots[t], torques[t], coefficients)
+        pendulum_trajectory(thetas, theta_dots, torques[: horizon - 1], coefficients)
         costs = pendulum_cost(thetas, theta_dots).T  # (B, H), all steps in one call
         return costs, pendulum_features(thetas[-1], theta_dots[-1])
 

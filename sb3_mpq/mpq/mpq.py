@@ -10,7 +10,7 @@ import torch as th
 from gymnasium import spaces
 from gymnasium.envs.registration import EnvSpec, load_env_creator
 from stable_baselines3.common.base_class import maybe_make_env
-from stable_baselines3.common.buffers import ReplayBuffer
+from stable_baselines3.common.buffers import DictReplayBuffer, ReplayBuffer
 from stable_baselines3.common.noise import ActionNoise
 from stable_baselines3.common.off_policy_algorithm import OffPolicyAlgorithm
 from stable_baselines3.common.policies import BasePolicy
@@ -19,6 +19,7 @@ from stable_baselines3.common.utils import polyak_update
 from stable_baselines3.common.vec_env import VecEnv, VecNormalize
 from torch.nn import functional as F
 
+from sb3_mpq.calibration import ModelCalibration, Windows, check_calibratable
 from sb3_mpq.defaults import default_noise_cov, task_settings
 from sb3_mpq.mpq.policies import MlpPolicy, MPQPolicy, PlanningPolicy, count_nonfinite
 from sb3_mpq.planner import PLANNER_OPTIONS, MPPIPlanner, check_count
@@ -40,7 +41,7 @@ def find_env_spec(env: GymEnv | str | None) -> EnvSpec | None:
 def _check_arguments(arguments: dict[str, Any]) -> None:
     """The constructor's arguments that SB3 and the planner do not check, each refused with its name and what is valid
     (the planner's own, such as ``horizon`` and ``temperature``, are checked when it is built, still in the constructor)."""
-    for name in ("model_env_kwargs", "planner_kwargs", "replay_buffer_kwargs", "policy_kwargs"):
+    for name in ("model_env_kwargs", "planner_kwargs", "replay_buffer_kwargs", "policy_kwargs", "calibration_kwargs"):
         if arguments[name] is not None and not isinstance(arguments[name], dict):
             raise TypeError(f"{name} must be a dict of keyword arguments or None, got {arguments[name]!r}")
     if arguments["model_env"] is not None and not isinstance(arguments["model_env"], str):
@@ -124,6 +125,13 @@ class MPQ(OffPolicyAlgorithm):
     :param replay_buffer_class: replay buffer class (None: ``DictReplayBuffer``)
     :param replay_buffer_kwargs: keyword arguments of the replay buffer
     :param policy_kwargs: keyword arguments of the policy (``net_arch``, ``activation_fn``, ...)
+    :param calibrate_model: after every real episode, refit the planner model's biased parameter ranges to k-step
+        predictions of the real transitions in the replay buffer (:class:`~sb3_mpq.calibration.ModelCalibration`;
+        logged as ``calibration/<parameter>_mean``, ``_std`` and ``calibration/prediction_error``; saved with the
+        model). Needs a model that draws biased parameters and predicts at given ones (the pendulum's, the MuJoCo
+        tasks', the stock envs with a vectorized reward)
+    :param calibration_kwargs: keyword arguments of :class:`~sb3_mpq.calibration.ModelCalibration` (population,
+        k_steps, breadth_floor, ...)
     :param stats_window_size: episodes averaged in the rollout logs
     :param tensorboard_log: tensorboard log folder (None: no logging)
     :param verbose: 0 no output, 1 info, 2 debug
@@ -164,6 +172,8 @@ class MPQ(OffPolicyAlgorithm):
         replay_buffer_class: type[ReplayBuffer] | None = None,
         replay_buffer_kwargs: dict[str, Any] | None = None,
         policy_kwargs: dict[str, Any] | None = None,
+        calibrate_model: bool = False,
+        calibration_kwargs: dict[str, Any] | None = None,
         stats_window_size: int = 100,
         tensorboard_log: str | None = None,
         verbose: int = 0,
@@ -234,6 +244,8 @@ class MPQ(OffPolicyAlgorithm):
         # Planner samples whose cost or Q value was inf / NaN (given zero weight), while acting and in the targets
         self.n_nonfinite_samples = {"rollout": 0, "train": 0}
         self.n_dropped_targets = 0
+        self.calibration = ModelCalibration(**(calibration_kwargs or {})) if calibrate_model else None
+        self.calibrated_ranges: dict[str, tuple[float, float]] | None = None  # the model's ranges after the last refit
 
         if _init_setup_model:
             self._setup_model()
@@ -329,6 +341,10 @@ class MPQ(OffPolicyAlgorithm):
                     f"observation['{key}'] has shape {self.observation_space[key].shape}. Use a model of the same task."
                 )
         self._check_time_step(model)
+        if getattr(self, "calibration", None) is not None:  # getattr: models saved before calibration existed
+            check_calibratable(model)
+            if self.calibrated_ranges is not None:  # a loaded model plans on the distribution it had calibrated
+                model.set_parameter_ranges(self.calibrated_ranges)
         noise_cov = default_noise_cov(self.action_space) if self.noise_cov is None else self.noise_cov
         self.planner = MPPIPlanner(
             model,
@@ -363,10 +379,12 @@ class MPQ(OffPolicyAlgorithm):
             )
 
     def _seed_planner(self, seed: int | None) -> None:
-        planner_seed, model_seed = np.random.SeedSequence(seed).spawn(2)
+        planner_seed, model_seed, calibration_seed = np.random.SeedSequence(seed).spawn(3)  # the first two as before
         assert self.planner is not None
         self.planner.seed(planner_seed)
         self.planner.model.seed(model_seed)
+        if getattr(self, "calibration", None) is not None:
+            self.calibration.rng = np.random.default_rng(calibration_seed)
 
     def set_random_seed(self, seed: int | None = None) -> None:
         super().set_random_seed(seed)
@@ -399,6 +417,43 @@ class MPQ(OffPolicyAlgorithm):
         super()._store_transition(replay_buffer, buffer_action, new_obs, reward, dones, infos)
         if self._rollout_mean is not None:
             self._rollout_mean[np.asarray(dones, dtype=bool)] = 0.0  # a new episode starts from the cold mean
+        if self.calibration is not None and np.any(dones):  # after each real episode, before its gradient steps
+            self._calibrate()
+
+    def _calibrate(self) -> None:
+        """Refit the planner model's parameter ranges to windows of the replay buffer and log them."""
+        assert self.calibration is not None and self.planner is not None
+        windows = self._calibration_windows()
+        if windows is None:
+            return
+        stats = self.calibration.update(self.planner.model, windows)
+        self.calibrated_ranges = self.planner.model.parameter_ranges()
+        for name, value in stats.items():
+            self.logger.record(f"calibration/{name}", value)
+
+    def _calibration_windows(self) -> Windows | None:
+        """``n_windows`` runs of ``k_steps`` consecutive real transitions of one episode, drawn from the whole replay
+        buffer (None while it holds none)."""
+        assert self.calibration is not None and isinstance(self.replay_buffer, DictReplayBuffer)
+        buffer, k = self.replay_buffer, self.calibration.k_steps
+        size = buffer.buffer_size if buffer.full else buffer.pos
+        if size < k:
+            return None
+        order = (np.arange(size) + (buffer.pos if buffer.full else 0)) % buffer.buffer_size  # oldest first
+        ends = np.concatenate([np.zeros((1, buffer.n_envs)), np.cumsum(buffer.dones[order] > 0, axis=0)])
+        # A window may end with its episode, not run across one: no episode end among its first k - 1 steps.
+        valid = np.argwhere(ends[k - 1 : size] - ends[: size - k + 1] == 0)  # (start, env) pairs
+        if len(valid) == 0:
+            return None
+        chosen = valid[self.calibration.rng.choice(len(valid), size=self.calibration.n_windows)]
+        steps = order[chosen[:, :1] + np.arange(k)]  # (W, k) buffer rows
+        envs = chosen[:, 1:]
+        actions = self.policy.unscale_action(buffer.actions[steps, envs].reshape(-1, buffer.actions.shape[-1]))
+        return Windows(
+            states=buffer.observations["state"][steps[:, 0], envs[:, 0]],
+            actions=actions.reshape(len(chosen), k, -1),
+            next_states=buffer.next_observations["state"][steps, envs],
+        )
 
     def _setup_learn(self, *args, **kwargs):
         self._rollout_mean = None

@@ -1,0 +1,182 @@
+"""Online calibration of the planner's biased model from real transitions: the cross-entropy method over its parameter
+distribution, scored by k-step predictions.
+
+MPQ's premise is a simulator that is wrong in ways the user cannot measure, yet every real transition says something
+about the true masses, frictions and dampings. :class:`ModelCalibration` draws a population of parameter values from
+the model's current uniform ranges, resets the batched model to real states, gives it the real actions that
+followed, and scores each draw by how far its predicted states fall from the real ones over k steps (each state
+entry in units of its spread in the data). The ranges are refit to the best draws (the elites): a uniform range
+with their mean and standard deviation, kept inside the prior (the ranges the model started from) and at least
+``breadth_floor`` of the prior's width.
+
+A parameter the data cannot identify (a pendulum's mass when no torque acts) would still shrink under plain
+cross-entropy: the elites are then a random subset of the draws, whose spread is a little smaller each time, and
+their mean wanders, until the range sits on a wrong value. So a parameter is refit only where the elites differ
+from the whole population more than a random subset would: their variance below the 5 % quantile of a random
+subset's (chi-squared), or their mean more than 2.5 standard errors away. Otherwise its range stays as it is.
+
+A model is calibratable when it has ``parameter_ranges()``, ``set_parameter_ranges(ranges)``,
+``dynamics_state(states)`` and ``predict_states(values, states, actions)`` (the pendulum's and every
+``mpq_envs.mujoco_model.MujocoModel``). There is no SB3 in this module: :class:`sb3_mpq.MPQ` feeds it windows of its
+replay buffer after every real episode (``calibrate_model=True``).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+CALIBRATABLE = ("parameter_ranges", "set_parameter_ranges", "dynamics_state", "predict_states")
+
+
+def check_calibratable(model: object) -> None:
+    missing = [name for name in CALIBRATABLE if not hasattr(model, name)]
+    if missing:
+        raise TypeError(
+            f"calibrate_model needs a planner model with {CALIBRATABLE}; {type(model).__name__} lacks {missing} "
+            "(the clone-and-step model of a stock env whose reward is not vectorized cannot predict at given "
+            "parameters)"
+        )
+    if getattr(model, "dynamics", "biased") != "biased":
+        raise ValueError(
+            f"calibrate_model refits the distribution of biased parameters, but the planner's model has dynamics="
+            f"{model.dynamics!r}: plan on model_env_kwargs={{'dynamics': 'biased'}}"
+        )
+
+
+@dataclass
+class Windows:
+    """Real transitions for a calibration: W start states (W, state_dim), the k actions that followed each
+    (W, k, A) and the k states they reached (W, k, state_dim)."""
+
+    states: np.ndarray
+    actions: np.ndarray
+    next_states: np.ndarray
+
+
+class ModelCalibration:
+    """Cross-entropy refit of a calibratable model's uniform parameter ranges (see the module docstring).
+
+    :param population: parameter draws scored per iteration
+    :param elite_fraction: the share of the population the ranges are refit to
+    :param n_iters: cross-entropy iterations per update
+    :param k_steps: length of the predicted windows
+    :param n_windows: real windows per update (drawn from all the real data there is)
+    :param breadth_floor: the smallest width of a range, as a fraction of its prior's width
+    :param smoothing: the share of the way the model's ranges move to each update's estimate (1: the estimate)
+    :param seed: seed of the draws
+    """
+
+    def __init__(
+        self,
+        population: int = 64,
+        elite_fraction: float = 0.125,
+        n_iters: int = 3,
+        k_steps: int = 5,
+        n_windows: int = 32,
+        breadth_floor: float = 0.05,
+        smoothing: float = 0.5,
+        seed: int | None = None,
+    ):
+        if population < 2 or not 0 < elite_fraction <= 1 or n_iters < 1 or k_steps < 1 or n_windows < 1:
+            raise ValueError(
+                "ModelCalibration needs population >= 2, elite_fraction in (0, 1], n_iters, k_steps and n_windows "
+                f">= 1; got {population}, {elite_fraction}, {n_iters}, {k_steps}, {n_windows}"
+            )
+        if not 0 < breadth_floor <= 1 or not 0 < smoothing <= 1:
+            raise ValueError(f"breadth_floor and smoothing must be in (0, 1], got {breadth_floor} and {smoothing}")
+        self.population, self.n_elites = int(population), max(1, math.ceil(elite_fraction * population))
+        self.n_iters, self.k_steps, self.n_windows = int(n_iters), int(k_steps), int(n_windows)
+        self.breadth_floor, self.smoothing = float(breadth_floor), float(smoothing)
+        self.rng = np.random.default_rng(seed)
+        self.prior: dict[str, tuple[float, float]] | None = None  # the model's ranges before the first update
+
+    def draw(self, ranges: dict[str, tuple[float, float]], n: int) -> dict[str, np.ndarray]:
+        return {name: self.rng.uniform(low, high, size=n) for name, (low, high) in ranges.items()}
+
+    def errors(self, model, values: dict[str, np.ndarray], windows: Windows) -> np.ndarray:
+        """Each draw's k-step prediction error (P,): the mean squared difference to the real states, each entry in
+        units of its standard deviation over the windows (at least a hundredth of the median entry's); a draw whose
+        simulation diverged scores inf."""
+        predicted = model.dynamics_state(model.predict_states(values, windows.states, windows.actions))
+        real = model.dynamics_state(windows.next_states)  # (W, k, d)
+        spread = real.reshape(-1, real.shape[-1]).std(axis=0)
+        # An entry the real data hardly moves (a joint at rest) is measured in a hundredth of the typical spread, so
+        # that a draw predicting a millimetre there does not outweigh every other entry.
+        scale = np.maximum(spread, 0.01 * np.median(spread) + 1e-12)
+        errors = np.mean(((predicted - real[None]) / scale) ** 2, axis=(1, 2, 3))
+        return np.where(np.isfinite(errors), errors, np.inf)
+
+    def prediction_error(self, model, ranges: dict[str, tuple[float, float]], windows: Windows) -> float:
+        """The mean k-step prediction error of draws from ``ranges``: how well a distribution predicts the data."""
+        errors = self.errors(model, self.draw(ranges, self.population), windows)
+        return float(np.mean(errors[np.isfinite(errors)])) if np.isfinite(errors).any() else math.inf
+
+    def update(self, model, windows: Windows) -> dict[str, float]:
+        """Refit the model's ranges to ``windows`` and set them; returns what to log: each parameter's mean and
+        standard deviation under the new ranges and the elites' prediction error.
+
+        Each update searches afresh from the prior, so that its estimate depends on the data alone (chained refits
+        across updates would compound the small shrinkage of every refit); the first sets the model's ranges, each
+        later one moves them a share ``smoothing`` of the way from where they were to its estimate."""
+        previous = model.parameter_ranges()
+        first = self.prior is None
+        if first:
+            self.prior = dict(previous)
+        ranges, elite_error = dict(self.prior), math.inf
+        for _ in range(self.n_iters):
+            values = self.draw(ranges, self.population)
+            errors = self.errors(model, values, windows)
+            if not np.isfinite(errors).any():
+                break  # every draw diverged: no evidence
+            elites = np.argsort(errors)[: self.n_elites]
+            elite_error = float(np.mean(errors[elites][np.isfinite(errors[elites])]))
+            for name, population in values.items():
+                if self.informative(population, population[elites]):
+                    ranges[name] = self.refit(name, population[elites])
+        if not first:  # the first estimate replaces the prior, which it was searched from
+            ranges = {name: self.blend(name, previous[name], ranges[name]) for name in ranges}
+        model.set_parameter_ranges(ranges)
+        stats = {"prediction_error": elite_error}
+        for name, (low, high) in ranges.items():
+            stats[f"{name}_mean"], stats[f"{name}_std"] = (low + high) / 2, (high - low) / math.sqrt(12)
+        return stats
+
+    def informative(self, population: np.ndarray, elite_values: np.ndarray) -> bool:
+        """Whether the elites' values of a parameter differ from the population's more than a random subset's do."""
+        n = len(elite_values)
+        if n < 2:
+            return True
+        spread = float(np.std(population, ddof=1))
+        if spread == 0:
+            return False
+        shift = abs(float(np.mean(elite_values)) - float(np.mean(population))) / (spread / math.sqrt(n))
+        # The 5 % quantile of chi-squared with n - 1 degrees of freedom over n - 1 (Wilson-Hilferty).
+        df = n - 1
+        low_quantile = (1 - 2 / (9 * df) - 1.645 * math.sqrt(2 / (9 * df))) ** 3
+        return float(np.var(elite_values, ddof=1)) / spread**2 < low_quantile or shift > 2.5
+
+    def refit(self, name: str, elite_values: np.ndarray) -> tuple[float, float]:
+        """The uniform range with the elites' mean and standard deviation, within the prior and at least
+        ``breadth_floor`` of its width."""
+        half = math.sqrt(3) * float(np.std(elite_values))  # a uniform's half-width for that standard deviation
+        mean = float(np.mean(elite_values))
+        return self.bounded(name, mean - half, mean + half)
+
+    def blend(self, name: str, previous: tuple[float, float], estimate: tuple[float, float]) -> tuple[float, float]:
+        low = self.smoothing * estimate[0] + (1 - self.smoothing) * previous[0]
+        high = self.smoothing * estimate[1] + (1 - self.smoothing) * previous[1]
+        return self.bounded(name, low, high)
+
+    def bounded(self, name: str, low: float, high: float) -> tuple[float, float]:
+        """[low, high] within the prior, widened about its middle to ``breadth_floor`` of the prior's width."""
+        assert self.prior is not None
+        prior_low, prior_high = self.prior[name]
+        low, high = max(low, prior_low), min(high, prior_high)
+        min_width = self.breadth_floor * (prior_high - prior_low)
+        if high - low < min_width:
+            middle = min(max((low + high) / 2, prior_low + min_width / 2), prior_high - min_width / 2)
+            low, high = middle - min_width / 2, middle + min_width / 2
+        return low, high

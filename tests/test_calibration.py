@@ -1,0 +1,99 @@
+"""Online calibration: the planner's biased parameter ranges refit to k-step predictions of real transitions."""
+
+from __future__ import annotations
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+import mpq_envs  # noqa: F401
+from mpq_envs.pendulum import BIASED_RANGES, PendulumModel
+from sb3_mpq import MPQ
+from sb3_mpq.calibration import ModelCalibration, Windows
+
+
+def real_windows(env_id: str, actions, n_steps: int = 200, k: int = 5, n_windows: int = 32, **env_kwargs) -> Windows:
+    """Windows of k real transitions of one episode of ``actions(t, rng)`` on the true env."""
+    env = gym.make(env_id, **env_kwargs).unwrapped
+    rng = np.random.default_rng(0)
+    obs, _ = env.reset(seed=0)
+    states, taken = [obs["state"]], []
+    for t in range(n_steps):
+        taken.append(actions(t, rng))
+        obs, *_ = env.step(taken[-1])
+        states.append(obs["state"])
+    states, taken = np.array(states), np.array(taken)
+    starts = rng.integers(0, n_steps - k, n_windows)
+    return Windows(states[starts], taken[starts[:, None] + np.arange(k)], states[starts[:, None] + 1 + np.arange(k)])
+
+
+def random_torques(t, rng):
+    return rng.uniform(-2, 2, size=1)
+
+
+def test_calibration_finds_the_pendulums_true_mass_and_length_and_halves_the_prediction_error():
+    windows = real_windows("MPQ/PendulumSwingup-v0", random_torques)
+    model, calibration = PendulumModel("biased", seed=0), ModelCalibration(seed=0)
+    prior_error = calibration.prediction_error(model, model.parameter_ranges(), windows)
+    for _ in range(3):
+        stats = calibration.update(model, windows)
+    ranges = model.parameter_ranges()
+    for name in ("m", "l"):
+        (low, high), (prior_low, prior_high) = ranges[name], BIASED_RANGES[name]
+        assert low <= 1.0 <= high  # the real pendulum's m = l = 1
+        assert prior_low <= low and high <= prior_high  # within the prior
+        assert high - low >= calibration.breadth_floor * (prior_high - prior_low) - 1e-12
+        assert abs(stats[f"{name}_mean"] - 1.0) < 0.05
+    assert calibration.prediction_error(model, ranges, windows) <= prior_error / 2
+
+
+def test_a_parameter_the_data_cannot_identify_keeps_its_spread():
+    # No torque: the swing shows the length (gravity's factor 3 g / 2 l), not the mass (only the torque's factor has it).
+    windows = real_windows("MPQ/PendulumSwingup-v0", lambda t, rng: np.zeros(1))
+    model, calibration = PendulumModel("biased", seed=0), ModelCalibration(seed=0)
+    for _ in range(3):
+        calibration.update(model, windows)
+    (m_low, m_high), (l_low, l_high) = model.parameter_ranges()["m"], model.parameter_ranges()["l"]
+    assert l_high - l_low < 0.1 * 0.6 and l_low <= 1.0 <= l_high
+    # Still most of the prior's 0.6 about the truth (plain cross-entropy, refitting m to random elites: 0.36 to 0.40).
+    assert m_high - m_low > 0.75 * 0.6 and m_low <= 1.0 <= m_high
+
+
+def test_a_mujoco_tasks_model_predicts_the_real_states_at_the_true_parameters():
+    windows = real_windows("MPQ/BallInCupSparse-v0", lambda t, rng: rng.uniform(-1, 1, size=2), n_steps=60, n_windows=8)
+    env = gym.make("MPQ/BallInCupSparse-v0").unwrapped
+    model = gym.make("MPQ/BallInCupSparse-v0", dynamics="biased").unwrapped.make_model(seed=0)
+    true = {p.name: np.array([p.true]) for p in env.parameters.parameters}
+    predicted = model.predict_states(true, windows.states, windows.actions)  # (1, W, k, state_dim)
+    np.testing.assert_allclose(predicted[0], windows.next_states, rtol=0, atol=1e-10)
+    calibration = ModelCalibration(population=16, n_iters=1, seed=0)
+    heavy = {name: value * np.array([1.0, 3.0]) for name, value in true.items()}
+    assert calibration.errors(model, heavy, windows)[1] > calibration.errors(model, heavy, windows)[0]
+
+
+def test_mpq_calibrates_after_each_episode_logs_it_and_keeps_it_on_load(tmp_path):
+    model = MPQ(
+        "MlpPolicy", "MPQ/PendulumSwingup-v0", horizon=2, n_samples=4, learning_starts=400, seed=0,
+        calibrate_model=True, calibration_kwargs={"population": 16, "n_iters": 2},
+    )  # fmt: skip
+    model.learn(200)  # one episode, no gradient steps: the calibration alone
+    logged = model.logger.name_to_value
+    assert {"calibration/m_mean", "calibration/l_std", "calibration/prediction_error"} <= set(logged)
+    ranges = model.planner.model.parameter_ranges()
+    assert ranges == model.calibrated_ranges and ranges != BIASED_RANGES
+    model.save(tmp_path / "mpq")
+    loaded = MPQ.load(tmp_path / "mpq")
+    assert loaded.planner.model.parameter_ranges() == ranges  # the planner draws from the calibrated ranges
+    assert loaded.calibration.prior == BIASED_RANGES
+
+
+@pytest.mark.parametrize(
+    "env_id, env_kwargs, model_env_kwargs, match",
+    [
+        ("MPQ/PendulumSwingup-v0", {}, {"dynamics": "true"}, "dynamics='true'"),
+        ("MPQ/GymMujoco-v0", {"env_id": "InvertedDoublePendulum-v5"}, {"dynamics": "true"}, "EnvStepModel lacks"),
+    ],
+)
+def test_calibration_is_refused_where_there_is_nothing_to_calibrate(env_id, env_kwargs, model_env_kwargs, match):
+    with pytest.raises((TypeError, ValueError), match=match):
+        MPQ("MlpPolicy", gym.make(env_id, **env_kwargs), model_env_kwargs=model_env_kwargs, calibrate_model=True)
