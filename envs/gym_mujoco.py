@@ -320,6 +320,10 @@ class MujocoStateObservation(gym.ObservationWrapper):
     def observation(self, observation: np.ndarray) -> dict[str, np.ndarray]:
         return {"observation": observation, "state": get_state(self._mujoco_env.model, self._mujoco_env.data)}
 
+    def true_parameters(self) -> dict[str, float]:
+        """The MJCF's value of each uncertain parameter (1 for a scaled one: what a calibration should find)."""
+        return {p.name: p.true for p in self.parameters}
+
     def make_model(self, seed: int | None = None) -> GymMujocoModel | EnvStepModel:
         """The batched model of this env, with its dynamics (``"biased"``: a draw per rollout): through
         ``mujoco.rollout`` where its reward is vectorized (:class:`GymMujocoModel`), else clone-and-step

@@ -111,6 +111,10 @@ class MujocoTaskEnv(gym.Env):
         self._elapsed_steps += 1
         return self._elapsed_steps >= self.episode_steps
 
+    def true_parameters(self) -> dict[str, float]:
+        """The real system's value of each dynamics parameter (what a calibration should find)."""
+        return {p.name: p.true for p in self.parameters.parameters}
+
     def model_kwargs(self) -> dict[str, Any]:
         """The task's own arguments of its model (a time scale, a parameter convention)."""
         return {}

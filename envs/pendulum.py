@@ -200,6 +200,10 @@ class PendulumSwingupEnv(gym.Env):
             image[np.clip(rows, 0, size - 1), np.clip(cols + offset, 0, size - 1)] = (200, 60, 40)
         return image
 
+    def true_parameters(self) -> dict[str, float]:
+        """The real pendulum's m and l (what a calibration should find)."""
+        return dict(TRUE_PARAMS)
+
     def make_model(self, seed: int | None = None) -> PendulumModel:
         """The batched model of this env's dynamics (``"biased"``: a fresh draw per rollout)."""
         return PendulumModel(self.dynamics, seed=seed)

@@ -1,5 +1,6 @@
 """The paper's experiments at a scale of your choosing: Fig. 2 (training curves), Table 2 (MPQ-REAL vs MPQ-DR) and
-Fig. 3 (the horizon ablation), on any of the MPQ tasks.
+Fig. 3 (the horizon ablation), on any of the MPQ tasks; and ``calibration``, the biased model refit to the real
+data online (``MPQ(calibrate_model=True)``), beyond the paper.
 
 Every agent plans on the task's biased model (Table 1) unless it says ``true``; every learning agent trains on the
 real system (true parameters), except MPQ-DR, which learns from an env whose biased parameters are redrawn at every
@@ -15,7 +16,10 @@ and plots leave it out for a task that reports none, PendulumSwingup) and mean e
 
 Agents of fig2: ``mpq`` (the paper's H for the task), ``mppi`` (same H), ``mppi_long`` (H = ``--long-horizon``),
 ``mppi_long_true`` (H = ``--long-horizon``, true dynamics), ``softq`` (H = 1, target network), ``sac`` (SB3, observing
-the Q-features); of table2: ``mpq`` and ``mpq_dr``; of fig3: ``mpq`` and ``mppi``. ``--agents`` runs only some of
+the Q-features); of table2: ``mpq`` and ``mpq_dr``; of fig3: ``mpq`` and ``mppi``; of calibration (at the task's H):
+``mpq``, ``mpq_cal`` (MPQ calibrating its model after every episode, ``--calibration-kwargs``; its result file keeps
+every update's ranges and the test of MPPI at the same H on its final calibrated model), ``mppi`` and ``mppi_true``
+(MPPI on the biased and on the true model). ``--agents`` runs only some of
 them, e.g. two commands side by side that write into one ``--out``; a last command without it gathers them, and
 ``--gather`` makes the table and plot of the runs finished so far without training the others.
 
@@ -72,7 +76,7 @@ from sb3_mpq.defaults import task_settings  # noqa: E402
 from sb3_mpq.evaluation import EpisodeRecords, evaluate_records  # noqa: E402
 
 EVAL_SEED, TEST_SEED = 1000, 2000
-LEARNER_CLASSES = {"sac": SAC, "mpq": MPQ, "mpq_dr": MPQ, "softq": SoftQ}
+LEARNER_CLASSES = {"sac": SAC, "mpq": MPQ, "mpq_dr": MPQ, "mpq_cal": MPQ, "softq": SoftQ}
 
 
 def features_only(env: gym.Env) -> gym.Env:
@@ -161,7 +165,7 @@ class Run:
             kwargs["model_env_kwargs"] = {"dynamics": dynamics, **self.args.model_env_kwargs}
         if self.args.planner_kwargs:
             kwargs["planner_kwargs"] = self.args.planner_kwargs
-        if self.args.n_target_iters is not None and self.agent in ("mpq", "mpq_dr", "softq"):
+        if self.args.n_target_iters is not None and self.agent in ("mpq", "mpq_dr", "mpq_cal", "softq"):
             kwargs["n_target_iters"] = self.args.n_target_iters
         return kwargs
 
@@ -187,7 +191,9 @@ class Run:
                 sac_kwargs["train_freq"] = tuple(sac_kwargs["train_freq"])
             return SAC("MlpPolicy", self.training_env(), seed=self.seed, **sac_kwargs)
         learner_kwargs = dict(policy_kwargs=args.policy_kwargs, **schedule, **self.planner_kwargs())
-        if self.agent in ("mpq", "mpq_dr"):
+        if self.agent in ("mpq", "mpq_dr", "mpq_cal"):
+            if self.agent == "mpq_cal":
+                learner_kwargs |= {"calibrate_model": True, "calibration_kwargs": args.calibration_kwargs}
             # The model env is named: MPQ-DR's training env is not the real system it is tested on.
             return MPQ("MlpPolicy", self.training_env(), model_env=args.env, **learner_kwargs)
         if self.agent == "softq":
@@ -214,6 +220,22 @@ class Run:
             "test_success": float(records.successes.mean()),
             "test_cost": float(records.costs.mean()),
             **records.fields("test_"),
+        }
+
+    def test_calibrated(self, model: MPQ) -> dict[str, Any]:
+        """The calibration's record: the prior, the real system's values, every update, and the test of MPPI at the
+        run's H on the final calibrated model (beside ``mppi`` on the biased one and ``mppi_true``)."""
+        mppi = MPPI("MlpPolicy", self.true_env, model_env=self.args.env, seed=self.seed, **self.planner_kwargs())
+        mppi.planner.model.set_parameter_ranges(model.calibrated_ranges)
+        records = self.evaluate(mppi, self.test_seeds)
+        print(f"  {self.name}: MPPI on the calibrated model: test success {records.successes.mean():.2f}", flush=True)
+        return {
+            "prior": model.calibration.prior,
+            "true": self.true_env.unwrapped.true_parameters(),
+            "history": model.calibration.history,
+            "mppi_test_success": float(records.successes.mean()),
+            "mppi_test_cost": float(records.costs.mean()),
+            **records.fields("mppi_test_"),
         }
 
     def learn(self) -> tuple[Any, Protocol]:
@@ -270,6 +292,8 @@ class Run:
         }
         if not self.agent.startswith("mppi") and self.test_seeds:
             result["best_validation"] = self.test_best(protocol)
+        if self.agent == "mpq_cal":
+            result["calibration"] = self.test_calibrated(model)
         self.result_path.parent.mkdir(parents=True, exist_ok=True)
         self.result_path.write_text(json.dumps(result))
         print(f"  {self.name}: test success {result['test_success']:.2f}, cost {result['test_cost']:.2f}", flush=True)
@@ -307,6 +331,7 @@ EXPERIMENT_AGENTS = {
     "fig2": ("mpq", "mppi", "mppi_long", "mppi_long_true", "softq", "sac"),
     "table2": ("mpq", "mpq_dr"),
     "fig3": ("mpq", "mppi"),
+    "calibration": ("mpq", "mpq_cal", "mppi", "mppi_true"),
 }
 
 
@@ -316,7 +341,7 @@ def runs_of(args: argparse.Namespace) -> list[tuple[str, int | None]]:
     unknown = sorted(set(agents) - set(EXPERIMENT_AGENTS[args.experiment]))
     if unknown:
         raise SystemExit(f"{args.experiment} has no agent {unknown}; choose from {EXPERIMENT_AGENTS[args.experiment]}")
-    if args.experiment in ("table2", "fig3"):
+    if args.experiment in ("table2", "fig3", "calibration"):
         return [(agent, h) for h in args.horizons for agent in agents]
     long_horizon = {"mppi_long": args.long_horizon, "mppi_long_true": args.long_horizon}
     return [(agent, long_horizon.get(agent)) for agent in agents]
@@ -402,6 +427,11 @@ def summarize(results: list[dict], args: argparse.Namespace, reports_success: bo
         n_test = result.get("test_episodes", args.test_episodes)  # results of older versions: the command's
         entry["won"] += round(result["test_success"] * n_test)
         entry["test_episodes"] += n_test
+        if "calibration" in result:  # mpq_cal: MPPI on its calibrated model, tested too
+            calibrated = entry.setdefault("calibrated_mppi", {"won": 0, "test_episodes": 0, "cost": []})
+            calibrated["won"] += round(result["calibration"]["mppi_test_success"] * n_test)
+            calibrated["test_episodes"] += n_test
+            calibrated["cost"].append(result["calibration"]["mppi_test_cost"])
         if "best_validation" in result:  # learners of this version: their best evaluation's model, tested too
             best = entry.setdefault("best_validation", {"won": 0, "test_episodes": 0, "cost": [], "episode": []})
             best["won"] += round(result["best_validation"]["test_success"] * n_test)
@@ -443,7 +473,40 @@ def summarize(results: list[dict], args: argparse.Namespace, reports_success: bo
                 f"  {'':<4}its best evaluations' models (episodes {best['episode']}): "
                 f"{won if reports_success else ''}cost {np.mean(best['cost']):.2f}"
             )
+        if "calibrated_mppi" in entry:
+            calibrated = entry["calibrated_mppi"]
+            won = f"won {calibrated['won']}/{calibrated['test_episodes']}, " if reports_success else ""
+            cost = np.mean(calibrated["cost"])
+            print(f"  {'':<4}MPPI at H={label.split('H=')[1]} on its calibrated models: {won}cost {cost:.2f}")
     return summary
+
+
+def plot_calibration(results: list[dict], path: Path) -> Path | None:
+    """The calibrated ranges over the training episodes, a panel per parameter: each seed's mean and range as a
+    fraction of its prior's (0: the prior's low end, 1: its high end), with the real system's value dashed."""
+    calibrated = [r for r in results if "calibration" in r]
+    if not calibrated:
+        return None
+    names = list(calibrated[0]["calibration"]["prior"])
+    fig, axes = plt.subplots(1, len(names), figsize=(3.2 * len(names), 3), squeeze=False)
+    for ax, name in zip(axes[0], names, strict=True):
+        for index, result in enumerate(calibrated):
+            low, high = result["calibration"]["prior"][name]
+            history = result["calibration"]["history"]
+            episodes = np.arange(1, len(history) + 1)
+            mean = (np.array([h[f"{name}_mean"] for h in history]) - low) / (high - low)
+            half = np.sqrt(3) * np.array([h[f"{name}_std"] for h in history]) / (high - low)
+            ax.plot(episodes, mean, color=f"C{index}", label=f"seed {result['seed']}")
+            ax.fill_between(episodes, mean - half, mean + half, color=f"C{index}", alpha=0.2)
+            ax.axhline((result["calibration"]["true"][name] - low) / (high - low), color="k", ls="--", lw=1)
+        ax.set_title(name, fontsize=9)
+        ax.set_xlabel("real episodes")
+        ax.set_ylim(-0.05, 1.05)
+    axes[0][0].set_ylabel("within the prior range (dashed: true)")
+    axes[0][0].legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    return path
 
 
 def plot_training_success(ax, results: list[dict], agent: str, horizon: str, window: int, label: str, color: str) -> None:
@@ -523,7 +586,7 @@ def plot(results: list[dict], summary: dict, args: argparse.Namespace, reports_s
 def main(argv: list[str] | None = None) -> None:
     """The command line (``argv``: its arguments, default ``sys.argv[1:]``)."""
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("experiment", choices=["fig2", "table2", "fig3"])
+    parser.add_argument("experiment", choices=list(EXPERIMENT_AGENTS))
     parser.add_argument("--env", default="MPQ/BallInCupSparse-v0")
     parser.add_argument("--env-kwargs", type=json.loads, default={}, help="JSON dict for the real system's env (training "
                         "and tests; the planner's model is the task's), e.g. '{\"start_noise\": 1.0}'")  # fmt: skip
@@ -549,13 +612,16 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--policy-kwargs", type=json.loads, default=None, help="JSON dict for MPQ's and SoftQ's policy")
     parser.add_argument("--sac-kwargs", type=json.loads, default={}, help="JSON dict for SAC, e.g. MPQ's schedule: "
                         "'{\"train_freq\": [1, \"episode\"], \"gradient_steps\": 20, \"batch_size\": 64}'")  # fmt: skip
+    parser.add_argument("--calibration-kwargs", type=json.loads, default={}, help="JSON dict for mpq_cal's "
+                        "ModelCalibration, e.g. '{\"population\": 32, \"k_steps\": 10}'")  # fmt: skip
     parser.add_argument("--out", type=Path, default=None, help="default: runs/<experiment>_<task>")
     parser.add_argument("--jobs", type=int, default=1, help="runs at once, each in a process on its share of the cores")
     parser.add_argument("--gather", action="store_true", help="train nothing: the table and plot of the runs finished")
     args = parser.parse_args(argv)
     if args.jobs < 1:
         parser.error(f"--jobs must be >= 1, got {args.jobs}")
-    args.horizons = args.horizons or [task_settings(args.env)["horizon"], 1]
+    paper_horizon = task_settings(args.env)["horizon"]
+    args.horizons = args.horizons or ([paper_horizon] if args.experiment == "calibration" else [paper_horizon, 1])
     args.out = args.out or Path("runs") / f"{args.experiment}_{args.env.split('/')[-1].split('-')[0]}"
     args.out.mkdir(parents=True, exist_ok=True)
 
@@ -563,6 +629,7 @@ def main(argv: list[str] | None = None) -> None:
     reports_success = env_reports_success(args.env, args.env_kwargs)
     summary = summarize(results, args, reports_success)
     path = plot(results, summary, args, reports_success)
+    plot_calibration(results, args.out / "calibration_params.png")
     machine = f"{platform.machine()}, {platform.python_version()}"
     (args.out / "results.json").write_text(json.dumps({"args": vars(args) | {"out": str(args.out)}, "machine": machine,
                                                         "reports_success": reports_success, "summary": summary,

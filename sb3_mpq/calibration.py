@@ -92,6 +92,7 @@ class ModelCalibration:
         self.breadth_floor, self.smoothing = float(breadth_floor), float(smoothing)
         self.rng = np.random.default_rng(seed)
         self.prior: dict[str, tuple[float, float]] | None = None  # the model's ranges before the first update
+        self.history: list[dict[str, float]] = []  # what each update returned, in order
 
     def draw(self, ranges: dict[str, tuple[float, float]], n: int) -> dict[str, np.ndarray]:
         return {name: self.rng.uniform(low, high, size=n) for name, (low, high) in ranges.items()}
@@ -142,6 +143,7 @@ class ModelCalibration:
         stats = {"prediction_error": elite_error}
         for name, (low, high) in ranges.items():
             stats[f"{name}_mean"], stats[f"{name}_std"] = (low + high) / 2, (high - low) / math.sqrt(12)
+        self.history.append(stats)
         return stats
 
     def informative(self, population: np.ndarray, elite_values: np.ndarray) -> bool:

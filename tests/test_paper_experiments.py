@@ -152,6 +152,18 @@ def test_fig3_of_mppi_alone_writes_its_table_and_plot(paper_experiments, tmp_pat
     assert results["reports_success"]
 
 
+def test_the_calibration_run_records_every_update_and_tests_mppi_on_its_calibrated_model(paper_experiments, tmp_path):
+    printed = paper_experiments(
+        "calibration", *TINY, "--agents", "mpq_cal", "--calibration-kwargs", '{"population": 16}',
+        "--out", str(tmp_path),
+    )  # fmt: skip
+    calibration = json.loads((tmp_path / "runs" / "mpq_cal_h1_seed0.json").read_text())["calibration"]
+    assert len(calibration["history"]) == 1  # one update after the real episode
+    assert set(calibration["prior"]) == set(calibration["true"]) == {"ball_mass", "ball_inertia", "string_stiffness"}
+    assert len(calibration["mppi_test_episode_costs"]) == 1 and "on its calibrated models" in printed
+    assert (tmp_path / "calibration_params.png").stat().st_size > 10_000
+
+
 def test_a_task_without_success_flag_gets_costs_only(paper_experiments, tmp_path):
     """PendulumSwingup says no ``info["is_success"]``: no success column of zeros, and the plot is the cost panel."""
     printed = paper_experiments("fig2", "--env", "MPQ/PendulumSwingup-v0", "--agents", "mppi", "--seeds", "0",
