@@ -59,8 +59,8 @@ class Windows:
 class ModelCalibration:
     """Cross-entropy refit of a calibratable model's uniform parameter ranges (see the module docstring).
 
-    :param population: parameter draws scored per iteration
-    :param elite_fraction: the share of the population the ranges are refit to
+    :param population: parameter draws scored per iteration (at least 8)
+    :param elite_fraction: the share of the population the ranges are refit to (at least 4 draws)
     :param n_iters: cross-entropy iterations per update
     :param k_steps: length of the predicted windows
     :param n_windows: real windows per update (drawn from all the real data there is)
@@ -80,14 +80,16 @@ class ModelCalibration:
         smoothing: float = 0.5,
         seed: int | None = None,
     ):
-        if population < 2 or not 0 < elite_fraction <= 1 or n_iters < 1 or k_steps < 1 or n_windows < 1:
+        if population < 8 or not 0 < elite_fraction < 1 or n_iters < 1 or k_steps < 1 or n_windows < 1:
             raise ValueError(
-                "ModelCalibration needs population >= 2, elite_fraction in (0, 1], n_iters, k_steps and n_windows "
+                "ModelCalibration needs population >= 8, elite_fraction in (0, 1), n_iters, k_steps and n_windows "
                 f">= 1; got {population}, {elite_fraction}, {n_iters}, {k_steps}, {n_windows}"
             )
         if not 0 < breadth_floor <= 1 or not 0 < smoothing <= 1:
             raise ValueError(f"breadth_floor and smoothing must be in (0, 1], got {breadth_floor} and {smoothing}")
-        self.population, self.n_elites = int(population), max(1, math.ceil(elite_fraction * population))
+        # At least 4 elites: with fewer, no spread tells the informative from a random subset (:meth:`informative`).
+        self.population = int(population)
+        self.n_elites = min(self.population - 1, max(4, math.ceil(elite_fraction * population)))
         self.n_iters, self.k_steps, self.n_windows = int(n_iters), int(k_steps), int(n_windows)
         self.breadth_floor, self.smoothing = float(breadth_floor), float(smoothing)
         self.rng = np.random.default_rng(seed)

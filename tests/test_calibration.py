@@ -97,3 +97,12 @@ def test_mpq_calibrates_after_each_episode_logs_it_and_keeps_it_on_load(tmp_path
 def test_calibration_is_refused_where_there_is_nothing_to_calibrate(env_id, env_kwargs, model_env_kwargs, match):
     with pytest.raises((TypeError, ValueError), match=match):
         MPQ("MlpPolicy", gym.make(env_id, **env_kwargs), model_env_kwargs=model_env_kwargs, calibrate_model=True)
+
+
+def test_bad_calibration_settings_are_refused_with_what_is_valid():
+    with pytest.raises(ValueError, match="population >= 8"):
+        ModelCalibration(population=4)
+    with pytest.raises(ValueError, match=r"breadth_floor and smoothing must be in \(0, 1\]"):
+        ModelCalibration(breadth_floor=0.0)
+    with pytest.raises(TypeError, match="calibration_kwargs must be a dict"):
+        MPQ("MlpPolicy", "MPQ/PendulumSwingup-v0", calibrate_model=True, calibration_kwargs=16)

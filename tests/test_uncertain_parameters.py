@@ -147,15 +147,17 @@ def test_the_biased_model_draws_per_rollout_and_explicit_values_reproduce_the_en
     assert not np.allclose(heavier.get_wrapper_attr("make_model")().rollout(start, gentle)[1], features)
 
 
-def test_mpq_trains_on_a_stock_env_with_two_named_uncertain_parameters(tmp_path):
-    """The public API alone: the real env keeps its own physics, the planner rolls out the biased one, save/load
-    keeps the spec."""
+def test_mpq_trains_on_a_stock_env_with_two_named_uncertain_parameters_and_calibrates_them(tmp_path):
+    """The public API alone: the real env keeps its own physics, the planner rolls out the biased one and refits it
+    to the real episodes, save/load keeps the spec and the calibrated ranges."""
     env = gym.make("MPQ/GymMujoco-v0", env_id=GYM_ENV, uncertain=UNCERTAIN)
-    model = MPQ("MlpPolicy", env, seed=0, **TINY)
+    model = MPQ("MlpPolicy", env, seed=0, calibrate_model=True, calibration_kwargs={"population": 16}, **TINY)
     assert env.get_wrapper_attr("dynamics") == "true" and model.planner.model.dynamics == "biased"
-    model.learn(12)
-    assert model.num_timesteps == 12 and model._n_updates == 12 - TINY["learning_starts"]
+    model.learn(30)  # the pole falls within a few steps of these tiny plans: several real episodes
+    assert model.num_timesteps == 30 and model._n_updates == 30 - TINY["learning_starts"]
+    assert len(model.calibration.history) >= 2 and model.calibrated_ranges != model.calibration.prior
     model.save(tmp_path / "mpq")
     loaded = MPQ.load(tmp_path / "mpq")
     assert loaded.planner.model.dynamics == "biased"
     assert [p.name for p in loaded.planner.model.parameters] == ["pole_mass", "hinge_damping"]
+    assert loaded.planner.model.parameter_ranges() == model.calibrated_ranges
