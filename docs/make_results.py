@@ -137,6 +137,9 @@ def summary_table(section: Section) -> list[str]:
     return lines
 
 
+CURVE_POINTS = 8  # the most evaluations a curve row shows
+
+
 def curves_table(section: Section) -> list[str]:
     """Validation success at each evaluation, per run (the fixed validation starts, never the test starts)."""
     lines = ["| run | validation success at each evaluation | final test |", "|---|---|---|"]
@@ -144,9 +147,12 @@ def curves_table(section: Section) -> list[str]:
         for run in json.loads((RESULTS / name / "results.json").read_text())["runs"]:
             label = f"{row_name(run['agent'] + ' H=' + str(run['horizon']))}, seed {run['seed']}"
             label = f"{section.file_labels[name]}: {label}" if name in section.file_labels else label
-            curve = " / ".join(f"{point[1]:.2f}" for point in run["curve"]) if run["curve"] else "no learning"
-            episodes = [point[0] for point in run["curve"]]
-            span = f" (episodes {episodes[0]} to {episodes[-1]})" if episodes else ""
+            points = run["curve"]
+            stride = max(1, -(-len(points) // CURVE_POINTS))  # long curves: every stride-th evaluation, the last kept
+            points = points[::stride] + ([points[-1]] if (len(points) - 1) % stride else [])
+            curve = " / ".join(f"{point[1]:.2f}" for point in points) if points else "no learning"
+            every = f", every {points[1][0] - points[0][0]}" if len(points) > 1 else ""
+            span = f" (episodes {points[0][0]} to {points[-1][0]}{every})" if points else ""
             lines.append(f"| {label} | {curve}{span} | {run['test_success']:.2f} |")
     return lines
 
@@ -179,17 +185,33 @@ def bench_table(section: Section) -> list[str]:
 
 
 def probe_table(section: Section) -> list[str]:
-    """A probe's JSON measurements (besides its arguments), one row each, nested keys joined."""
-    lines = ["| measure | value |", "|---|---|"]
+    """A probe's JSON measurements (besides its arguments), nested keys joined: those named ``<model>_<measure>``
+    (``all_20_physics_steps_per_s``) as a row per model and a column per measure, the others as a row each."""
+    values: dict[str, float] = {}
 
-    def rows(prefix: str, value) -> None:
+    def flatten(prefix: str, value) -> None:
         if isinstance(value, dict):
             for key, inner in value.items():
-                rows(f"{prefix} {key}".strip(), inner)
+                flatten(f"{prefix}_{key}" if prefix else key, inner)
         else:
-            lines.append(f"| {prefix.replace('_', ' ')} | {value:,.3g} |")
+            values[prefix] = value
 
-    rows("", {k: v for k, v in json.loads((RESULTS / section.files[0]).read_text()).items() if k != "args"})
+    flatten("", {k: v for k, v in json.loads((RESULTS / section.files[0]).read_text()).items() if k != "args"})
+    grid: dict[str, dict[str, float]] = {}
+    rest = {}
+    for key, value in values.items():
+        match = re.fullmatch(r"([a-z]+_\d+)_(.+)", key)
+        if match:
+            grid.setdefault(match.group(1), {})[match.group(2)] = value
+        else:
+            rest[key] = value
+    measures = list(dict.fromkeys(measure for row in grid.values() for measure in row))
+    lines = ["| model | " + " | ".join(m.replace("_", " ") for m in measures) + " |", "|---" * (len(measures) + 1) + "|"]
+    for model, row in grid.items():
+        cells = [f"{row[m]:,.3g}" if m in row else "" for m in measures]
+        lines.append(f"| {model.replace('_', ' ')} | " + " | ".join(cells) + " |")
+    lines += ["", "| measure | value |", "|---|---|"]
+    lines += [f"| {key.replace('_', ' ')} | {value:,.3g} |" for key, value in rest.items()]
     return lines
 
 

@@ -46,8 +46,8 @@ sections:
     figure: ballincup_t2.png
   - title: "BallInCupSparse: the validation curves of those runs"
     text: >-
-      Success on the 40 validation starts (seeds 1000-1039) every 25 episodes: learned within 75 episodes and kept to
-      episode 350 on every seed, no collapse.
+      Success on the 40 validation starts (seeds 1000-1039), evaluated every 25 episodes (every other one shown):
+      learned by episode 100 and kept to episode 350 on every seed, no collapse.
     machine: "{xeon}, 2026-12-18"
     commands: ["# the runs above"]
     files: ["t2_bic"]
@@ -107,9 +107,9 @@ sections:
       per 0.04 s env step (the env always runs 20), with every contact or with the robot colliding with the table and
       the block only (`model_contacts="task"`; the others, its base's mesh on the floor and its torso's on its
       shoulder, took most of each step: the probe below). At 20 and 10 substeps the task's contacts win the same
-      starts at the same costs; at 5 either loses one start and wins another. Acting on one state is Python-bound (the
-      last column); the 64-state target batches are physics-bound (`make bench`), where the probe's rates apply. The
-      task's contacts are now the default; the substeps stay 20 until a training run is measured with fewer.
+      starts at the same costs; at 5 either loses one start and wins another. Acting is Python-bound (the last
+      column), target batches physics-bound (`make bench`). The task's contacts are the default; the substeps stay 20
+      until a training run is measured with fewer.
     machine: "{xeon}, 2026-12-18, one core beside a training run"
     files: ["fetch_substeps/s20", "fetch_contacts/s20_task", "fetch_substeps/s10", "fetch_contacts/s10_task",
             "fetch_substeps/s5", "fetch_contacts/s5_task"]
