@@ -14,12 +14,13 @@ dynamics, domain randomization and per-rollout draws, as the paper's tasks do:
 
 Two models, both the env's own steps to machine precision (tests/test_gym_mujoco_rewards.py):
 
-- :class:`GymMujocoModel`, for the v5 envs whose reward, termination and observation are functions of qpos, qvel
-  and the action (HalfCheetah, Hopper, InvertedPendulum, Swimmer, Walker2d: :mod:`mpq_envs.gym_mujoco_rewards`):
-  ``mujoco.rollout`` on a thread pool, as the paper's tasks' models run;
-- :class:`EnvStepModel`, the clone-and-step fallback for the others (their rewards read contact forces or site
-  positions): each rollout restores the start state into one of ``n_threads`` private copies of the env and calls
-  its ``step`` H times, at Python speed, about the env's own steps per second per thread.
+- :class:`GymMujocoModel`, for the v5 envs whose reward, termination and observation are functions of qpos, qvel,
+  body positions and the action (HalfCheetah, Hopper, InvertedPendulum, Pusher, Swimmer, Walker2d:
+  :mod:`mpq_envs.gym_mujoco_rewards`): ``mujoco.rollout`` on a thread pool, as the paper's tasks' models run;
+- :class:`EnvStepModel`, the clone-and-step fallback for the others (their rewards or observations read contact or
+  constraint forces, or RK4's last-stage kinematics): each rollout restores the start state into one of
+  ``n_threads`` private copies of the env and calls its ``step`` H times, at Python speed, about the env's own steps
+  per second per thread.
 """
 
 from __future__ import annotations
@@ -34,13 +35,15 @@ import numpy as np
 from gymnasium import spaces
 from gymnasium.envs.mujoco import MujocoEnv
 
-from mpq_envs.gym_mujoco_rewards import VECTORIZED_REWARDS
+from mpq_envs.gym_mujoco_rewards import BODY_POSITION, VECTORIZED_REWARDS
 from mpq_envs.mujoco_model import (
     PER_EPISODE_SCHEDULE,
     MujocoModel,
     MujocoWarnings,
+    add_sensors,
     default_thread_count,
     get_state,
+    sensor_slices,
     set_state,
 )
 from mpq_envs.parameters import (
@@ -205,26 +208,49 @@ class GymMujocoModel(MujocoModel):
         env = make_mujoco_env(env_id, env_kwargs)
         self.env_id, self.env_kwargs = env_id, dict(env_kwargs or {})
         self.terms = VECTORIZED_REWARDS[type(env)](env)
-        self.nq, self.nv = env.model.nq, env.model.nv
+        model = env.model
+        if self.terms.sensors:  # the bodies its reward reads: the env's MJCF again, with a frame sensor on each
+            # After an RK4 step data.xpos holds its last stage's kinematics, which no sensor reproduces.
+            assert env.model.opt.integrator != mujoco.mjtIntegrator.mjINT_RK4, "body positions need a one-stage integrator"
+            spec = mujoco.MjSpec.from_file(env.fullpath)
+            add_sensors(spec, [(name, *BODY_POSITION, name) for name in self.terms.sensors])
+            model = spec.compile()
+            self.terms.sensor = sensor_slices(model)
+        self.nq, self.nv = model.nq, model.nv
         feature_dim = int(np.prod(env.observation_space.shape))
         super().__init__(
-            env.model, env.frame_skip, env.action_space, feature_dim, n_threads, seed, parameters=parameters, dynamics=dynamics
+            model, env.frame_skip, env.action_space, feature_dim, n_threads, seed, parameters=parameters, dynamics=dynamics
         )
 
     def rollout(self, states: np.ndarray, actions: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """states (B, state_dim), actions (B, H, A) -> costs (B, H), features (B, feature_dim)."""
         states = np.asarray(states, dtype=np.float64)
         horizon = actions.shape[1]
-        next_states, _ = self.env_step_trajectory(states, actions)
+        models = self.models_for(len(states))  # one draw per rollout, for its steps and its start's sensors
+        controls = np.repeat(self.controls(actions), self.frame_skip, axis=1)
+        physics_states, physics_sensordata = self.physics_rollout(states, controls, models)
+        env_step_ends = np.arange(1, horizon + 1) * self.frame_skip - 1
+        next_states = physics_states[:, env_step_ends]
         path = np.concatenate([states[:, None], next_states], axis=1)  # s_0 .. s_H: (B, H + 1, state_dim)
         qpos, qvel = path[..., 1 : 1 + self.nq], path[..., 1 + self.nq : 1 + self.nq + self.nv]
-        rewards, terminated = self.terms.reward(qpos[:, :-1], qpos[:, 1:], qvel[:, 1:], actions)
+        sensors = None
+        if physics_sensordata is not None:
+            # What env.step reads from data.xpos after mj_step: the kinematics of the state before its last physics
+            # step (mj_step computes them before it integrates), the sensors of that step. At s_0, the env's own
+            # after its reset's mj_forward.
+            after_steps = physics_sensordata[:, env_step_ends]
+            sensors = np.concatenate([self.sensors_at(states, models)[:, None], after_steps], axis=1)
+        rewards, terminated = self.terms.reward(
+            qpos[:, :-1], qpos[:, 1:], qvel[:, 1:], actions, None if sensors is None else sensors[:, 1:]
+        )
         ended_before = (np.cumsum(terminated, axis=1) - terminated) > 0  # steps after the episode's end
         costs = np.where(ended_before, 0.0, -rewards)
         first_end = np.where(terminated.any(axis=1), terminated.argmax(axis=1), horizon)
         feature_step = np.where(first_end < horizon, first_end + 1, horizon - 1)  # into path: s_{H-1} or the end
         rows = np.arange(len(states))
-        features = self.terms.observation(qpos[rows, feature_step], qvel[rows, feature_step]).astype(np.float64)
+        at_feature = None if sensors is None else sensors[rows, feature_step]
+        features = self.terms.observation(qpos[rows, feature_step], qvel[rows, feature_step], at_feature)
+        features = features.astype(np.float64)
         # Time (state entry 0) advances by timestep at every physics step unless MuJoCo stopped a diverged rollout.
         expected_time = states[:, :1] + self.dt * np.arange(1, horizon + 1)
         late = np.abs(next_states[:, :, 0] - expected_time) > 0.5 * self.model.opt.timestep

@@ -34,6 +34,7 @@ def rollouts_of_both(env_id: str, env_kwargs=None, horizon: int = 40, n_starts: 
         ("Walker2d-v5", None),
         ("HalfCheetah-v5", {"ctrl_cost_weight": 0.5}),
         ("Swimmer-v5", None),
+        ("Pusher-v5", {"reward_near_weight": 1.0}),  # body positions: frame sensors on the planner's MJCF
     ],
 )
 def test_the_vectorized_model_gives_the_envs_own_costs_and_observations(env_id, env_kwargs):
@@ -62,6 +63,7 @@ def test_a_biased_stock_env_draws_per_rollout_through_mujoco_rollout():
     np.testing.assert_allclose(features, env_features, rtol=0, atol=1e-9)
 
 
-def test_envs_without_a_vectorized_reward_keep_the_clone_and_step_model():
-    env = gym.make("MPQ/GymMujoco-v0", env_id="InvertedDoublePendulum-v5")  # its reward reads a site's position
+@pytest.mark.parametrize("env_id", ["InvertedDoublePendulum-v5", "Reacher-v5"])  # constraint forces, RK4's last stage
+def test_envs_without_a_vectorized_reward_keep_the_clone_and_step_model(env_id):
+    env = gym.make("MPQ/GymMujoco-v0", env_id=env_id)
     assert isinstance(env.get_wrapper_attr("make_model")(), EnvStepModel)
