@@ -192,21 +192,20 @@ class GymMujocoModel(MujocoModel):
     observation, and what :class:`EnvStepModel` does at a termination (the rollout stays where it ended at cost 0;
     the features are the terminal observation). Parameter draws per rollout, as the paper's tasks' models do.
 
-    :param env_id: a registered id of one of the envs in ``VECTORIZED_REWARDS``
-    :param env_kwargs: its keyword arguments (the reward's weights and ranges among them)
+    Built from an env of its own (one of ``VECTORIZED_REWARDS``' classes, made with the real env's arguments: the
+    reward's weights and ranges among them), whose MjModel it takes over; the other arguments are
+    :class:`~mpq_envs.mujoco_model.MujocoModel`'s.
     """
 
     def __init__(
         self,
-        env_id: str,
-        env_kwargs: dict[str, Any] | None = None,
+        env: MujocoEnv,
         n_threads: int | None = None,
+        seed: int | None = None,
         parameters: tuple[Parameter, ...] = (),
         dynamics: str | dict[str, float] = "true",
-        seed: int | None = None,
     ):
-        env = make_mujoco_env(env_id, env_kwargs)
-        self.env_id, self.env_kwargs = env_id, dict(env_kwargs or {})
+        self.env_id = env.spec.id if env.spec is not None else type(env).__name__
         self.terms = VECTORIZED_REWARDS[type(env)](env)
         model = env.model
         if self.terms.sensors:  # the bodies its reward reads: the env's MJCF again, with a frame sensor on each
@@ -354,8 +353,11 @@ class MujocoStateObservation(gym.ObservationWrapper):
         """The batched model of this env, with its dynamics (``"biased"``: a draw per rollout): through
         ``mujoco.rollout`` where its reward is vectorized (:class:`GymMujocoModel`), else clone-and-step
         (:class:`EnvStepModel`); :meth:`close` closes it too."""
-        model_class = GymMujocoModel if type(self._mujoco_env) in VECTORIZED_REWARDS else EnvStepModel
-        model = model_class(self.env_id, self.env_kwargs, self.n_threads, self.parameters, self.dynamics, seed)
+        if type(self._mujoco_env) in VECTORIZED_REWARDS:
+            template = make_mujoco_env(self.env_id, self.env_kwargs)  # the model's own MjModel
+            model = GymMujocoModel(template, self.n_threads, seed, self.parameters, self.dynamics)
+        else:
+            model = EnvStepModel(self.env_id, self.env_kwargs, self.n_threads, self.parameters, self.dynamics, seed)
         self._models.add(model)
         return model
 

@@ -12,7 +12,7 @@ from hypothesis import strategies as st
 from task_checks import TINY
 
 import mpq_envs  # noqa: F401
-from mpq_envs.gym_mujoco import EnvStepModel, GymMujocoModel
+from mpq_envs.gym_mujoco import EnvStepModel, GymMujocoModel, make_mujoco_env
 from mpq_envs.parameters import EnvDynamics, ParameterWriter, uncertain_parameters
 from sb3_mpq import MPQ
 
@@ -116,11 +116,18 @@ def test_the_stock_env_draws_per_episode_or_per_step_and_keeps_its_start_states(
     assert len(set(stepped)) == 3  # domain randomization: a draw every step
 
 
-@pytest.mark.parametrize("model_class", [GymMujocoModel, EnvStepModel])  # through mujoco.rollout, clone-and-step
+def planner_model(model_class, parameters, dynamics, seed=None):
+    """The stock env's model through ``mujoco.rollout`` or clone-and-step, on one thread."""
+    if model_class is GymMujocoModel:
+        return GymMujocoModel(make_mujoco_env(GYM_ENV, None), 1, seed, parameters, dynamics)
+    return EnvStepModel(GYM_ENV, None, 1, parameters, dynamics, seed)
+
+
+@pytest.mark.parametrize("model_class", [GymMujocoModel, EnvStepModel])
 def test_the_biased_model_draws_per_rollout_and_explicit_values_reproduce_the_env(model_class):
     env = gym.make("MPQ/GymMujoco-v0", env_id=GYM_ENV, uncertain=UNCERTAIN, dynamics="biased")
     obs, _ = env.reset(seed=0)
-    model = model_class(GYM_ENV, None, 1, env.get_wrapper_attr("parameters"), "biased", seed=0)
+    model = planner_model(model_class, env.get_wrapper_attr("parameters"), "biased", seed=0)
     starts, actions = np.repeat(obs["state"][None], 6, axis=0), np.full((6, 5, 1), 0.5)
     model.seed(0)
     _, features = model.rollout(starts, actions)
@@ -131,9 +138,8 @@ def test_the_biased_model_draws_per_rollout_and_explicit_values_reproduce_the_en
     real = gym.make("MPQ/GymMujoco-v0", env_id=GYM_ENV, uncertain=UNCERTAIN, dynamics=values)
     obs, _ = real.reset(seed=3)
     gentle = np.full((1, 5, 1), 0.1)  # the pole stays up: no termination within the 5 steps
-    costs, features = model_class(GYM_ENV, None, 1, real.get_wrapper_attr("parameters"), values).rollout(
-        obs["state"][None], gentle
-    )
+    explicit = planner_model(model_class, real.get_wrapper_attr("parameters"), values)
+    costs, features = explicit.rollout(obs["state"][None], gentle)
     rewards = []
     for t in range(5):
         if t == 4:
