@@ -82,15 +82,20 @@ def test_save_load_resume_in_a_fresh_process(tmp_path, model_class):
 
 @pytest.mark.parametrize("model_class", [MPQ])
 def test_same_seed_gives_the_same_run_in_two_processes(tmp_path, model_class):
-    for name in ("a", "b"):
-        run_fresh("train", model_class.__name__, "3", str(tmp_path / f"{name}.npz"))
+    from fresh_process import train
+
+    # The two processes and the other seed's run here, all at once: each run is its own, whatever runs beside it.
+    runs = [subprocess.Popen([*FRESH_PROCESS, "train", model_class.__name__, "3", str(tmp_path / f"{n}.npz")]) for n in "ab"]
+    try:
+        train(model_class.__name__, "4", str(tmp_path / "c.npz"))  # another seed: no second process needed to differ
+        assert [run.wait(timeout=240) for run in runs] == [0, 0]
+    finally:
+        for run in runs:
+            run.kill()
     first, second = np.load(tmp_path / "a.npz"), np.load(tmp_path / "b.npz")
     assert np.isfinite(first["losses"][60:]).all()  # updates from step 40 on: losses are real numbers
     for key in ("actions", "losses", "costs"):
         np.testing.assert_array_equal(first[key], second[key], err_msg=key)
-    from fresh_process import train
-
-    train(model_class.__name__, "4", str(tmp_path / "c.npz"))  # another seed: no second process needed to differ
     assert not np.array_equal(np.load(tmp_path / "c.npz")["actions"], first["actions"])
 
 
