@@ -28,7 +28,9 @@ README_MARKERS = ("<!-- results table: docs/make_results.py -->", "<!-- end of t
 AGENT_NAMES = {
     "mpq": "MPQ",
     "mpq_dr": "MPQ-DR",
+    "mpq_cal": "MPQ, calibrating its model",
     "mppi": "MPPI",
+    "mppi_true": "MPPI, true model",
     "mppi_long": "MPPI, long H",
     "mppi_long_true": "MPPI, long H, true model",
     "softq": "soft Q",
