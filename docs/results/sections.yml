@@ -32,22 +32,25 @@ sections:
     machine: "{epyc32}"
     files: ["fig2_pendulum3"]
     figure: pendulum_fig2.png
-  - title: "BallInCupSparse: Table 2 at the defaults, MPQ-REAL, MPQ-DR (seed 0 of 3) and MPPI"
+  - title: "BallInCupSparse: Table 2 at the defaults, MPQ-REAL, MPQ-DR (2 seeds of 3), H = 1 and MPPI"
     text: >-
       MPQ at H = 4 at the task's defaults (0.05 s a step, unclipped samples) trained on the real system for the
       paper's 350 episodes, tested with its final model on 100 held-out starts per seed; MPPI at the same H on the
       same biased model, 3 planner seeds, on the same starts. About half of MPQ's wins are swing-up catches and it
       wins from below the cup's rim as often as from above; MPPI catches no ball that needs a swing. MPQ-DR (biased
-      parameters redrawn every step) learns the swing-up too, far above the paper's. Its seeds 1, 2 and H = 1: to come.
+      parameters redrawn every step) learns the swing-up too, far above the paper's, 0.07 below MPQ-REAL (3.0
+      standard errors) on its two seeds so far. MPQ at H = 1 (soft Q) nudges falling balls in from above the rim,
+      above the paper's 0.09 and our 0.15 aim, and almost never swings one up.
     machine: "{xeon}, 2026-12-18"
-    files: ["t2_bic", "t2_bic_mppi"]
-    file_labels: {"t2_bic": "trained 350 episodes", "t2_bic_mppi": "nothing learned"}
-    paper: {"mpq H=4": "0.85 (MPQ-REAL, 350 episodes)", "mpq_dr H=4": "0.41 (MPQ-DR, 350 episodes)"}
+    files: ["t2_bic", "t2_bic_h1", "t2_bic_mppi"]
+    file_labels: {"t2_bic": "trained 350 episodes", "t2_bic_h1": "trained 350 episodes", "t2_bic_mppi": "nothing learned"}
+    paper: {"mpq H=4": "0.85 (MPQ-REAL, 350 episodes)", "mpq_dr H=4": "0.41 (MPQ-DR, 350 episodes)",
+            "mpq H=1": "0.09 (MPQ-REAL, 350 episodes)"}
     figure: ballincup_t2.png
   - title: "BallInCupSparse: the validation curves of those runs"
     text: >-
-      Success on the 40 validation starts (seeds 1000-1039), evaluated every 25 episodes (every other one shown):
-      learned by episode 100 and kept to episode 350 on every seed, no collapse.
+      Success on the 40 validation starts (seeds 1000-1039), shown every 50 episodes: learned by episode 100, kept
+      to 350 on every seed, no collapse (H = 1: between 0 and 0.28).
     machine: "{xeon}, 2026-12-18"
     commands: ["# the runs above"]
     files: ["t2_bic"]
@@ -66,9 +69,9 @@ sections:
     then: {"*": *clipped}
   - title: "BallInCupSparse: the authors' MPPI details"
     text: >-
-      Each of the authors' MPPI details as a planner option (`--planner-kwargs`), one seed, tested on the 40
-      validation starts: MPPI alone at H = 4 and 16 (nothing learned), then MPQ at H = 4. Unclipped samples measured
-      best and became this task's default; the noise filter adds nothing to them.
+      The authors' MPPI details as planner options (`--planner-kwargs`), one seed, on the 40 validation starts: MPPI
+      alone at H = 4 and 16, then MPQ at H = 4. Unclipped samples measured best (this task's default); the noise
+      filter adds nothing to them.
     machine: "{xeon}, 2026-12-17/18"
     files:
       - "bic_mppi_options/paper"
@@ -92,10 +95,9 @@ sections:
       "bic_mppi_options/discount_control_costtrue": *clipped
   - title: "FetchPushBlock: Fig. 2 at the paper's 30 episodes (caption convention)"
     text: >-
-      Two seeds, 10 test starts each, at a smaller target budget than the paper's, under the literal reading of Table
-      1's caption (`bias_convention="caption"`, the default until 2026-12-18, whose biased block falls on its floor in
-      12 % of draws). MPQ does not beat MPPI here; to be re-run under the authors' convention, now the default, at the
-      paper's budget.
+      Two seeds, 10 test starts each, a smaller target budget than the paper's, Table 1's caption read literally
+      (`bias_convention="caption"`, the old default: the biased block falls on its floor in 12 % of draws). MPQ does
+      not beat MPPI here; to be re-run under the authors' convention at the paper's budget.
     machine: "{xeon}, 2026-12-14"
     files: ["fig2_fetch30"]
     paper: {"mpq H=10": "above MPPI at H = 64 within 30 episodes"}
@@ -105,8 +107,8 @@ sections:
     text: >-
       MPPI at H = 10 on the true parameters, 10 validation starts, the planner's model at 20, 10 and 5 physics steps
       per 0.04 s env step (the env always runs 20), with every contact or with the robot colliding with the table and
-      the block only (`model_contacts="task"`; the others, its base's mesh on the floor and its torso's on its
-      shoulder, took most of each step: the probe below). At 20 and 10 substeps the task's contacts win the same
+      the block only (`model_contacts="task"`: its base's and torso's mesh contacts took most of each step, the probe
+      below). At 20 and 10 substeps the task's contacts win the same
       starts at the same costs; at 5 either loses one start and wins another. Acting is Python-bound (the last
       column), target batches physics-bound (`make bench`). The task's contacts are the default; the substeps stay 20
       until a training run is measured with fewer.
@@ -128,9 +130,9 @@ sections:
   - title: "FetchPushBlock: the planner models' physics against the env's"
     text: >-
       `docs/results/fetch_contacts/probe.py`: 50 validation starts, 1 s of noisy pushes at the block on each model at
-      true parameters. Physics steps per second on one thread, the share of a step in collision detection, how far the env's own physics (all contacts, 20
-      substeps) moved the block after 1 s, and how far each model's block is from it then (median and 90th
-      percentile). Most pushes tip the block off the table within the second, where small differences grow; while it
+      true parameters. Per model (all or the task's contacts, substeps): physics steps per second on one thread, the
+      collision share of a step, and how far its block is after 1 s from where the env's own physics (all 20) moved
+      it (median, 90th percentile). Most pushes tip the block off the table within the second, where small differences grow; while it
       is on the table the models agree within millimetres (`tests/test_fetch_push.py`). Fewer substeps move the block
       farther from the env's physics than the task's contacts do.
     machine: "{xeon}, 2026-12-18, one core beside a training run"
@@ -150,10 +152,10 @@ sections:
     then: *caption
   - title: "FrankaDrawerOpen: the control step"
     text: >-
-      BallInCupSparse's time-scale study on the drawer: MPPI at H = 10 on the biased model (nothing learned), 4 s
-      episodes, on 10 validation starts, at the default 0.04 s a step and at 0.02 and 0.008 s, where the same H looks
-      0.2 and 0.08 s ahead. It still opens the drawer nearly every time (the dense cost leads a greedy planner to the
-      handle and back), unlike the paper's MPPI at H = 10. The task stays as it is.
+      BallInCupSparse's time-scale study on the drawer: MPPI at H = 10 on the biased model, 4 s episodes, 10
+      validation starts, at the default 0.04 s a step and at 0.02 and 0.008 s (H then looks 0.2 and 0.08 s ahead). It
+      still opens the drawer nearly every time (the dense cost leads a greedy planner to the handle and back), unlike
+      the paper's MPPI at H = 10. The task stays as it is.
     machine: "{xeon}, 2026-12-18"
     files: ["franka_timescale/dt0.04", "franka_timescale/dt0.02", "franka_timescale/dt0.008"]
     file_labels:
@@ -164,8 +166,8 @@ sections:
   - title: "Planner speed on MuJoCo: the planner against raw `mujoco.rollout`"
     text: >-
       `make bench`: the planner's physics steps per second against `mujoco.rollout` alone on the same batch (argument
-      checks excluded from both). BallInCupSparse's single planning command misses the 80 % aim: its 288 physics steps
-      take less time than the parameter draws, Q-network and numpy around them. Its target batches do not.
+      checks excluded). BallInCupSparse's single planning call misses the 80 % aim: its 288 physics steps take less
+      time than the draws, Q-network and numpy around them; its target batches do not.
     machine: "{epyc32}"
     commands: ["make bench"]
     table: bench
@@ -183,6 +185,7 @@ readme_rows:  # the README's one table: task, what, result file (or demo), row l
   - ["", "MPPI, H = 32, true model (cost)", "demo", "MPPI H=32 (true dynamics)", ""]
   - ["BallInCupSparse", "MPQ-REAL, H = 4 (success; 350 episodes)", "t2_bic", "mpq H=4", "0.85"]
   - ["", "MPQ-DR, H = 4 (success; 350 episodes)", "t2_bic", "mpq_dr H=4", "0.41"]
+  - ["", "MPQ-REAL, H = 1 (success; 350 episodes)", "t2_bic_h1", "mpq H=1", "0.09"]
   - ["", "MPPI, H = 4, biased model (success)", "t2_bic_mppi", "mppi H=4", ""]
   - ["FetchPushBlock", "MPQ, H = 10 (success; caption convention)", "fig2_fetch30", "mpq H=10", "above MPPI at H = 64"]
   - ["", "MPPI, H = 10 (success; caption convention)", "fig2_fetch30", "mppi H=10", ""]
