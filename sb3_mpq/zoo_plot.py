@@ -99,7 +99,7 @@ def plot_curves(folder: Path, env_id: str, algos: list[str], out: Path) -> Path:
 def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(prog="python -m sb3_mpq.zoo plot", description=__doc__)
     parser.add_argument("-f", "--folder", type=Path, default=Path("logs"), help="rl-zoo3 log folder")
-    parser.add_argument("--env", required=True, help="env id, e.g. MPQ/BallInCupSparse-v0")
+    parser.add_argument("--env", required=True, help="the env id the runs were trained on (as given to train)")
     parser.add_argument("--algos", nargs="+", default=["mpq", "mppi", "softq", "sac"])
     parser.add_argument("-o", "--out", type=Path, default=None, help="PNG path (default: <folder>/<env>_curves.png)")
     args = parser.parse_args(argv)
