@@ -36,10 +36,9 @@ sections:
     text: >-
       MPQ at H = 4 at the task's defaults (0.05 s a step, unclipped samples) trained on the real system for the
       paper's 350 episodes, tested with its final model on 100 held-out starts per seed; MPPI at the same H on the
-      same biased model, 3 planner seeds, on the same starts. About half of MPQ's wins are swing-up catches and it
-      wins from below the cup's rim as often as from above; MPPI catches no ball that needs a swing. MPQ-DR (biased
-      parameters redrawn every step) learns the swing-up too, far above the paper's, 0.07 below MPQ-REAL (3.0
-      standard errors) on its two seeds so far. MPQ at H = 1 (soft Q) nudges falling balls in from above the rim,
+      same biased model, 3 planner seeds, same starts. Half of MPQ's wins are swing-up catches; it wins from below the cup's rim as often as from above; MPPI catches no ball that needs a swing. MPQ-DR (biased
+      parameters redrawn every step) learns the swing-up too, far above the paper's, 0.07 below MPQ-REAL (2.99
+      standard errors of the difference) on its two seeds. MPQ at H = 1 (soft Q) nudges falling balls in from above the rim,
       above the paper's 0.09 and our 0.15 aim, and almost never swings one up.
     machine: "{xeon}, 2026-12-18"
     files: ["t2_bic", "t2_bic_h1", "t2_bic_mppi"]
