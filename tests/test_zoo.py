@@ -208,7 +208,8 @@ def test_the_zoo_trains_from_a_wheel_install_without_the_source_tree(tmp_path):
     )  # fmt: skip
     assert (work / "logs" / "mpq" / RUN_FOLDER / "MPQ-PendulumSwingup-v0.zip").is_file()
     config = (work / "logs" / "mpq" / RUN_FOLDER / "MPQ-PendulumSwingup-v0" / "config.yml").read_text()
-    assert "horizon" in config  # the shipped zoo_hyperparams/mpq.yml was read
+    # The shipped zoo_hyperparams/mpq.yml was read: its budget (without it rl-zoo3 finds no hyperparameters at all).
+    assert "n_timesteps" in config and "4000" in config
 
 
 @pytest.mark.parametrize("algo", ["mpq", "mppi", "softq"])
