@@ -250,10 +250,7 @@ class GymMujocoModel(MujocoModel):
         at_feature = None if sensors is None else sensors[rows, feature_step]
         features = self.terms.observation(qpos[rows, feature_step], qvel[rows, feature_step], at_feature)
         features = features.astype(np.float64)
-        # Time (state entry 0) advances by timestep at every physics step unless MuJoCo stopped a diverged rollout.
-        expected_time = states[:, :1] + self.dt * np.arange(1, horizon + 1)
-        late = np.abs(next_states[:, :, 0] - expected_time) > 0.5 * self.model.opt.timestep
-        diverged = np.maximum.accumulate(late, axis=1)
+        diverged = self.diverged_steps(states, next_states)
         costs[diverged & ~ended_before] = np.nan
         features[(feature_step > 0) & diverged[rows, np.maximum(feature_step - 1, 0)]] = np.nan
         return costs, features

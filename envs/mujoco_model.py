@@ -348,11 +348,7 @@ class MujocoModel:
             next_states = next_physics
         costs = np.asarray(self.step_costs(next_states, next_sensordata, actions), dtype=np.float64)  # (B, H)
 
-        # Time (state entry 0) advances by timestep at every physics step unless MuJoCo stopped a diverged rollout.
-        env_step_ends = np.arange(1, horizon + 1) * self.frame_skip - 1
-        expected_time = states[:, :1] + self.model.opt.timestep * (env_step_ends + 1)  # (B, H)
-        diverged = np.abs(next_states[:, :, 0] - expected_time) > 0.5 * self.model.opt.timestep  # (B, H)
-        diverged = np.maximum.accumulate(diverged, axis=1)
+        diverged = self.diverged_steps(states, next_states)
         costs[diverged] = np.nan
 
         if horizon == 1:
@@ -366,6 +362,15 @@ class MujocoModel:
         features = np.asarray(self.features(last_states, last_sensordata), dtype=np.float64)  # (B, F)
         features[last_diverged] = np.nan
         return costs, features
+
+    def diverged_steps(self, states: np.ndarray, next_states: np.ndarray) -> np.ndarray:
+        """Which env steps (B, H) of rollouts from ``states`` (B, .) to ``next_states`` (B, H, .) come at or after a
+        divergence: time (state entry 0) advances by timestep at every physics step unless MuJoCo stopped the
+        rollout."""
+        env_step_ends = np.arange(1, next_states.shape[1] + 1) * self.frame_skip - 1
+        expected_time = states[:, :1] + self.model.opt.timestep * (env_step_ends + 1)  # (B, H)
+        late = np.abs(next_states[:, :, 0] - expected_time) > 0.5 * self.model.opt.timestep
+        return np.maximum.accumulate(late, axis=1)
 
     def close(self) -> None:
         if self._pool is not None:
