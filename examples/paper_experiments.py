@@ -16,10 +16,11 @@ and plots leave it out for a task that reports none, PendulumSwingup) and mean e
 
 Agents of fig2: ``mpq`` (the paper's H for the task), ``mppi`` (same H), ``mppi_long`` (H = ``--long-horizon``),
 ``mppi_long_true`` (H = ``--long-horizon``, true dynamics), ``softq`` (H = 1, target network), ``sac`` (SB3, observing
-the Q-features); of table2: ``mpq`` and ``mpq_dr``; of fig3: ``mpq`` and ``mppi``; of calibration (at the task's H):
-``mpq``, ``mpq_cal`` (MPQ calibrating its model after every episode, ``--calibration-kwargs``; its result file keeps
-every update's ranges and the test of MPPI at the same H on its final calibrated model), ``mppi`` and ``mppi_true``
-(MPPI on the biased and on the true model). ``--agents`` runs only some of
+the Q-features), and, only where ``--agents`` names it, ``mppi_true`` (the task's H, true dynamics); of table2:
+``mpq`` and ``mpq_dr``; of fig3: ``mpq`` and ``mppi``; of calibration (at the task's H): ``mpq``, ``mpq_cal`` (MPQ
+calibrating its model after every episode, ``--calibration-kwargs``; its result file keeps every update's ranges and
+the test of MPPI at the same H on its final calibrated model), ``mppi`` and ``mppi_true`` (MPPI on the biased and on
+the true model). ``--agents`` runs only some of
 them, e.g. two commands side by side that write into one ``--out``; a last command without it gathers them, and
 ``--gather`` makes the table and plot of the runs finished so far without training the others.
 
@@ -328,16 +329,18 @@ def catch_report(episodes: dict[str, list], dt: float, prefix: str = "", late_s:
 
 
 EXPERIMENT_AGENTS = {
-    "fig2": ("mpq", "mppi", "mppi_long", "mppi_long_true", "softq", "sac"),
+    "fig2": ("mpq", "mppi", "mppi_long", "mppi_long_true", "softq", "sac", "mppi_true"),
     "table2": ("mpq", "mpq_dr"),
     "fig3": ("mpq", "mppi"),
     "calibration": ("mpq", "mpq_cal", "mppi", "mppi_true"),
 }
+OPTIONAL_AGENTS = {"fig2": ("mppi_true",)}  # run only when --agents names them: the paper's Fig. 2 has six
 
 
 def runs_of(args: argparse.Namespace) -> list[tuple[str, int | None]]:
     """(agent, horizon) pairs of the experiment, restricted to ``--agents`` when given."""
-    agents = args.agents or EXPERIMENT_AGENTS[args.experiment]
+    optional = OPTIONAL_AGENTS.get(args.experiment, ())
+    agents = args.agents or [agent for agent in EXPERIMENT_AGENTS[args.experiment] if agent not in optional]
     unknown = sorted(set(agents) - set(EXPERIMENT_AGENTS[args.experiment]))
     if unknown:
         raise SystemExit(f"{args.experiment} has no agent {unknown}; choose from {EXPERIMENT_AGENTS[args.experiment]}")

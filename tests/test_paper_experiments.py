@@ -7,6 +7,7 @@ for each of their commands.
 
 from __future__ import annotations
 
+import argparse
 import json
 import os
 import shutil
@@ -137,6 +138,16 @@ def test_more_jobs_than_cores_is_refused(paper_experiments, tmp_path):
 def test_an_agent_the_experiment_does_not_have_is_refused(paper_experiments, tmp_path):
     with pytest.raises(SystemExit, match=r"fig3 has no agent \['sac'\]; choose from \('mpq', 'mppi'\)"):
         paper_experiments("fig3", *TINY, "--agents", "sac", "--out", str(tmp_path))
+
+
+def test_fig2_runs_mppi_on_the_true_model_at_the_tasks_h_only_when_asked():
+    runs_of = load_example("paper_experiments").runs_of
+    fig2 = dict(experiment="fig2", horizons=[10], long_horizon=64)
+    assert [agent for agent, _ in runs_of(argparse.Namespace(**fig2, agents=None))] == [
+        "mpq", "mppi", "mppi_long", "mppi_long_true", "softq", "sac"
+    ]  # fmt: skip
+    asked = argparse.Namespace(**fig2, agents=["mppi_true", "mppi_long_true"])
+    assert runs_of(asked) == [("mppi_true", None), ("mppi_long_true", 64)]  # None: the task's H
 
 
 def test_fig3_of_mppi_alone_writes_its_table_and_plot(paper_experiments, tmp_path):
