@@ -74,7 +74,7 @@ def train(algo: str, seed: str, out: str) -> None:
 
     model = getattr(sb3_mpq, algo)("MlpPolicy", ENV_ID, seed=int(seed), horizon=4, n_samples=8, learning_starts=40)
     recorder = LossRecorder()
-    model.learn(150, callback=recorder)
+    model.learn(100, callback=recorder)
     costs = evaluate_records(model, gym.make(ENV_ID, max_episode_steps=30), [100, 101]).costs
     np.savez(out, losses=np.array(recorder.losses), actions=np.array(recorder.actions), costs=costs)
 

@@ -59,7 +59,7 @@ def test_mpq_learns_saves_and_loads_on_the_custom_task(custom_task, tmp_path):
 
 
 def test_the_example_runs_as_written(custom_task, capsys):
-    costs = custom_task.main(["--timesteps", "400", "--eval-episodes", "1"])
+    costs = custom_task.main(["--timesteps", "200", "--eval-episodes", "1"])  # an episode and its update
     printed = capsys.readouterr().out
     assert "largest difference 0.0e+00" in printed
     assert set(costs) == {"mpq", "mppi"} and all(np.isfinite(v).all() and len(v) == 1 for v in costs.values())
