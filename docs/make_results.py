@@ -55,6 +55,7 @@ class Section:
     then: dict[str, dict[str, dict]] = field(default_factory=dict)
     file_labels: dict[str, str] = field(default_factory=dict)  # a first column telling the files' rows apart
     wall_clock: bool = False  # a column of each run's seconds (the same machine and load only)
+    leave_out: list[str] = field(default_factory=list)  # row labels (``"mppi H=1"``) the table does not show
 
 
 FLAGS = [  # paper_experiments.py's flags in the order a command gives them, and their defaults (None: always given)
@@ -104,6 +105,8 @@ def summary_table(section: Section) -> list[str]:
         reports_success = results.get("reports_success", True)  # files older than the flag: tasks with success
         success_any |= reports_success
         for label, summary in results["summary"].items():
+            if label in section.leave_out:
+                continue
             catches_any |= "catches" in summary
             rows.append((section.file_labels.get(name), label, summary, reports_success))
     header = (["run"] if section.file_labels else []) + ["agent", "seeds"]
@@ -160,12 +163,22 @@ def curves_table(section: Section) -> list[str]:
 
 
 def demo_table(section: Section) -> list[str]:
-    results = json.loads((RESULTS / "demo" / "results.json").read_text())
-    lines = ["| agent | mean episode cost (lower is better) |", "|---|---|"]
-    for agent, costs in results["episode_costs"].items():
-        lines.append(f"| {agent} | {mean(costs):.1f} |")
-    train_s = [s for name, s in results["wall_s"].items() if name.startswith("MPQ train")]
-    lines += ["", f"Training took {min(train_s):.0f} to {max(train_s):.0f} s per seed."]
+    """examples/pendulum_demo.py's mean episode costs (``make demo``'s unless the section names other files), a
+    column per file."""
+    names = section.files or ["demo"]
+    results = [json.loads((RESULTS / name / "results.json").read_text()) for name in names]
+    agents = [a for a in dict.fromkeys(a for r in results for a in r["episode_costs"]) if a not in section.leave_out]
+    columns = [section.file_labels.get(name, "mean episode cost (lower is better)") for name in names]
+    lines = ["| agent | " + " | ".join(columns) + " |", "|---" * (len(names) + 1) + "|"]
+    for agent in agents:
+        cells = [f"{mean(r['episode_costs'][agent]):.1f}" if agent in r["episode_costs"] else "" for r in results]
+        lines.append(f"| {agent} | " + " | ".join(cells) + " |")
+    ratios = ", ".join(f"{r['summary']['mpq_over_reference']:.2f}" for r in results)
+    long_horizon = results[0]["args"]["long_horizon"]
+    lines += ["", f"MPQ's cost (the first row) over MPPI's at H = {long_horizon} on the true dynamics: {ratios}."]
+    if len(results) == 1:  # one machine's seconds
+        train_s = [s for name, s in results[0]["wall_s"].items() if name.startswith("MPQ train")]
+        lines[-1] += f" Training took {min(train_s):.0f} to {max(train_s):.0f} s per seed."
     return lines
 
 

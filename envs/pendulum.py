@@ -161,10 +161,9 @@ class PendulumSwingupEnv(gym.Env):
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": int(1 / DT)}
     # MPQ's settings on this task (sb3_mpq.defaults): the paper's Table 3. The paper gives no pendulum horizon; 8
-    # (0.4 s) is too short for MPPI alone to swing up. Two MPPI iterations per env step came within 10 % of MPPI at
-    # H = 32 on the true dynamics on held-out seeds on average, but 2 of the 6 three-seed groups measured had a seed
-    # that fails to swing up in some episodes, so n_iters stays the paper's 1 (git show e71174f:docs/RESULTS.md). The
-    # numpy model is cheap enough for SB3's per-step schedule, the generic one.
+    # (0.4 s) is too short for MPPI alone to swing up. n_iters stays the paper's 1: 2 MPPI iterations per env step
+    # cost less on held-out seeds but more on the demo's, where one seed in three fails to swing up from 2 starts
+    # (docs/RESULTS.md). The numpy model is cheap enough for SB3's per-step schedule, the generic one.
     mpq_settings: ClassVar[dict[str, Any]] = dict(
         horizon=8, n_samples=24, noise_cov=4.0, temperature=0.15, step_size=0.5, gamma=0.9, n_iters=1, n_target_iters=3
     )

@@ -24,9 +24,22 @@ sections:
     machine: "the 2-core Intel Xeon box (480 MiB L3 as `lscpu` reports, 23 GiB), a fresh clone, beside two training runs, 2026-12-18"
     commands: ["make demo"]
     table: demo
+  - title: "PendulumSwingup: MPPI iterations per step, on the demo's seeds and held out"
+    text: >-
+      The demo at 1 MPPI iteration per step (the paper's, the default) and at 2, on its seeds and on seeds and starts
+      never used to choose. 2 does better held out, worse on the demo's seeds (a seed fails to swing up from 2
+      starts): the default stays 1.
+    machine: "the Xeon box (500-502) and the EPYC box with 32 MiB L3 (0-2), 2 cores, one per run, 2026-12-18"
+    commands:
+      - ".venv/bin/python examples/pendulum_demo.py --timesteps 4000 --seeds 0 1 2 --config '{}' '{\"n_iters\": 2}' --eval-episodes 10 --out runs/pendulum_niters"
+      - ".venv/bin/python examples/pendulum_demo.py --timesteps 4000 --seeds 500 501 502 --config '{}' '{\"n_iters\": 2}' --eval-episodes 10 --test-seed 5000 --eval-freq 800 --validation-episodes 5 --out runs/pendulum_heldout"
+    files: ["pendulum_niters", "pendulum_heldout"]
+    file_labels: {"pendulum_niters": "seeds 0-2, starts 1000-1009", "pendulum_heldout": "seeds 500-502, starts 5000-5009"}
+    leave_out: ["MPQ H=8 (biased model), its best validation", "MPQ H=8 (biased model) {\"n_iters\": 2}, its best validation"]
+    table: demo
   - title: "PendulumSwingup: Fig. 2, all six agents"
     text: >-
-      20 training episodes, 3 seeds, 10 test starts each (mean episode cost; the pendulum reports no success). The
+      20 training episodes, 3 seeds, 10 test starts each (mean episode cost). The
       paper's ordering shows: MPQ at a short horizon on the biased model far below MPPI at the same H and at H = 64 on
       the same model, and near MPPI at H = 64 on the true model; soft Q (H = 1) does not learn in 20 episodes.
     machine: "{epyc32}"
@@ -34,12 +47,12 @@ sections:
     figure: pendulum_fig2.png
   - title: "BallInCupSparse: Table 2 at the defaults, MPQ-REAL, MPQ-DR (2 seeds of 3), H = 1 and MPPI"
     text: >-
-      MPQ at H = 4 at the task's defaults (0.05 s a step, unclipped samples) trained on the real system for the
-      paper's 350 episodes, tested with its final model on 100 held-out starts per seed; MPPI at the same H on the
-      same biased model, 3 planner seeds, same starts. Half of MPQ's wins are swing-up catches; it wins from below the cup's rim as often as from above; MPPI catches no ball that needs a swing. MPQ-DR (biased
-      parameters redrawn every step) learns the swing-up too, far above the paper's, 0.07 below MPQ-REAL (2.99
-      standard errors of the difference) on its two seeds. MPQ at H = 1 (soft Q) nudges falling balls in from above the rim,
-      above the paper's 0.09 and our 0.15 aim, and almost never swings one up.
+      MPQ at H = 4 at the task's defaults trained on the real system for the paper's 350 episodes, tested with its
+      final model on 100 held-out starts per seed; MPPI at the same H on the same biased model. Half of MPQ's wins are
+      swing-up catches, from below the rim as often as from above; MPPI swings none up. MPQ-DR (parameters redrawn
+      every step) learns the swing-up too, far above the paper's, 0.07 below MPQ-REAL (2.99 standard errors) on its
+      two seeds. MPQ at H = 1 nudges falling balls in, above the paper's 0.09 and our 0.15 aim, and swings almost
+      none up.
     machine: "{xeon}, 2026-12-18"
     files: ["t2_bic", "t2_bic_h1", "t2_bic_mppi"]
     file_labels: {"t2_bic": "trained 350 episodes", "t2_bic_h1": "trained 350 episodes", "t2_bic_mppi": "nothing learned"}
@@ -56,11 +69,12 @@ sections:
     table: curves
   - title: "BallInCupSparse: the control step"
     text: >-
-      One seed, 100 episodes each, tested on the 40 validation starts only (`--test-seed 1000`). At 0.02 s a step (the
-      old default) nothing learns; at 0.05 s MPQ at H = 4 learns swing-up catches while MPPI at H = 4 and soft Q (H =
-      1) do not: the three conditions for the default (0.05 s, 80 steps per 4 s episode).
+      One seed, 100 episodes each, on the 40 validation starts (`--test-seed 1000`). At 0.02 s a step (the old
+      default) nothing learns; at 0.05 s MPQ at H = 4 learns swing-up catches while MPPI at H = 4 and soft Q (H = 1)
+      do not: the three conditions for the default (0.05 s).
     machine: "{xeon}, 2026-12-17"
     files: ["bic_timescale/dt0.02", "bic_timescale/dt0.04", "bic_timescale/dt0.05"]
+    leave_out: ["mppi H=1"]
     file_labels:
       "bic_timescale/dt0.02": "0.02 s a step"
       "bic_timescale/dt0.04": "0.04 s a step"
@@ -95,8 +109,7 @@ sections:
   - title: "FetchPushBlock: Fig. 2 at the paper's 30 episodes (caption convention)"
     text: >-
       Two seeds, 10 test starts each, a smaller target budget than the paper's, Table 1's caption read literally
-      (`bias_convention="caption"`, the old default: the biased block falls on its floor in 12 % of draws). MPQ does
-      not beat MPPI here; to be re-run under the authors' convention at the paper's budget.
+      (`bias_convention="caption"`, the old default). MPQ does not beat MPPI here.
     machine: "{xeon}, 2026-12-14"
     files: ["fig2_fetch30"]
     paper: {"mpq H=10": "above MPPI at H = 64 within 30 episodes"}
@@ -105,12 +118,9 @@ sections:
   - title: "FetchPushBlock: a cheaper planner model (`model_substeps`, `model_contacts`)"
     text: >-
       MPPI at H = 10 on the true parameters, 10 validation starts, the planner's model at 20, 10 and 5 physics steps
-      per 0.04 s env step (the env always runs 20), with every contact or with the robot colliding with the table and
-      the block only (`model_contacts="task"`: its base's and torso's mesh contacts took most of each step, the probe
-      below). At 20 and 10 substeps the task's contacts win the same
-      starts at the same costs; at 5 either loses one start and wins another. Acting is Python-bound (the last
-      column), target batches physics-bound (`make bench`). The task's contacts are the default; the substeps stay 20
-      until a training run is measured with fewer.
+      per 0.04 s env step (the env runs 20), with every contact or with the robot colliding with the table and block
+      only (`model_contacts="task"`, the default: the robot's base and torso meshes took most of each step). Each wins
+      the same starts; at 5 substeps one start is swapped for another.
     machine: "{xeon}, 2026-12-18, one core beside a training run"
     files: ["fetch_substeps/s20", "fetch_contacts/s20_task", "fetch_substeps/s10", "fetch_contacts/s10_task",
             "fetch_substeps/s5", "fetch_contacts/s5_task"]
@@ -128,12 +138,10 @@ sections:
     wall_clock: true
   - title: "FetchPushBlock: the planner models' physics against the env's"
     text: >-
-      `docs/results/fetch_contacts/probe.py`: 50 validation starts, 1 s of noisy pushes at the block on each model at
-      true parameters. Per model (all or the task's contacts, substeps): physics steps per second on one thread, the
-      collision share of a step, and how far its block is after 1 s from where the env's own physics (all 20) moved
-      it (median, 90th percentile). Most pushes tip the block off the table within the second, where small differences grow; while it
-      is on the table the models agree within millimetres (`tests/test_fetch_push.py`). Fewer substeps move the block
-      farther from the env's physics than the task's contacts do.
+      `docs/results/fetch_contacts/probe.py`: 50 validation starts, 1 s of noisy pushes at true parameters. Per model
+      (contacts, substeps): physics steps per second on one thread, the collision share of a step, and the block's
+      distance after 1 s from where the env's physics (all, 20) moved it. Most pushes tip the block off the table,
+      where small differences grow; on the table the models agree within millimetres (`tests/test_fetch_push.py`).
     machine: "{xeon}, 2026-12-18, one core beside a training run"
     commands: [".venv/bin/python docs/results/fetch_contacts/probe.py --starts 50 --substeps 5"]
     files: ["fetch_contacts/probe_s5.json"]
@@ -151,17 +159,15 @@ sections:
     then: *caption
   - title: "FrankaDrawerOpen: the control step"
     text: >-
-      BallInCupSparse's time-scale study on the drawer: MPPI at H = 10 on the biased model, 4 s episodes, 10
-      validation starts, at the default 0.04 s a step and at 0.02 and 0.008 s (H then looks 0.2 and 0.08 s ahead). It
-      still opens the drawer nearly every time (the dense cost leads a greedy planner to the handle and back), unlike
-      the paper's MPPI at H = 10. The task stays as it is.
+      MPPI at H = 10 on the biased model, 4 s episodes, 10 validation starts, at the default 0.04 s a step and at 0.02
+      and 0.008 s. It still opens the drawer nearly every time (the dense cost leads a greedy planner to the handle),
+      unlike the paper's MPPI at H = 10 (under a fifth of MPQ's success). The task stays as it is.
     machine: "{xeon}, 2026-12-18"
     files: ["franka_timescale/dt0.04", "franka_timescale/dt0.02", "franka_timescale/dt0.008"]
     file_labels:
       "franka_timescale/dt0.04": "0.04 s a step"
       "franka_timescale/dt0.02": "0.02 s a step"
       "franka_timescale/dt0.008": "0.008 s a step"
-    paper: {"mppi H=10": "under a fifth of MPQ at H = 10 (its text)"}
   - title: "Planner speed on MuJoCo: the planner against raw `mujoco.rollout`"
     text: >-
       `make bench`: the planner's physics steps per second against `mujoco.rollout` alone on the same batch (argument
