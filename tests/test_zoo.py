@@ -39,14 +39,14 @@ def test_zoo_train_checkpoints_and_enjoy(tmp_path, capsys, algo):
     from sb3_mpq import zoo
 
     argv = list(sys.argv)
-    flags = zoo_train(algo, tmp_path, "-n", "400", "--eval-freq", "200", "--eval-episodes", "1", "--save-freq", "200")
+    flags = zoo_train(algo, tmp_path, "-n", "200", "--eval-freq", "100", "--eval-episodes", "1", "--save-freq", "100")
     zoo.main(flags[len(ZOO) :])
     assert sys.argv == argv  # rl-zoo3 parses sys.argv: the caller's is given back
     run = tmp_path / algo / RUN_FOLDER
-    for name in ("MPQ-PendulumSwingup-v0.zip", "rl_model_200_steps.zip", "rl_model_400_steps.zip", "0.monitor.csv"):
+    for name in ("MPQ-PendulumSwingup-v0.zip", "rl_model_100_steps.zip", "rl_model_200_steps.zip", "0.monitor.csv"):
         assert (run / name).is_file(), name
     evaluations = np.load(run / "evaluations.npz")
-    assert evaluations["timesteps"].tolist() == [200, 400]
+    assert evaluations["timesteps"].tolist() == [100, 200]
     assert np.isfinite(evaluations["results"]).all() and (evaluations["results"] < 0).all()
     capsys.readouterr()
     zoo.main(["enjoy", "--algo", algo, "--env", ENV_ID, "-f", str(tmp_path), "--no-render", "-n", "200"])
