@@ -45,15 +45,14 @@ sections:
     machine: "{epyc32}"
     files: ["fig2_pendulum3"]
     figure: pendulum_fig2.png
-  - title: "BallInCupSparse: Table 2 at the defaults, MPQ-REAL, MPQ-DR (2 seeds of 3), H = 1 and MPPI"
+  - title: "BallInCupSparse: Table 2 at the defaults, MPQ-REAL, MPQ-DR, H = 1 and MPPI"
     text: >-
       MPQ at H = 4 at the task's defaults trained on the real system for the paper's 350 episodes, tested with its
       final model on 100 held-out starts per seed; MPPI at the same H on the same biased model. Half of MPQ's wins are
-      swing-up catches, from below the rim as often as from above; MPPI swings none up. MPQ-DR (parameters redrawn
-      every step) learns the swing-up too, far above the paper's, 0.07 below MPQ-REAL (2.99 standard errors) on its
-      two seeds. MPQ at H = 1 nudges falling balls in, above the paper's 0.09 and our 0.15 aim, and swings almost
-      none up.
-    machine: "{xeon}, 2026-12-18"
+      swing-up catches; MPPI swings none up. MPQ-DR (parameters redrawn every step) learns the swing-up too, 0.06
+      below MPQ-REAL (2.98 standard errors, short of our 3), losing more starts below the rim. MPQ at H = 1 nudges
+      falling balls in (above our 0.15 aim) and swings almost none up.
+    machine: "the 2-core Intel Xeon box and, for MPQ-DR seed 2, the 2-core EPYC box with 32 MiB L3; one core per run; 2026-12-18"
     files: ["t2_bic", "t2_bic_h1", "t2_bic_mppi"]
     file_labels: {"t2_bic": "trained 350 episodes", "t2_bic_h1": "trained 350 episodes", "t2_bic_mppi": "nothing learned"}
     paper: {"mpq H=4": "0.85 (MPQ-REAL, 350 episodes)", "mpq_dr H=4": "0.41 (MPQ-DR, 350 episodes)",
@@ -61,9 +60,9 @@ sections:
     figure: ballincup_t2.png
   - title: "BallInCupSparse: the validation curves of those runs"
     text: >-
-      Success on the 40 validation starts (seeds 1000-1039), shown every 50 episodes: learned by episode 100, kept
-      to 350 on every seed, no collapse (H = 1: between 0 and 0.28).
-    machine: "{xeon}, 2026-12-18"
+      Success on the 40 validation starts (seeds 1000-1039), every 50 episodes: learned by episode 100, kept to 350
+      on every seed, no collapse.
+    machine: "those of the runs above"
     commands: ["# the runs above"]
     files: ["t2_bic"]
     table: curves
