@@ -86,6 +86,44 @@ def command_of(name: str, then: dict[str, dict]) -> str:
     return " ".join(words)
 
 
+PLANNER_RUN = re.compile(
+    r"^(?P<rest>.*) --planner-kwargs '(?P<kwargs>[^']*)'(?P<tail>.*) --out (?P<parent>\S+)/(?P<name>[^/\s]+)$"
+)
+
+
+def as_loops(commands: list[str]) -> list[str]:
+    """Commands that differ only in ``--planner-kwargs`` and the last part of ``--out``, one after the other, as one
+    shell loop over (name, kwargs) pairs: the same runs in a fraction of the text."""
+    lines: list[str] = []
+    group: list[re.Match] = []
+
+    def flush() -> None:
+        if len(group) > 1:
+            first = group[0]
+            runs = " ".join(f"'{m['name']}|{m['kwargs']}'" for m in group)
+            lines.append(
+                f'for run in {runs}; do {first["rest"]} --planner-kwargs "${{run#*|}}"{first["tail"]} '
+                f'--out "{first["parent"]}/${{run%%|*}}"; done'
+            )
+        else:
+            lines.extend(m.string for m in group)
+        group.clear()
+
+    for command in commands:
+        match = PLANNER_RUN.match(command)
+        same = match and group and (match["rest"], match["tail"], match["parent"]) == (
+            group[0]["rest"], group[0]["tail"], group[0]["parent"]
+        )  # fmt: skip
+        if group and not same:
+            flush()
+        if match:
+            group.append(match)
+        else:
+            lines.append(command)
+    flush()
+    return lines
+
+
 def row_name(label: str) -> str:
     agent, _, horizon = label.partition(" H=")
     name = AGENT_NAMES.get(agent, agent)
@@ -199,37 +237,6 @@ def bench_table(section: Section) -> list[str]:
     return lines
 
 
-def probe_table(section: Section) -> list[str]:
-    """A probe's JSON measurements (besides its arguments), nested keys joined: those named ``<model>_<measure>``
-    (``all_20_physics_steps_per_s``) as a row per model and a column per measure, the others as a row each."""
-    values: dict[str, float] = {}
-
-    def flatten(prefix: str, value) -> None:
-        if isinstance(value, dict):
-            for key, inner in value.items():
-                flatten(f"{prefix}_{key}" if prefix else key, inner)
-        else:
-            values[prefix] = value
-
-    flatten("", {k: v for k, v in json.loads((RESULTS / section.files[0]).read_text()).items() if k != "args"})
-    grid: dict[str, dict[str, float]] = {}
-    rest = {}
-    for key, value in values.items():
-        match = re.fullmatch(r"([a-z]+_\d+)_(.+)", key)
-        if match:
-            grid.setdefault(match.group(1), {})[match.group(2)] = value
-        else:
-            rest[key] = value
-    measures = list(dict.fromkeys(measure for row in grid.values() for measure in row))
-    lines = ["| model | " + " | ".join(m.replace("_", " ") for m in measures) + " |", "|---" * (len(measures) + 1) + "|"]
-    for model, row in grid.items():
-        cells = [f"{row[m]:,.3g}" if m in row else "" for m in measures]
-        lines.append(f"| {model.replace('_', ' ')} | " + " | ".join(cells) + " |")
-    lines += ["", "| measure | value |", "|---|---|"]
-    lines += [f"| {key.replace('_', ' ')} | {value:,.3g} |" for key, value in rest.items()]
-    return lines
-
-
 def log_tail(section: Section) -> list[str]:
     text = (RESULTS / section.files[0]).read_text().strip().splitlines()
     return ["```", *text[-5:], "```"]
@@ -241,7 +248,6 @@ RENDERERS = {
     "demo": demo_table,
     "bench": bench_table,
     "log": log_tail,
-    "probe": probe_table,
 }
 
 
@@ -291,9 +297,9 @@ def render() -> str:
         "1000 and up). Success is the share of all test episodes of all seeds, with its standard error.",
     ]
     for section in SECTIONS:
-        commands = section.commands or [
-            command_of(name, section.then.get(name, section.then.get("*", {}))) for name in section.files
-        ]
+        commands = section.commands or as_loops(
+            [command_of(name, section.then.get(name, section.then.get("*", {}))) for name in section.files]
+        )
         lines += ["", f"## {section.title}", "", section.text, "", f"Machine: {section.machine}.", "", "```bash"]
         lines += [*commands, "```", ""]
         lines += RENDERERS[section.table](section)

@@ -32,3 +32,20 @@ def test_the_readme_example_runs(tmp_path):
     example = example.replace("learn(4_000", "learn(50")  # the same calls, a shorter run
     subprocess.run([sys.executable, "-c", example], cwd=tmp_path, check=True, timeout=300)
     assert (tmp_path / "mpq_pendulum.zip").is_file()
+
+
+def test_runs_that_differ_in_planner_options_read_as_one_loop_that_expands_to_each_command():
+    sys.path.insert(0, str(ROOT / "docs"))
+    from make_results import as_loops
+
+    base = ".venv/bin/python examples/paper_experiments.py fig3 --env MPQ/BallInCupSparse-v0 --agents mppi"
+    commands = [
+        f"{base} --planner-kwargs '{{\"clip_samples\": false}}' --out runs/options/unclipped",
+        f"{base} --planner-kwargs '{{\"noise_filter\": [0.25, 0.8, 0.0]}}' --out runs/options/filtered",
+        f"{base} --horizons 8 --out runs/other",  # no planner options: as it is
+    ]
+    loop, other = as_loops(commands)
+    assert other == commands[2] and loop.startswith("for run in ")
+    expanded = subprocess.run(["bash", "-c", loop.replace("do .venv/bin/python", "do echo .venv/bin/python")],
+                              capture_output=True, text=True, check=True).stdout.splitlines()  # fmt: skip
+    assert expanded == [command.replace("'", "") for command in commands[:2]]  # the shell's words, unquoted

@@ -105,15 +105,33 @@ sections:
       "bic_mppi_options/clip_samplesfalse": *clipped
       "bic_mppi_options/noise_filter": *clipped
       "bic_mppi_options/discount_control_costtrue": *clipped
-  - title: "FetchPushBlock: Fig. 2 at the paper's 30 episodes (caption convention)"
+  - title: "FetchPushBlock: Fig. 2 at the paper's target budget (1 seed of 3)"
     text: >-
-      Two seeds, 10 test starts each, a smaller target budget than the paper's, Table 1's caption read literally
-      (`bias_convention="caption"`, the old default). MPQ does not beat MPPI here.
-    machine: "{xeon}, 2026-12-14"
-    files: ["fig2_fetch30"]
+      MPQ at H = 10, 30 episodes at the paper's target budget (64-state minibatches, 3 MPPI iterations per target), 8
+      minibatches per episode, the planner's model at 5 substeps (below): 54 min on one core. MPPI at H = 10 and 64
+      on the same biased model and on the true one; 10 test starts. MPQ beats MPPI at its H, not yet at H = 64; its
+      validation success still rose (0.8 at episode 30).
+    machine: "the 2-core AMD EPYC box with 32 MiB L3 (23 GiB), one core per run (`taskset`), 2026-12-18"
+    files: ["fig2_fetch_paper"]
     paper: {"mpq H=10": "above MPPI at H = 64 within 30 episodes"}
-    figure: fetch_fig2_30.png
-    then: *caption_fetch
+    wall_clock: true
+    figure: fetch_fig2.png
+  - title: "FetchPushBlock: the authors' MPPI details"
+    text: >-
+      BallInCupSparse's options for MPPI alone at H = 10 on the biased model (5 substeps), 10 validation starts: none
+      wins more starts than the paper's equations, the task's default.
+    machine: "the 2-core AMD EPYC box with 32 MiB L3 (23 GiB), one core, 2026-12-18"
+    files:
+      - "fetch_mppi_options/paper"
+      - "fetch_mppi_options/clip_samplesfalse"
+      - "fetch_mppi_options/noise_filter"
+      - "fetch_mppi_options/discount_control_costtrue"
+    file_labels:
+      "fetch_mppi_options/paper": "the paper's equations"
+      "fetch_mppi_options/clip_samplesfalse": "unclipped samples"
+      "fetch_mppi_options/noise_filter": "noise filter"
+      "fetch_mppi_options/discount_control_costtrue": "discounted control cost"
+    table: curves
   - title: "FetchPushBlock: a cheaper planner model (`model_substeps`, `model_contacts`)"
     text: >-
       MPPI at H = 10 on the true parameters, 10 validation starts, the planner's model at 20, 10 and 5 physics steps
@@ -135,16 +153,6 @@ sections:
       "fetch_substeps/s10": *all_contacts
       "fetch_substeps/s5": *all_contacts
     wall_clock: true
-  - title: "FetchPushBlock: the planner models' physics against the env's"
-    text: >-
-      `docs/results/fetch_contacts/probe.py`: 50 validation starts, 1 s of noisy pushes at true parameters. Per model
-      (contacts, substeps): physics steps per second on one thread, the collision share of a step, and the block's
-      distance after 1 s from where the env's physics (all, 20) moved it. Most pushes tip the block off the table,
-      where small differences grow; on the table the models agree within millimetres (`tests/test_fetch_push.py`).
-    machine: "{xeon}, 2026-12-18, one core beside a training run"
-    commands: [".venv/bin/python docs/results/fetch_contacts/probe.py --starts 50 --substeps 5"]
-    files: ["fetch_contacts/probe_s5.json"]
-    table: probe
   - title: "FrankaDrawerOpen: Fig. 2 and Table 2 at H = 1 (caption convention)"
     text: >-
       Fig. 2 after 10 episodes (3 seeds, 10 test starts each) and Table 2 at H = 1 after 100 episodes (3 seeds, 50
@@ -191,7 +199,7 @@ readme_rows:  # the README's one table: task, what, result file (or demo), row l
   - ["", "MPQ-DR, H = 4 (success; 350 episodes)", "t2_bic", "mpq_dr H=4", "0.41"]
   - ["", "MPQ-REAL, H = 1 (success; 350 episodes)", "t2_bic_h1", "mpq H=1", "0.09"]
   - ["", "MPPI, H = 4, biased model (success)", "t2_bic_mppi", "mppi H=4", ""]
-  - ["FetchPushBlock", "MPQ, H = 10 (success; caption convention)", "fig2_fetch30", "mpq H=10", "above MPPI at H = 64"]
-  - ["", "MPPI, H = 10 (success; caption convention)", "fig2_fetch30", "mppi H=10", ""]
+  - ["FetchPushBlock", "MPQ, H = 10 (success; 30 episodes)", "fig2_fetch_paper", "mpq H=10", "above MPPI at H = 64"]
+  - ["", "MPPI, H = 64, biased model (success)", "fig2_fetch_paper", "mppi_long H=64", ""]
   - ["FrankaDrawerOpen", "MPPI, H = 10 (success; caption convention)", "fig2_franka3", "mppi H=10", "under a fifth of MPQ"]
   - ["", "MPQ, H = 10, 10 episodes (success; caption convention)", "fig2_franka3", "mpq H=10", "0.53 after 200"]
