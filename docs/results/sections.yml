@@ -109,8 +109,10 @@ sections:
     text: >-
       MPQ at H = 10, 30 episodes at the paper's target budget (64-state minibatches, 3 MPPI iterations per target), 8
       minibatches per episode, the planner's model at 5 substeps (below): 54 min on one core. MPPI at H = 10 and 64
-      on the same biased model and on the true one; 10 test starts. MPQ beats MPPI at its H, not yet at H = 64; its
-      validation success still rose (0.8 at episode 30).
+      on the same biased model and on the true one; 10 test starts. MPPI at H = 10 ends each test where zero actions
+      do (`docs/results/fig2_fetch3/zero_actions.py`): the block is beyond its 0.4 s. MPQ moves it from 4 of the 9
+      starts off the goal, MPPI at H = 64 from 8: not yet its equal; MPQ's validation success still rose (0.8 at
+      episode 30).
     machine: "the 2-core AMD EPYC box with 32 MiB L3 (23 GiB), one core per run (`taskset`), 2026-12-18"
     files: ["fig2_fetch_paper"]
     paper: {"mpq H=10": "above MPPI at H = 64 within 30 episodes"}
