@@ -10,9 +10,6 @@ machines:
 earlier_defaults:
   caption: &caption
     "*": {"env_kwargs": {"bias_convention": "caption"}, "model_env_kwargs": {"bias_convention": "caption"}}
-  caption_fetch: &caption_fetch
-    "*": {"env_kwargs": {"bias_convention": "caption"},
-          "model_env_kwargs": {"bias_convention": "caption", "model_contacts": "all"}}
   clipped: &clipped {"planner_kwargs": {"clip_samples": true}}
   all_contacts: &all_contacts {"model_env_kwargs": {"model_contacts": "all"}}
 sections:
