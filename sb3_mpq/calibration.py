@@ -117,9 +117,12 @@ class ModelCalibration:
         errors = self.errors(model, self.draw(ranges, self.population), windows)
         return float(np.mean(errors[np.isfinite(errors)])) if np.isfinite(errors).any() else math.inf
 
-    def update(self, model, windows: Windows) -> dict[str, float]:
+    def update(self, model, windows: Windows, heldout: Windows | None = None) -> dict[str, float]:
         """Refit the model's ranges to ``windows`` and set them; returns what to log: each parameter's mean and
-        standard deviation under the new ranges and the elites' prediction error.
+        standard deviation under the new ranges and the elites' prediction error, and, given ``heldout`` windows
+        that no earlier update has seen (the newest episode's), the prediction errors on them of the ranges before
+        this update (``heldout_error``) and of the prior (``prior_heldout_error``): what calibration gained on new
+        data.
 
         Each update searches afresh from the prior, so that its estimate depends on the data alone (chained refits
         across updates would compound the small shrinkage of every refit); the first sets the model's ranges, each
@@ -128,6 +131,10 @@ class ModelCalibration:
         first = self.prior is None
         if first:
             self.prior = dict(previous)
+        checked = {}
+        if heldout is not None:
+            checked["heldout_error"] = self.prediction_error(model, previous, heldout)
+            checked["prior_heldout_error"] = self.prediction_error(model, self.prior, heldout)
         ranges, elite_error = dict(self.prior), math.inf
         for _ in range(self.n_iters):
             values = self.draw(ranges, self.population)
@@ -142,7 +149,7 @@ class ModelCalibration:
         if not first:  # the first estimate replaces the prior, which it was searched from
             ranges = {name: self.blend(name, previous[name], ranges[name]) for name in ranges}
         model.set_parameter_ranges(ranges)
-        stats = {"prediction_error": elite_error}
+        stats = {"prediction_error": elite_error, **checked}
         for name, (low, high) in ranges.items():
             stats[f"{name}_mean"], stats[f"{name}_std"] = (low + high) / 2, (high - low) / math.sqrt(12)
         self.history.append(stats)

@@ -87,6 +87,22 @@ def test_mpq_calibrates_after_each_episode_logs_it_and_keeps_it_on_load(tmp_path
     assert loaded.calibration.prior == BIASED_RANGES
 
 
+def test_each_refit_is_checked_on_the_episode_just_ended_which_it_predicts_better_than_the_prior():
+    model = MPQ(
+        "MlpPolicy", "MPQ/PendulumSwingup-v0", horizon=2, n_samples=4, learning_starts=800, seed=0,
+        calibrate_model=True, calibration_kwargs={"n_windows": 16},
+    )  # fmt: skip
+    model.learn(600)  # three episodes, the calibration alone
+    newest = model._calibration_windows(newest=True)
+    last_episode = model.replay_buffer.observations["state"][400:600, 0]
+    assert all(any(np.array_equal(start, state) for state in last_episode) for start in newest.states)
+    history = model.calibration.history
+    assert len(history) == 3 and all({"heldout_error", "prior_heldout_error"} <= set(stats) for stats in history)
+    # Ranges fit to earlier episodes predict a new one better than the prior (the first refit has seen nothing).
+    assert all(stats["heldout_error"] < 0.5 * stats["prior_heldout_error"] for stats in history[1:])
+    assert "calibration/heldout_error" in model.logger.name_to_value
+
+
 @pytest.mark.parametrize(
     "env_id, env_kwargs, model_env_kwargs, match",
     [

@@ -127,8 +127,9 @@ class MPQ(OffPolicyAlgorithm):
     :param policy_kwargs: keyword arguments of the policy (``net_arch``, ``activation_fn``, ...)
     :param calibrate_model: after every real episode, refit the planner model's biased parameter ranges to k-step
         predictions of the real transitions in the replay buffer (:class:`~sb3_mpq.calibration.ModelCalibration`;
-        logged as ``calibration/<parameter>_mean``, ``_std`` and ``calibration/prediction_error``; saved with the
-        model). Needs a model that draws biased parameters and predicts at given ones (the pendulum's, the MuJoCo
+        logged as ``calibration/<parameter>_mean``, ``_std``, ``calibration/prediction_error`` and, on the episode
+        just ended before the refit, ``calibration/heldout_error`` against the prior's ``prior_heldout_error``; saved
+        with the model). Needs a model that draws biased parameters and predicts at given ones (the pendulum's, the MuJoCo
         tasks', the stock envs with a vectorized reward)
     :param calibration_kwargs: keyword arguments of :class:`~sb3_mpq.calibration.ModelCalibration` (population,
         k_steps, breadth_floor, ...)
@@ -426,14 +427,14 @@ class MPQ(OffPolicyAlgorithm):
         windows = self._calibration_windows()
         if windows is None:
             return
-        stats = self.calibration.update(self.planner.model, windows)
+        stats = self.calibration.update(self.planner.model, windows, heldout=self._calibration_windows(newest=True))
         self.calibrated_ranges = self.planner.model.parameter_ranges()
         for name, value in stats.items():
             self.logger.record(f"calibration/{name}", value)
 
-    def _calibration_windows(self) -> Windows | None:
+    def _calibration_windows(self, newest: bool = False) -> Windows | None:
         """``n_windows`` runs of ``k_steps`` consecutive real transitions of one episode, drawn from the whole replay
-        buffer (None while it holds none)."""
+        buffer, or with ``newest`` from the episodes that have just ended (None while there are none)."""
         assert self.calibration is not None and isinstance(self.replay_buffer, DictReplayBuffer)
         buffer, k = self.replay_buffer, self.calibration.k_steps
         size = buffer.buffer_size if buffer.full else buffer.pos
@@ -443,6 +444,10 @@ class MPQ(OffPolicyAlgorithm):
         ends = np.concatenate([np.zeros((1, buffer.n_envs)), np.cumsum(buffer.dones[order] > 0, axis=0)])
         # A window may end with its episode, not run across one: no episode end among its first k - 1 steps.
         valid = np.argwhere(ends[k - 1 : size] - ends[: size - k + 1] == 0)  # (start, env) pairs
+        if newest:  # starts in an episode that ended at the newest row: as many ends before them as before that row
+            just_ended = buffer.dones[order[size - 1]] > 0
+            envs = valid[:, 1]
+            valid = valid[just_ended[envs] & (ends[valid[:, 0], envs] == ends[size - 1, envs])]
         if len(valid) == 0:
             return None
         chosen = valid[self.calibration.rng.choice(len(valid), size=self.calibration.n_windows)]
