@@ -31,6 +31,7 @@ AGENT_NAMES = {
     "mpq_cal": "MPQ, calibrating its model",
     "mppi": "MPPI",
     "mppi_true": "MPPI, true model",
+    "mppi_calibrated": "MPPI, the calibrated models",
     "mppi_long": "MPPI, long H",
     "mppi_long_true": "MPPI, long H, true model",
     "softq": "soft Q",
@@ -147,6 +148,12 @@ def summary_table(section: Section) -> list[str]:
                 continue
             catches_any |= "catches" in summary
             rows.append((section.file_labels.get(name), label, summary, reports_success))
+            calibrated = summary.get("calibrated_mppi")
+            if calibrated:  # the calibration experiment's MPPI on each MPQ's calibrated model: a row of its own
+                rate = calibrated["won"] / calibrated["test_episodes"]
+                calibrated = calibrated | {"pooled_success_se": (rate * (1 - rate) / calibrated["test_episodes"]) ** 0.5}
+                label = f"mppi_calibrated H={label.partition(' H=')[2]}"
+                rows.append((section.file_labels.get(name), label, calibrated, reports_success))
     header = (["run"] if section.file_labels else []) + ["agent", "seeds"]
     header += ["test success (± s.e.)"] if success_any else []
     header += ["mean test cost (per seed)"]
@@ -221,19 +228,27 @@ def demo_table(section: Section) -> list[str]:
 
 
 BENCH_LINE = re.compile(r"\s+(\d) thread\(s\): physics limit ([\d,]+) steps/s, planner ([\d,]+) steps/s \((\d+) %")
+BENCH_CASE = re.compile(r"(?:MPQ/)?(\S+?)(?:-v0)? \(([^)]+)\): E=(\d+) states x N=(\d+) samples x H=(\d+) env steps")
+BENCH_SHOWN_ELSEWHERE = re.compile(r"--(env|samples|horizon|states|dynamics|repeats|rounds|redraw-fraction) \S+")
 
 
 def bench_table(section: Section) -> list[str]:
-    """The planner's rate against raw ``mujoco.rollout`` per benchmark line of ``make bench``."""
-    lines = ["| benchmark | threads | physics limit (steps/s) | planner (steps/s) | share |", "|---|---|---|---|---|"]
-    title = ""
+    """The planner's rate against raw ``mujoco.rollout`` per benchmark line of ``make bench``: the env and its
+    dynamics, E start states x N samples x H steps per call, and the benchmark's other flags."""
+    lines = ["| model, start states x samples x H | threads | physics limit (steps/s) | planner (steps/s) | share |"]
+    lines.append("|---|---|---|---|---|")
+    flags, title = "", ""
     for line in (RESULTS / "bench_epyc32" / "bench_table.log").read_text().splitlines():
         if line.startswith("### "):
-            title = line[4:].replace("--", "").strip() or "Hopper-v5"
+            flags = " ".join(BENCH_SHOWN_ELSEWHERE.sub("", line[4:]).replace("--", "").split())
+        case = BENCH_CASE.match(line)
+        if case:
+            env, dynamics, states, samples, horizon = case.groups()
+            title = f"{env} ({dynamics}), {states} x {samples} x H {horizon}" + (f", {flags}" if flags else "")
         match = BENCH_LINE.match(line)
         if match:
             threads, limit, planner, share = match.groups()
-            lines.append(f"| `{title}` | {threads} | {limit} | {planner} | {share} % |")
+            lines.append(f"| {title} | {threads} | {limit} | {planner} | {share} % |")
     return lines
 
 
@@ -242,7 +257,49 @@ def log_tail(section: Section) -> list[str]:
     return ["```", *text[-5:], "```"]
 
 
+def calibration_table(section: Section, checked_episode: int = 10) -> list[str]:
+    """The calibration experiment: its agents' test results (MPPI on each calibrated model as a row of its own), and
+    per run file the calibrated ranges' means against the real values and the prior, after ``checked_episode``
+    episodes and at the end, with the k-step prediction error on the episode just ended as a share of the prior's."""
+    lines = summary_table(section)
+    for name in section.files:  # the same test starts for both agents: the difference paired by start
+        results = json.loads((RESULTS / name / "results.json").read_text())
+        costs = {agent: [c for r in sorted(results["runs"], key=lambda r: r["seed"]) if r["agent"] == agent
+                         for c in r["test_episode_costs"]] for agent in ("mpq", "mpq_cal")}  # fmt: skip
+        if all(costs.values()) and len(costs["mpq"]) == len(costs["mpq_cal"]) > 1:
+            gains = [plain - calibrated for plain, calibrated in zip(costs["mpq"], costs["mpq_cal"], strict=True)]
+            se = (sum((g - mean(gains)) ** 2 for g in gains) / (len(gains) - 1) / len(gains)) ** 0.5
+            lines += ["", f"MPQ's test cost less MPQ's calibrating, paired by start ({len(gains)} starts): "
+                          f"{mean(gains):.1f} ± {se:.1f} (s.e.)."]  # fmt: skip
+    lines += ["", f"| run | parameter | real | prior | after {checked_episode} episodes (per seed) | at the end |"]
+    lines.append("|---|---|---|---|---|---|")
+    for name in section.files:
+        results = json.loads((RESULTS / name / "results.json").read_text())
+        runs = [r for r in results["runs"] if "calibration" in r]
+        run_label = section.file_labels.get(name, results["args"]["env"].removeprefix("MPQ/").removesuffix("-v0"))
+        for parameter, (low, high) in runs[0]["calibration"]["prior"].items():
+            after = [r["calibration"]["history"][min(checked_episode, len(r["calibration"]["history"])) - 1] for r in runs]
+            ends = [r["calibration"]["history"][-1] for r in runs]
+            key = f"{parameter}_mean"
+            lines.append(
+                f"| {run_label} | {parameter} | {runs[0]['calibration']['true'][parameter]:.3g} | {low:.3g} to "
+                f"{high:.3g} | {', '.join(f'{h[key]:.4g}' for h in after)} | {', '.join(f'{h[key]:.4g}' for h in ends)} |"
+            )
+
+        def share(history: list[dict], episode: int) -> str:
+            entry = history[min(episode, len(history)) - 1]
+            return f"{entry['heldout_error'] / entry['prior_heldout_error']:.2g}"
+
+        histories = [r["calibration"]["history"] for r in runs]
+        lines.append(
+            f"| {run_label} | k-step error on the episode just ended, as a share of the prior's | | | "
+            f"{', '.join(share(h, checked_episode) for h in histories)} | {', '.join(share(h, len(h)) for h in histories)} |"
+        )
+    return lines
+
+
 RENDERERS = {
+    "calibration": calibration_table,
     "summary": summary_table,
     "curves": curves_table,
     "demo": demo_table,

@@ -486,19 +486,21 @@ def summarize(results: list[dict], args: argparse.Namespace, reports_success: bo
 
 def plot_calibration(results: list[dict], path: Path) -> Path | None:
     """The calibrated ranges over the training episodes, a panel per parameter: each seed's mean and range as a
-    fraction of its prior's (0: the prior's low end, 1: its high end), with the real system's value dashed."""
+    fraction of its prior's (0: the prior's low end, 1: its high end; episode 0 is the prior), with the real system's
+    value dashed; and a last panel of each refit's prediction error on the episode just ended (before the refit),
+    against the prior's on the same windows."""
     calibrated = [r for r in results if "calibration" in r]
     if not calibrated:
         return None
     names = list(calibrated[0]["calibration"]["prior"])
-    fig, axes = plt.subplots(1, len(names), figsize=(3.2 * len(names), 3), squeeze=False)
-    for ax, name in zip(axes[0], names, strict=True):
+    fig, axes = plt.subplots(1, len(names) + 1, figsize=(3.2 * (len(names) + 1), 3), squeeze=False)
+    for ax, name in zip(axes[0], names, strict=False):
         for index, result in enumerate(calibrated):
             low, high = result["calibration"]["prior"][name]
             history = result["calibration"]["history"]
-            episodes = np.arange(1, len(history) + 1)
-            mean = (np.array([h[f"{name}_mean"] for h in history]) - low) / (high - low)
-            half = np.sqrt(3) * np.array([h[f"{name}_std"] for h in history]) / (high - low)
+            episodes = np.arange(len(history) + 1)
+            mean = (np.array([(low + high) / 2] + [h[f"{name}_mean"] for h in history]) - low) / (high - low)
+            half = np.sqrt(3) * np.array([(high - low) / np.sqrt(12)] + [h[f"{name}_std"] for h in history]) / (high - low)
             ax.plot(episodes, mean, color=f"C{index}", label=f"seed {result['seed']}")
             ax.fill_between(episodes, mean - half, mean + half, color=f"C{index}", alpha=0.2)
             ax.axhline((result["calibration"]["true"][name] - low) / (high - low), color="k", ls="--", lw=1)
@@ -507,6 +509,15 @@ def plot_calibration(results: list[dict], path: Path) -> Path | None:
         ax.set_ylim(-0.05, 1.05)
     axes[0][0].set_ylabel("within the prior range (dashed: true)")
     axes[0][0].legend(fontsize=7)
+    ax = axes[0][-1]
+    for index, result in enumerate(calibrated):
+        history = [h for h in result["calibration"]["history"] if "heldout_error" in h]  # older files have none
+        episodes = np.arange(1, len(history) + 1)
+        ax.plot(episodes, [h["heldout_error"] for h in history], color=f"C{index}")
+        ax.plot(episodes, [h["prior_heldout_error"] for h in history], color=f"C{index}", ls=":")
+    ax.set_yscale("log")
+    ax.set_title("k-step error on the newest episode", fontsize=9)
+    ax.set_xlabel("real episodes (dotted: the prior)")
     fig.tight_layout()
     fig.savefig(path, dpi=120)
     return path

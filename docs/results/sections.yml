@@ -134,23 +134,16 @@ sections:
   - title: "FetchPushBlock: a cheaper planner model (`model_substeps`, `model_contacts`)"
     text: >-
       MPPI at H = 10 on the true parameters, 10 validation starts, the planner's model at 20, 10 and 5 physics steps
-      per 0.04 s env step (the env runs 20), with every contact or with the robot colliding with the table and block
-      only (`model_contacts="task"`, the default: the robot's base and torso meshes took most of each step). Each wins
-      the same starts; at 5 substeps one start is swapped for another.
+      per 0.04 s env step (the env runs 20), with the robot colliding with the table and block only
+      (`model_contacts="task"`, the default: the robot's base and torso meshes took most of each step). Each wins the
+      same starts; at 5 substeps one start is swapped for another. With every contact (`"all"`;
+      docs/results/fetch_substeps) each does as well, in 5 to 10 % more time.
     machine: "{xeon}, 2026-12-18, one core beside a training run"
-    files: ["fetch_substeps/s20", "fetch_contacts/s20_task", "fetch_substeps/s10", "fetch_contacts/s10_task",
-            "fetch_substeps/s5", "fetch_contacts/s5_task"]
+    files: ["fetch_contacts/s20_task", "fetch_contacts/s10_task", "fetch_contacts/s5_task"]
     file_labels:
-      "fetch_substeps/s20": "20 substeps, all contacts"
-      "fetch_contacts/s20_task": "20 substeps, the task's contacts"
-      "fetch_substeps/s10": "10 substeps, all contacts"
-      "fetch_contacts/s10_task": "10 substeps, the task's contacts"
-      "fetch_substeps/s5": "5 substeps, all contacts"
-      "fetch_contacts/s5_task": "5 substeps, the task's contacts"
-    then:
-      "fetch_substeps/s20": *all_contacts
-      "fetch_substeps/s10": *all_contacts
-      "fetch_substeps/s5": *all_contacts
+      "fetch_contacts/s20_task": "20 substeps"
+      "fetch_contacts/s10_task": "10 substeps"
+      "fetch_contacts/s5_task": "5 substeps"
     wall_clock: true
   - title: "FrankaDrawerOpen: Fig. 2 and Table 2 at H = 1 (caption convention)"
     text: >-
@@ -190,6 +183,17 @@ sections:
     commands: [".venv/bin/python examples/custom_mujoco_task.py --seeds 0 1 2"]
     files: ["custom_mujoco_task/seeds012.log"]
     table: log
+  - title: "Calibrating the biased model online: PendulumSwingup"
+    text: >-
+      MPQ at H = 8 with and without `calibrate_model=True` (the Fig. 2 schedule, 20 episodes, 3 seeds, 10 test starts
+      each), and MPPI at H = 8 on the biased, the true and each calibrated model. One real episode brings the ranges
+      of m and l (prior 0.9 to 1.5, the real 1) to the 5 % breadth floor about the real values; on each new episode
+      the calibrated model's 5-step error is a hundredth of the prior's or less. MPQ costs less when it calibrates.
+      MPPI at H = 8 on the calibrated model does as MPPI on the true one (at H = 8 neither swings up).
+    machine: "the 2-core AMD EPYC box with 32 MiB L3 (23 GiB), 2026-12-21, beside two training runs"
+    files: ["cal_pendulum"]
+    table: calibration
+    figure: pendulum_calibration.png
 readme_rows:  # the README's one table: task, what, result file (or demo), row label, the paper's claim
   - ["PendulumSwingup", "MPQ, H = 8, biased model (cost)", "demo", "MPQ H=8 (biased model)", "below MPPI at the same H"]
   - ["", "MPPI, H = 8, biased model (cost)", "demo", "MPPI H=8 (biased model)", ""]
