@@ -25,10 +25,13 @@ them, e.g. two commands side by side that write into one ``--out``; a last comma
 ``--gather`` makes the table and plot of the runs finished so far without training the others.
 
 ``--env-kwargs`` (a JSON dict) goes to the real system's env, for training and tests, e.g. FrankaDrawerOpen's
-``start_noise``; the planner's model is the task's own. SAC trains with SB3's defaults (one gradient step per env
-step, minibatches of 256) unless ``--sac-kwargs`` (a JSON dict of SAC arguments) says otherwise, e.g. MPQ's
-schedule for a comparison at equal gradient steps: ``'{"train_freq": [1, "episode"], "gradient_steps": 20,
-"batch_size": 64}'``.
+``start_noise``; the planner's model is the task's own (``--model-env-kwargs``), except for what names the env: a
+stock env's ``env_id`` and ``uncertain`` parameters go to both, e.g. ``--env MPQ/GymMujoco-v0 --env-kwargs
+'{"env_id": "InvertedPendulum-v5"}' --model-env-kwargs '{"dynamics": "true"}'``.
+
+SAC trains with SB3's defaults (one gradient step per env step, minibatches of 256) unless ``--sac-kwargs`` (a JSON
+dict of SAC arguments) says otherwise, e.g. MPQ's schedule for a comparison at equal gradient steps:
+``'{"train_freq": [1, "episode"], "gradient_steps": 20, "batch_size": 64}'``.
 
 The paper's Algorithm 1 returns "theta_N or the best theta on validation": each learning run is tested twice, with
 its final model (``test_success``, the tables' numbers) and with the model of its best evaluation on the fixed
@@ -137,6 +140,11 @@ class Protocol(FixedStartEvalCallback):
         return super()._on_step()
 
 
+# --env-kwargs that say which env the model is of, not how the real system differs from it: a stock env's id and its
+# uncertain parameters (MPQ/GymMujoco-v0). The planner's model env takes them too.
+MODEL_ENV_SHARES = ("env_id", "uncertain")
+
+
 class Run:
     """One agent and seed: build, train (resuming a checkpoint), evaluate, save."""
 
@@ -161,9 +169,10 @@ class Run:
 
     def planner_kwargs(self) -> dict[str, Any]:
         kwargs: dict[str, Any] = {} if self.horizon is None else {"horizon": self.horizon}
-        if self.agent.endswith("_true") or self.args.model_env_kwargs:
+        shared = {key: value for key, value in self.args.env_kwargs.items() if key in MODEL_ENV_SHARES}
+        if self.agent.endswith("_true") or self.args.model_env_kwargs or shared:
             dynamics = "true" if self.agent.endswith("_true") else "biased"
-            kwargs["model_env_kwargs"] = {"dynamics": dynamics, **self.args.model_env_kwargs}
+            kwargs["model_env_kwargs"] = {"dynamics": dynamics, **shared, **self.args.model_env_kwargs}
         if self.args.planner_kwargs:
             kwargs["planner_kwargs"] = self.args.planner_kwargs
         if self.args.n_target_iters is not None and self.agent in ("mpq", "mpq_dr", "mpq_cal", "softq"):

@@ -205,6 +205,16 @@ def test_model_env_kwargs_reach_the_planners_model_only(paper_experiments, tmp_p
                           "--out", str(tmp_path / "wrong"))  # fmt: skip
 
 
+def test_a_stock_env_is_the_model_env_too_with_its_uncertain_parameters(paper_experiments, tmp_path):
+    uncertain = {"pole_mass": {"field": "body_mass", "name": "pole", "range": [0.5, 2.0], "scale": True}}
+    stock = json.dumps({"env_id": "InvertedPendulum-v5", "uncertain": uncertain})
+    paper_experiments("fig3", "--env", "MPQ/GymMujoco-v0", "--env-kwargs", stock, "--agents", "mppi", "--horizons", "2",
+                      "--seeds", "0", "--test-episodes", "1", "--out", str(tmp_path))  # fmt: skip
+    # The planner's model is of that env, biased: without the uncertain parameters it would be refused as such.
+    run = json.loads((tmp_path / "runs" / "mppi_h2_seed0.json").read_text())
+    assert run["test_episodes"] == 1 and run["test_cost"] < 0  # minus the steps the pole stayed up
+
+
 def test_sac_kwargs_give_sac_algorithm_1s_schedule(paper_experiments, tmp_path):
     schedule = '{"train_freq": [1, "episode"], "gradient_steps": 3, "batch_size": 16}'
     paper_experiments("fig2", *tiny_with(episodes="2"), "--agents", "sac", "--sac-kwargs", schedule,
