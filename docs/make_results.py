@@ -191,8 +191,9 @@ CURVE_POINTS = 8  # the most evaluations a curve row shows
 
 
 def curves_table(section: Section) -> list[str]:
-    """Validation success at each evaluation, per run (the fixed validation starts, never the test starts)."""
-    lines = ["| run | validation success at each evaluation | final test |", "|---|---|---|"]
+    """Validation success at each evaluation, per run (the fixed validation starts, never the test starts); the
+    evaluations' episodes in the header where every run has the same."""
+    rows = []
     for name in section.files:
         for run in json.loads((RESULTS / name / "results.json").read_text())["runs"]:
             label = f"{row_name(run['agent'] + ' H=' + str(run['horizon']))}, seed {run['seed']}"
@@ -202,8 +203,14 @@ def curves_table(section: Section) -> list[str]:
             points = points[::stride] + ([points[-1]] if (len(points) - 1) % stride else [])
             curve = " / ".join(f"{point[1]:.2f}" for point in points) if points else "no learning"
             every = f", every {points[1][0] - points[0][0]}" if len(points) > 1 else ""
-            span = f" (episodes {points[0][0]} to {points[-1][0]}{every})" if points else ""
-            lines.append(f"| {label} | {curve}{span} | {run['test_success']:.2f} |")
+            span = f"episodes {points[0][0]} to {points[-1][0]}{every}" if points else ""
+            rows.append((label, curve, span, run["test_success"]))
+    spans = {span for _, _, span, _ in rows}
+    shared = spans.pop() if len(spans) == 1 else None
+    header = f"validation success at each evaluation ({shared})" if shared else "validation success at each evaluation"
+    lines = [f"| run | {header} | final test |", "|---|---|---|"]
+    for label, curve, span, test_success in rows:
+        lines.append(f"| {label} | {curve}{'' if shared or not span else f' ({span})'} | {test_success:.2f} |")
     return lines
 
 
