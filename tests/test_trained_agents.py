@@ -20,7 +20,7 @@ RUNS = sorted(AGENTS.glob("mpq/*_[0-9]*"))
 
 def test_every_headline_task_has_a_committed_model():
     env_ids = {json.loads((run / "result.json").read_text())["command_args"]["env"] for run in RUNS}
-    assert {"MPQ/BallInCupSparse-v0", "MPQ/FetchPushBlock-v0"} <= env_ids
+    assert {"MPQ/BallInCupSparse-v0", "MPQ/FetchPushBlock-v0", "MPQ/FrankaDrawerOpen-v0"} <= env_ids
 
 
 @pytest.mark.parametrize("run", RUNS, ids=[run.name for run in RUNS])

@@ -8,8 +8,8 @@ machines:
 # biased ranges by Table 1's caption (until 2026-12-18), BallInCupSparse's clipped samples (until 01:00 on 2026-12-18),
 # FetchPushBlock's planner model with every contact (until 07:00 on 2026-12-18).
 earlier_defaults:
-  caption: &caption
-    "*": {"env_kwargs": {"bias_convention": "caption"}, "model_env_kwargs": {"bias_convention": "caption"}}
+  caption_flags: &caption_flags {"env_kwargs": {"bias_convention": "caption"}, "model_env_kwargs": {"bias_convention": "caption"}}
+  caption: &caption {"*": *caption_flags}
   clipped: &clipped {"planner_kwargs": {"clip_samples": true}}
   all_contacts: &all_contacts {"model_env_kwargs": {"model_contacts": "all"}}
 sections:
@@ -145,17 +145,18 @@ sections:
       "fetch_contacts/s10_task": "10 substeps"
       "fetch_contacts/s5_task": "5 substeps"
     wall_clock: true
-  - title: "FrankaDrawerOpen: Fig. 2 and Table 2 at H = 1 (caption convention)"
+  - title: "FrankaDrawerOpen: Table 2, MPQ-REAL at H = 10 against MPPI, and H = 1"
     text: >-
-      Fig. 2 after 10 episodes (3 seeds, 10 test starts each) and Table 2 at H = 1 after 100 episodes (3 seeds, 50
-      test starts each). MPPI at H = 10 already opens the drawer nearly every time: this drawer is easier than the
-      paper's, so the paper's MPQ-over-MPPI claim cannot show on it yet.
-    machine: "Fig. 2: {epyc32}; Table 2: {amd}, 2026-12-13/14"
-    files: ["fig2_franka3", "t2_franka_h1"]
-    file_labels: {"fig2_franka3": "Fig. 2, 10 episodes", "t2_franka_h1": "Table 2, 100 episodes"}
-    paper: {"mpq H=1": "0.0 (MPQ-REAL, 200 episodes)", "mpq_dr H=1": "0.0 (MPQ-DR, 200 episodes)"}
-    figure: franka_fig2.png
-    then: *caption
+      MPQ-REAL at H = 10 after 100 of the paper's 200 episodes (1 seed, 50 test starts), against MPPI at H = 10 on the
+      same biased model and starts; Table 2 at H = 1 (3 seeds, caption convention). MPPI at H = 10 opens the drawer
+      more often than MPQ: this drawer is easier than the paper's for a greedy planner (the control step, below), so
+      the paper's MPQ-over-MPPI claim cannot show on it. MPQ's model is in `trained_agents/`.
+    machine: "H = 10: the 2-core AMD EPYC box with 32 MiB L3 (23 GiB), one core per run, 2026-12-21; H = 1: {amd}, 2026-12-13/14"
+    files: ["t2_franka_h10", "t2_franka_h1"]
+    file_labels: {"t2_franka_h10": "100 episodes", "t2_franka_h1": "100 episodes, caption convention"}
+    paper: {"mpq H=10": "0.53 (MPQ-REAL, 200 episodes)", "mpq H=1": "0.0 (MPQ-REAL, 200 episodes)",
+            "mpq_dr H=1": "0.0 (MPQ-DR, 200 episodes)"}
+    then: {"t2_franka_h1": *caption_flags}
   - title: "FrankaDrawerOpen: the control step"
     text: >-
       MPPI at H = 10 on the biased model, 4 s episodes, 10 validation starts, at the default 0.04 s a step and at 0.02
@@ -204,5 +205,5 @@ readme_rows:  # the README's one table: task, what, result file (or demo), row l
   - ["", "MPPI, H = 4, biased model (success)", "t2_bic_mppi", "mppi H=4", ""]
   - ["FetchPushBlock", "MPQ, H = 10 (success; 30 episodes)", "fig2_fetch_paper", "mpq H=10", "above MPPI at H = 64"]
   - ["", "MPPI, H = 64, biased model (success)", "fig2_fetch_paper", "mppi_long H=64", ""]
-  - ["FrankaDrawerOpen", "MPPI, H = 10 (success; caption convention)", "fig2_franka3", "mppi H=10", "under a fifth of MPQ"]
-  - ["", "MPQ, H = 10, 10 episodes (success; caption convention)", "fig2_franka3", "mpq H=10", "0.53 after 200"]
+  - ["FrankaDrawerOpen", "MPQ-REAL, H = 10 (success; 100 episodes)", "t2_franka_h10", "mpq H=10", "0.53 after 200"]
+  - ["", "MPPI, H = 10, biased model (success)", "t2_franka_h10", "mppi H=10", "under a fifth of MPQ"]
