@@ -125,6 +125,46 @@ def as_loops(commands: list[str]) -> list[str]:
     return lines
 
 
+NUMBER = re.compile(r"(?<![\w.])\d+(?:\.\d+)?(?![\w.])|(?<=dt)\d+(?:\.\d+)?(?![\w.])")
+
+
+def with_variable(command: str, value: str) -> str:
+    """``command`` with every ``value`` (a number of its own, or after ``dt`` in a name) as ``$value`` for bash:
+    inside single quotes, the quotes close around it."""
+    out, quoted, start = [], False, 0
+    for match in NUMBER.finditer(command):
+        if match.group() != value:
+            continue
+        out.append(command[start : match.start()])
+        quoted = (command.count("'", 0, match.start()) % 2) == 1
+        out.append("'$value'" if quoted else "$value")
+        start = match.end()
+    return "".join(out) + command[start:]
+
+
+def as_value_loops(commands: list[str]) -> list[str]:
+    """Consecutive commands that differ only in one number, wherever it appears (a control step in both kwargs and
+    in ``--out``), as one shell loop over its values."""
+    lines: list[str] = []
+    index = 0
+    while index < len(commands):
+        first, best = commands[index], (1, None, [])
+        for value in dict.fromkeys(m.group() for m in NUMBER.finditer(first)):
+            template, values = with_variable(first, value), [value]
+            for other in commands[index + 1 :]:
+                found = next((v for v in dict.fromkeys(m.group() for m in NUMBER.finditer(other))
+                              if with_variable(other, v) == template), None)  # fmt: skip
+                if found is None:
+                    break
+                values.append(found)
+            if len(values) > best[0]:
+                best = (len(values), template, values)
+        count, template, values = best
+        lines.append(f"for value in {' '.join(values)}; do {template}; done" if count > 1 else first)
+        index += count
+    return lines
+
+
 def row_name(label: str) -> str:
     agent, _, horizon = label.partition(" H=")
     name = AGENT_NAMES.get(agent, agent)
@@ -266,8 +306,9 @@ def log_tail(section: Section) -> list[str]:
 
 def calibration_table(section: Section, checked_episode: int = 10) -> list[str]:
     """The calibration experiment: its agents' test results (MPPI on each calibrated model as a row of its own), and
-    per run file the calibrated ranges' means against the real values and the prior, after ``checked_episode``
-    episodes and at the end, with the k-step prediction error on the episode just ended as a share of the prior's."""
+    per run file the calibrated ranges' means against the real values and the prior after ``checked_episode``
+    episodes, with the k-step prediction error on the episode just ended (before that refit) as a share of the
+    prior's."""
     lines = summary_table(section)
     for name in section.files:  # the same test starts for both agents: the difference paired by start
         results = json.loads((RESULTS / name / "results.json").read_text())
@@ -276,32 +317,21 @@ def calibration_table(section: Section, checked_episode: int = 10) -> list[str]:
         if all(costs.values()) and len(costs["mpq"]) == len(costs["mpq_cal"]) > 1:
             gains = [plain - calibrated for plain, calibrated in zip(costs["mpq"], costs["mpq_cal"], strict=True)]
             se = (sum((g - mean(gains)) ** 2 for g in gains) / (len(gains) - 1) / len(gains)) ** 0.5
-            lines += ["", f"MPQ's test cost less MPQ's calibrating, paired by start ({len(gains)} starts): "
+            where = f"{section.file_labels[name]}: " if name in section.file_labels else ""
+            lines += ["", f"{where}MPQ's test cost less MPQ's calibrating, paired by start ({len(gains)} starts): "
                           f"{mean(gains):.1f} ± {se:.1f} (s.e.)."]  # fmt: skip
-    lines += ["", f"| run | parameter | real | prior | after {checked_episode} episodes (per seed) | at the end |"]
-    lines.append("|---|---|---|---|---|---|")
+    lines += ["", f"| run | parameter | real | prior | after {checked_episode} episodes (per seed) |", "|---|---|---|---|---|"]
     for name in section.files:
         results = json.loads((RESULTS / name / "results.json").read_text())
         runs = [r for r in results["runs"] if "calibration" in r]
         run_label = section.file_labels.get(name, results["args"]["env"].removeprefix("MPQ/").removesuffix("-v0"))
+        after = [r["calibration"]["history"][min(checked_episode, len(r["calibration"]["history"])) - 1] for r in runs]
         for parameter, (low, high) in runs[0]["calibration"]["prior"].items():
-            after = [r["calibration"]["history"][min(checked_episode, len(r["calibration"]["history"])) - 1] for r in runs]
-            ends = [r["calibration"]["history"][-1] for r in runs]
-            key = f"{parameter}_mean"
-            lines.append(
-                f"| {run_label} | {parameter} | {runs[0]['calibration']['true'][parameter]:.3g} | {low:.3g} to "
-                f"{high:.3g} | {', '.join(f'{h[key]:.4g}' for h in after)} | {', '.join(f'{h[key]:.4g}' for h in ends)} |"
-            )
-
-        def share(history: list[dict], episode: int) -> str:
-            entry = history[min(episode, len(history)) - 1]
-            return f"{entry['heldout_error'] / entry['prior_heldout_error']:.2g}"
-
-        histories = [r["calibration"]["history"] for r in runs]
-        lines.append(
-            f"| {run_label} | k-step error on the episode just ended, as a share of the prior's | | | "
-            f"{', '.join(share(h, checked_episode) for h in histories)} | {', '.join(share(h, len(h)) for h in histories)} |"
-        )
+            values = ", ".join(f"{entry[parameter + '_mean']:.3g}" for entry in after)
+            lines.append(f"| {run_label} | {parameter} | {runs[0]['calibration']['true'][parameter]:.3g} | {low:.3g} "
+                         f"to {high:.3g} | {values} |")  # fmt: skip
+        shares = ", ".join(f"{entry['heldout_error'] / entry['prior_heldout_error']:.2g}" for entry in after)
+        lines.append(f"| {run_label} | k-step error on a new episode / the prior's | | | {shares} |")
     return lines
 
 
@@ -361,8 +391,8 @@ def render() -> str:
         "1000 and up). Success is the share of all test episodes of all seeds, with its standard error.",
     ]
     for section in SECTIONS:
-        commands = section.commands or as_loops(
-            [command_of(name, section.then.get(name, section.then.get("*", {}))) for name in section.files]
+        commands = section.commands or as_value_loops(
+            as_loops([command_of(name, section.then.get(name, section.then.get("*", {}))) for name in section.files])
         )
         lines += ["", f"## {section.title}", "", section.text, "", f"Machine: {section.machine}.", "", "```bash"]
         lines += [*commands, "```", ""]

@@ -49,3 +49,19 @@ def test_runs_that_differ_in_planner_options_read_as_one_loop_that_expands_to_ea
     expanded = subprocess.run(["bash", "-c", loop.replace("do .venv/bin/python", "do echo .venv/bin/python")],
                               capture_output=True, text=True, check=True).stdout.splitlines()  # fmt: skip
     assert expanded == [command.replace("'", "") for command in commands[:2]]  # the shell's words, unquoted
+
+
+def test_runs_that_differ_in_one_number_read_as_one_loop_over_it_that_expands_to_each_command():
+    sys.path.insert(0, str(ROOT / "docs"))
+    from make_results import as_value_loops
+
+    base = ".venv/bin/python examples/paper_experiments.py fig3 --env MPQ/BallInCupSparse-v0 --agents mppi --seeds 0"
+    commands = [
+        f"{base} --env-kwargs '{{\"control_step\": {step}}}' --episodes 10 --out runs/study/dt{step}"
+        for step in ("0.02", "0.05")
+    ] + [f"{base} --episodes 20 --out runs/other"]  # another run: as it is
+    loop, other = as_value_loops(commands)
+    assert other == commands[2] and loop.startswith("for value in 0.02 0.05; do ")
+    expanded = subprocess.run(["bash", "-c", loop.replace("do .venv/bin/python", "do echo .venv/bin/python")],
+                              capture_output=True, text=True, check=True).stdout.splitlines()  # fmt: skip
+    assert expanded == [command.replace("'", "") for command in commands[:2]]

@@ -184,17 +184,17 @@ sections:
     commands: [".venv/bin/python examples/custom_mujoco_task.py --seeds 0 1 2"]
     files: ["custom_mujoco_task/seeds012.log"]
     table: log
-  - title: "Calibrating the biased model online: PendulumSwingup"
+  - title: "Calibrating the biased model online"
     text: >-
-      MPQ at H = 8 with and without `calibrate_model=True` (the Fig. 2 schedule, 20 episodes, 3 seeds, 10 test starts
-      each), and MPPI at H = 8 on the biased, the true and each calibrated model. One real episode brings the ranges
-      of m and l (prior 0.9 to 1.5, the real 1) to the 5 % breadth floor about the real values; on each new episode
-      the calibrated model's 5-step error is a hundredth of the prior's or less. MPQ costs less when it calibrates.
-      MPPI at H = 8 on the calibrated model does as MPPI on the true one (at H = 8 neither swings up).
-    machine: "the 2-core AMD EPYC box with 32 MiB L3 (23 GiB), 2026-12-21, beside two training runs"
-    files: ["cal_pendulum"]
+      MPQ with `calibrate_model=True`, MPPI at the task's H on the biased, true and calibrated models. Pendulum: also
+      MPQ without, 20 episodes, 10 test starts a seed: one episode finds m and l; MPQ costs less calibrating; MPPI on
+      the calibrated model does as on the true one. BallInCupSparse, 10 episodes, 20 test starts: the ball's mass and
+      inertia are found, the string's stiffness is not (it stays broad); MPPI at H = 4 fails on every model alike.
+    machine: "the 2-core AMD EPYC box with 32 MiB L3 (23 GiB), 2026-12-21, beside other runs"
+    files: ["cal_pendulum", "cal_bic10"]
+    file_labels: {"cal_pendulum": "PendulumSwingup", "cal_bic10": "BallInCupSparse"}
     table: calibration
-    figure: pendulum_calibration.png
+    figure: bic_calibration.png
 readme_rows:  # the README's one table: task, what, result file (or demo), row label, the paper's claim
   - ["PendulumSwingup", "MPQ, H = 8, biased model (cost)", "demo", "MPQ H=8 (biased model)", "below MPPI at the same H"]
   - ["", "MPPI, H = 8, biased model (cost)", "demo", "MPPI H=8 (biased model)", ""]
