@@ -102,15 +102,15 @@ sections:
       "bic_mppi_options/clip_samplesfalse": *clipped
       "bic_mppi_options/noise_filter": *clipped
       "bic_mppi_options/discount_control_costtrue": *clipped
-  - title: "FetchPushBlock: Fig. 2 at the paper's target budget (1 seed of 3)"
+  - title: "FetchPushBlock: Fig. 2 at the paper's target budget (2 seeds of 3)"
     text: >-
       MPQ at H = 10, 30 episodes at the paper's target budget (64-state minibatches, 3 MPPI iterations per target), 8
-      minibatches per episode, the planner's model at 5 substeps (below): 54 min on one core. MPPI at H = 10 and 64
-      on the same biased model and on the true one; 10 test starts. MPPI at H = 10 ends each test where zero actions
-      do (`docs/results/fig2_fetch3/zero_actions.py`): the block is beyond its 0.4 s. MPQ moves it from 4 of the 9
-      starts off the goal, MPPI at H = 64 from 8: not yet its equal; MPQ's validation success still rose (0.8 at
-      episode 30).
-    machine: "the 2-core AMD EPYC box with 32 MiB L3 (23 GiB), one core per run (`taskset`), 2026-12-18"
+      minibatches per episode, the planner's model at 5 substeps (below): seed 0 took 54 min alone on a core, seed 1
+      96 min beside other runs. MPPI at H = 10 and 64 on the same biased model and on the true one; 10 test starts.
+      MPPI at H = 10 ends each test where zero actions do (`docs/results/fig2_fetch3/zero_actions.py`): the block is
+      beyond its 0.4 s. MPQ pushes it, but wins fewer starts than MPPI at H = 64; its validation success was still
+      rising at episode 30.
+    machine: "the 2-core AMD EPYC box with 32 MiB L3 (23 GiB), one core per run (`taskset`), 2026-12-18 (seed 0) and 2026-12-21 (seed 1)"
     files: ["fig2_fetch_paper"]
     paper: {"mpq H=10": "above MPPI at H = 64 within 30 episodes"}
     wall_clock: true
