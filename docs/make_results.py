@@ -131,7 +131,7 @@ NUMBER = re.compile(r"(?<![\w.])\d+(?:\.\d+)?(?![\w.])|(?<=dt)\d+(?:\.\d+)?(?![\
 def with_variable(command: str, value: str) -> str:
     """``command`` with every ``value`` (a number of its own, or after ``dt`` in a name) as ``$value`` for bash:
     inside single quotes, the quotes close around it."""
-    out, quoted, start = [], False, 0
+    out, start = [], 0
     for match in NUMBER.finditer(command):
         if match.group() != value:
             continue
@@ -188,12 +188,9 @@ def summary_table(section: Section) -> list[str]:
                 continue
             catches_any |= "catches" in summary
             rows.append((section.file_labels.get(name), label, summary, reports_success))
-            calibrated = summary.get("calibrated_mppi")
-            if calibrated:  # the calibration experiment's MPPI on each MPQ's calibrated model: a row of its own
-                rate = calibrated["won"] / calibrated["test_episodes"]
-                calibrated = calibrated | {"pooled_success_se": (rate * (1 - rate) / calibrated["test_episodes"]) ** 0.5}
+            if "calibrated_mppi" in summary:  # the calibration experiment's MPPI on each calibrated model: its own row
                 label = f"mppi_calibrated H={label.partition(' H=')[2]}"
-                rows.append((section.file_labels.get(name), label, calibrated, reports_success))
+                rows.append((section.file_labels.get(name), label, summary["calibrated_mppi"], reports_success))
     header = (["run"] if section.file_labels else []) + ["agent", "seeds"]
     header += ["test success (± s.e.)"] if success_any else []
     header += ["mean test cost (per seed)"]

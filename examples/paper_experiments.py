@@ -458,8 +458,11 @@ def summarize(results: list[dict], args: argparse.Namespace, reports_success: bo
         print(f"  {'agent':<24} {'cost (mean, min-max)':<26} wall-clock s")
     for label, entry in summary.items():
         success, cost = np.array(entry["success"]), np.array(entry["cost"])
+        for pooled_entry in (entry, entry.get("calibrated_mppi")):
+            if pooled_entry is not None:
+                rate = pooled_entry["won"] / pooled_entry["test_episodes"]
+                pooled_entry["pooled_success_se"] = float(np.sqrt(rate * (1 - rate) / pooled_entry["test_episodes"]))
         pooled = entry["won"] / entry["test_episodes"]
-        entry["pooled_success_se"] = float(np.sqrt(pooled * (1 - pooled) / entry["test_episodes"]))
         won = f"{entry['won']}/{entry['test_episodes']} ({pooled:.2f}, {entry['pooled_success_se']:.2f})"
         if reports_success:
             print(
