@@ -125,21 +125,27 @@ def as_loops(commands: list[str]) -> list[str]:
     return lines
 
 
-NUMBER = re.compile(r"(?<![\w.])\d+(?:\.\d+)?(?![\w.])|(?<=dt)\d+(?:\.\d+)?(?![\w.])")
+NUMBER = re.compile(r"(?<![\d.])\d+(?:\.\d+)?(?![\d.])")  # also inside names: dt0.05, s20_task
 
 
-def with_variable(command: str, value: str) -> str:
-    """``command`` with every ``value`` (a number of its own, or after ``dt`` in a name) as ``$value`` for bash:
-    inside single quotes, the quotes close around it."""
-    out, start = [], 0
-    for match in NUMBER.finditer(command):
-        if match.group() != value:
-            continue
-        out.append(command[start : match.start()])
-        quoted = (command.count("'", 0, match.start()) % 2) == 1
-        out.append("'$value'" if quoted else "$value")
-        start = match.end()
-    return "".join(out) + command[start:]
+def loop_template(first: str, other: str) -> tuple[str, str, str] | None:
+    """``(template, first's value, other's value)`` when the two commands differ only in numbers, and where they
+    differ ``first`` has one value and ``other`` another: the template has ``$value`` there (``${value}`` before
+    a letter; inside single quotes, the quotes close around it)."""
+    first_parts, other_parts = NUMBER.split(first), NUMBER.split(other)
+    numbers_first, numbers_other = NUMBER.findall(first), NUMBER.findall(other)
+    if first_parts != other_parts or len(numbers_first) != len(numbers_other):
+        return None
+    differ = [i for i, (a, b) in enumerate(zip(numbers_first, numbers_other, strict=True)) if a != b]
+    if not differ or len({numbers_first[i] for i in differ}) > 1 or len({numbers_other[i] for i in differ}) > 1:
+        return None
+    out = [first_parts[0]]
+    for i, number in enumerate(numbers_first):
+        quoted = "".join(out).count("'") % 2 == 1
+        after = first_parts[i + 1]
+        variable = "${value}" if after[:1].isalnum() or after[:1] == "_" else "$value"
+        out += [f"'{variable}'" if quoted else variable, after] if i in differ else [number, after]
+    return "".join(out), numbers_first[differ[0]], numbers_other[differ[0]]
 
 
 def as_value_loops(commands: list[str]) -> list[str]:
@@ -148,20 +154,15 @@ def as_value_loops(commands: list[str]) -> list[str]:
     lines: list[str] = []
     index = 0
     while index < len(commands):
-        first, best = commands[index], (1, None, [])
-        for value in dict.fromkeys(m.group() for m in NUMBER.finditer(first)):
-            template, values = with_variable(first, value), [value]
-            for other in commands[index + 1 :]:
-                found = next((v for v in dict.fromkeys(m.group() for m in NUMBER.finditer(other))
-                              if with_variable(other, v) == template), None)  # fmt: skip
-                if found is None:
-                    break
-                values.append(found)
-            if len(values) > best[0]:
-                best = (len(values), template, values)
-        count, template, values = best
-        lines.append(f"for value in {' '.join(values)}; do {template}; done" if count > 1 else first)
-        index += count
+        first, template, values = commands[index], None, []
+        for other in commands[index + 1 :]:
+            found = loop_template(first, other)
+            if found is None or (template is not None and found[0] != template):
+                break
+            template, values = found[0], values or [found[1]]
+            values.append(found[2])
+        lines.append(f"for value in {' '.join(values)}; do {template}; done" if template else first)
+        index += max(len(values), 1)
     return lines
 
 

@@ -56,12 +56,16 @@ def test_runs_that_differ_in_one_number_read_as_one_loop_over_it_that_expands_to
     from make_results import as_value_loops
 
     base = ".venv/bin/python examples/paper_experiments.py fig3 --env MPQ/BallInCupSparse-v0 --agents mppi --seeds 0"
-    commands = [
-        f"{base} --env-kwargs '{{\"control_step\": {step}}}' --episodes 10 --out runs/study/dt{step}"
-        for step in ("0.02", "0.05")
-    ] + [f"{base} --episodes 20 --out runs/other"]  # another run: as it is
-    loop, other = as_value_loops(commands)
-    assert other == commands[2] and loop.startswith("for value in 0.02 0.05; do ")
-    expanded = subprocess.run(["bash", "-c", loop.replace("do .venv/bin/python", "do echo .venv/bin/python")],
-                              capture_output=True, text=True, check=True).stdout.splitlines()  # fmt: skip
-    assert expanded == [command.replace("'", "") for command in commands[:2]]
+    steps = [f"{base} --env-kwargs '{{\"control_step\": {step}}}' --episodes 10 --out runs/study/dt{step}"
+             for step in ("0.02", "0.05")]  # fmt: skip
+    # the 5 of --eval-every stays as it is: only where the commands differ is the loop's variable
+    substeps = [f"{base} --model-env-kwargs '{{\"model_substeps\": {n}}}' --eval-every 5 --out runs/s{n}_task"
+                for n in ("20", "10", "5")]  # fmt: skip
+    commands = steps + substeps + [f"{base} --episodes 20 --out runs/other"]  # another run: as it is
+    step_loop, substep_loop, other = as_value_loops(commands)
+    assert other == commands[-1] and step_loop.startswith("for value in 0.02 0.05; do ")
+    assert substep_loop.startswith("for value in 20 10 5; do ")
+    for loop, looped in ((step_loop, steps), (substep_loop, substeps)):
+        expanded = subprocess.run(["bash", "-c", loop.replace("do .venv/bin/python", "do echo .venv/bin/python")],
+                                  capture_output=True, text=True, check=True).stdout.splitlines()  # fmt: skip
+        assert expanded == [command.replace("'", "") for command in looped]  # the shell's words, unquoted
