@@ -145,17 +145,19 @@ sections:
       "fetch_contacts/s10_task": "10 substeps"
       "fetch_contacts/s5_task": "5 substeps"
     wall_clock: true
-  - title: "FrankaDrawerOpen: Table 2, MPQ-REAL at H = 10 against MPPI, and H = 1"
+  - title: "FrankaDrawerOpen: Table 2 at H = 10 against MPPI, and at H = 1"
     text: >-
-      MPQ-REAL at H = 10 after 100 of the paper's 200 episodes (1 seed, 50 test starts), against MPPI at H = 10 on the
-      same biased model and starts; Table 2 at H = 1 (3 seeds, caption convention). MPPI at H = 10 opens the drawer
-      more often than MPQ: this drawer is easier than the paper's for a greedy planner (the control step, below), so
-      the paper's MPQ-over-MPPI claim cannot show on it. MPQ's model is in `trained_agents/`.
-    machine: "H = 10: the 2-core AMD EPYC box with 32 MiB L3 (23 GiB), one core per run, 2026-12-21; H = 1: {amd}, 2026-12-13/14"
-    files: ["t2_franka_h10", "t2_franka_h1"]
-    file_labels: {"t2_franka_h10": "100 episodes", "t2_franka_h1": "100 episodes, caption convention"}
-    paper: {"mpq H=10": "0.53 (MPQ-REAL, 200 episodes)", "mpq H=1": "0.0 (MPQ-REAL, 200 episodes)",
-            "mpq_dr H=1": "0.0 (MPQ-DR, 200 episodes)"}
+      MPQ-REAL and MPQ-DR at H = 10 after 100 of the paper's 200 episodes (1 seed, 50 test starts), against MPPI at
+      H = 10 on the same biased model and starts; Table 2 at H = 1 (3 seeds, caption convention). MPPI at H = 10 opens
+      the drawer more often than MPQ: this drawer is easier than the paper's for a greedy planner (the control step,
+      below), so the paper's claims cannot show on it. Both MPQs reach the target opening from 47 to 49 starts, but end
+      outside its 1 cm on 16 (REAL) and 12 (DR) of them; MPPI on 4. MPQ-REAL's model is in `trained_agents/`.
+    machine: "H = 10: the 2-core AMD EPYC box with 32 MiB L3 (23 GiB), one core per run, 2026-12-21 (DR: 2026-12-22); H = 1: {amd}, 2026-12-13/14"
+    files: ["t2_franka_h10", "t2_franka_dr", "t2_franka_h1"]
+    file_labels: {"t2_franka_h10": "100 episodes", "t2_franka_dr": "100 episodes",
+                  "t2_franka_h1": "100 episodes, caption convention"}
+    paper: {"mpq H=10": "0.53 (MPQ-REAL, 200 episodes)", "mpq_dr H=10": "0.17 (MPQ-DR, 200 episodes)",
+            "mpq H=1": "0.0 (MPQ-REAL, 200 episodes)", "mpq_dr H=1": "0.0 (MPQ-DR, 200 episodes)"}
     then: {"t2_franka_h1": *caption_flags}
   - title: "FrankaDrawerOpen: the control step"
     text: >-
@@ -206,4 +208,5 @@ readme_rows:  # the README's one table: task, what, result file (or demo), row l
   - ["FetchPushBlock", "MPQ, H = 10 (success; 30 episodes)", "fig2_fetch_paper", "mpq H=10", "above MPPI at H = 64"]
   - ["", "MPPI, H = 64, biased model (success)", "fig2_fetch_paper", "mppi_long H=64", ""]
   - ["FrankaDrawerOpen", "MPQ-REAL, H = 10 (success; 100 episodes)", "t2_franka_h10", "mpq H=10", "0.53 after 200"]
+  - ["", "MPQ-DR, H = 10 (success; 100 episodes)", "t2_franka_dr", "mpq_dr H=10", "0.17 after 200"]
   - ["", "MPPI, H = 10, biased model (success)", "t2_franka_h10", "mppi H=10", "under a fifth of MPQ"]
