@@ -63,7 +63,8 @@ FLAGS = [  # paper_experiments.py's flags in the order a command gives them, and
     ("env", None), ("env_kwargs", {}), ("model_env_kwargs", {}), ("agents", None), ("horizons", None),
     ("long_horizon", 64), ("episodes", None), ("seeds", None), ("minibatches", 20), ("batch_size", 64),
     ("n_target_iters", None), ("eval_every", None), ("eval_episodes", None), ("test_episodes", None),
-    ("test_seed", 2000), ("planner_kwargs", {}), ("sac_kwargs", {}), ("out", None),
+    ("test_seed", 2000), ("planner_kwargs", {}), ("algo_kwargs", {}), ("policy_kwargs", None), ("sac_kwargs", {}),
+    ("calibration_kwargs", {}), ("out", None),
 ]  # fmt: skip
 
 

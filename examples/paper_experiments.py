@@ -175,6 +175,11 @@ class Run:
             kwargs["model_env_kwargs"] = {"dynamics": dynamics, **shared, **self.args.model_env_kwargs}
         if self.args.planner_kwargs:
             kwargs["planner_kwargs"] = self.args.planner_kwargs
+        clash = sorted(set(kwargs) & set(self.args.algo_kwargs))
+        if clash:
+            raise SystemExit(f"--algo-kwargs {clash}: give these with their own flags (--horizons, --model-env-kwargs, "
+                             "--planner-kwargs)")  # fmt: skip
+        kwargs |= self.args.algo_kwargs
         if self.args.n_target_iters is not None and self.agent in ("mpq", "mpq_dr", "mpq_cal", "softq"):
             kwargs["n_target_iters"] = self.args.n_target_iters
         return kwargs
@@ -635,6 +640,8 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--checkpoint-every", type=int, default=5)
     parser.add_argument("--planner-kwargs", type=json.loads, default={}, help="JSON dict of the planners' options (every "
                         "agent but SAC), the authors' MPPI details, e.g. '{\"noise_filter\": [0.25, 0.8, 0]}'")  # fmt: skip
+    parser.add_argument("--algo-kwargs", type=json.loads, default={}, help="JSON dict for the MPQ, MPPI and SoftQ "
+                        "constructors (not SAC): settings a task would declare, e.g. '{\"noise_cov\": 0.25}'")  # fmt: skip
     parser.add_argument("--policy-kwargs", type=json.loads, default=None, help="JSON dict for MPQ's and SoftQ's policy")
     parser.add_argument("--sac-kwargs", type=json.loads, default={}, help="JSON dict for SAC, e.g. MPQ's schedule: "
                         "'{\"train_freq\": [1, \"episode\"], \"gradient_steps\": 20, \"batch_size\": 64}'")  # fmt: skip

@@ -215,6 +215,19 @@ def test_a_stock_env_is_the_model_env_too_with_its_uncertain_parameters(paper_ex
     assert run["test_episodes"] == 1 and run["test_cost"] < 0  # minus the steps the pole stayed up
 
 
+def test_algo_kwargs_reach_the_planner_and_flags_of_their_own_are_refused_there(paper_experiments, tmp_path):
+    for out, extra in (("default", []), ("narrow", ["--algo-kwargs", '{"noise_cov": 1e-4}'])):
+        paper_experiments(
+            "fig3", *tiny_with(env="MPQ/PendulumSwingup-v0"), "--agents", "mppi", *extra, "--out", str(tmp_path / out)
+        )
+    costs = [json.loads((tmp_path / out / "runs" / "mppi_h1_seed0.json").read_text())["test_episode_costs"]
+             for out in ("default", "narrow")]  # fmt: skip
+    assert costs[0] != costs[1]  # the same seeds and starts: only Sigma differs
+    with pytest.raises(SystemExit, match=r"--algo-kwargs \['horizon'\]: give these with their own flags"):
+        paper_experiments("fig3", *TINY, "--agents", "mppi", "--algo-kwargs", '{"horizon": 3}',
+                          "--out", str(tmp_path / "clash"))  # fmt: skip
+
+
 def test_sac_kwargs_give_sac_algorithm_1s_schedule(paper_experiments, tmp_path):
     schedule = '{"train_freq": [1, "episode"], "gradient_steps": 3, "batch_size": 16}'
     paper_experiments("fig2", *tiny_with(episodes="2"), "--agents", "sac", "--sac-kwargs", schedule,
