@@ -102,15 +102,15 @@ sections:
       "bic_mppi_options/clip_samplesfalse": *clipped
       "bic_mppi_options/noise_filter": *clipped
       "bic_mppi_options/discount_control_costtrue": *clipped
-  - title: "FetchPushBlock: Fig. 2 at the paper's target budget (2 seeds of 3)"
+  - title: "FetchPushBlock: Fig. 2 at the paper's target budget"
     text: >-
       MPQ at H = 10, 30 episodes at the paper's target budget (64-state minibatches, 3 MPPI iterations per target), 8
-      minibatches per episode, the planner's model at 5 substeps (below): seed 0 took 54 min alone on a core, seed 1
-      96 min beside other runs. MPPI at H = 10 and 64 on the same biased model and on the true one; 10 test starts.
-      MPPI at H = 10 ends each test where zero actions do (`docs/results/fig2_fetch3/zero_actions.py`): the block is
-      beyond its 0.4 s. MPQ pushes it, but wins fewer starts than MPPI at H = 64; its validation success was still
-      rising at episode 30.
-    machine: "the 2-core AMD EPYC box with 32 MiB L3 (23 GiB), one core per run (`taskset`), 2026-12-18 (seed 0) and 2026-12-21 (seed 1)"
+      minibatches per episode, the planner's model at 5 substeps (below): a seed took 54 min alone on a core (seed 0)
+      and 59 min beside one other run (seed 2). MPPI at H = 10 and 64 on the same biased model and on the true one; 10
+      test starts a seed. MPPI at H = 10 ends each test where zero actions do (`docs/results/fig2_fetch3/zero_actions.py`):
+      the block is beyond its 0.4 s. MPQ pushes it (a lower cost than MPPI at H = 10 on 23 of 30 starts, higher on 1), but wins fewer
+      starts than MPPI at H = 64. Validation success rose to 0.8 and 1.0 by episode 30 on seeds 0 and 1, not on seed 2.
+    machine: "the 2-core AMD EPYC box with 32 MiB L3 (23 GiB), one core per run (`taskset`), 2026-12-18 (seed 0), 2026-12-21 (seed 1), 2026-12-22 (seed 2)"
     files: ["fig2_fetch_paper"]
     paper: {"mpq H=10": "above MPPI at H = 64 within 30 episodes"}
     wall_clock: true
