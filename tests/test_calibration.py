@@ -71,6 +71,20 @@ def test_a_mujoco_tasks_model_predicts_the_real_states_at_the_true_parameters():
     assert calibration.errors(model, heavy, windows)[1] > calibration.errors(model, heavy, windows)[0]
 
 
+def test_a_draw_below_a_physical_floor_predicts_as_the_floor_does_as_in_the_planners_draws():
+    # FrankaDrawerOpen's prior (Table 1: mean 1.1 x true, +- 10 x) reaches -0.99: a negative damping blows the
+    # simulation up, and the planner never simulates one (its draws are clipped at the floor, 0).
+    windows = real_windows("MPQ/FrankaDrawerOpen-v0", lambda t, rng: rng.uniform(-1, 1, size=7), n_steps=20, k=3,
+                           n_windows=4)  # fmt: skip
+    model = gym.make("MPQ/FrankaDrawerOpen-v0", dynamics="biased").unwrapped.make_model(seed=0)
+    assert min(low for low, _ in model.parameter_ranges().values()) < 0
+    floors = {p.name: np.array([p.floor, p.floor]) for p in model.parameters}
+    below = {name: value - np.array([0.0, 0.5]) for name, value in floors.items()}  # the floor, and 0.5 below it
+    predicted = model.predict_states(below, windows.states, windows.actions)
+    assert np.isfinite(predicted).all()
+    np.testing.assert_array_equal(predicted[1], predicted[0])
+
+
 def test_mpq_calibrates_after_each_episode_logs_it_and_keeps_it_on_load(tmp_path):
     model = MPQ(
         "MlpPolicy", "MPQ/PendulumSwingup-v0", horizon=2, n_samples=4, learning_starts=400, seed=0,
