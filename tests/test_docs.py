@@ -13,7 +13,7 @@ ROOT = Path(__file__).resolve().parents[1]
 
 def test_readme_and_results_are_short_and_generated_from_the_result_files():
     assert (ROOT / "README.md").stat().st_size <= 8 * 1024
-    assert (ROOT / "docs" / "RESULTS.md").stat().st_size <= 25 * 1024
+    assert (ROOT / "docs" / "RESULTS.md").stat().st_size <= 27 * 1024
     checked = subprocess.run(
         [sys.executable, str(ROOT / "docs" / "make_results.py"), "--check"], capture_output=True, text=True
     )

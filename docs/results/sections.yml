@@ -192,9 +192,10 @@ sections:
       MPQ without, 20 episodes, 10 test starts a seed: one episode finds m and l; MPQ costs less calibrating; MPPI on
       the calibrated model does as on the true one. BallInCupSparse, 10 episodes, 20 test starts: the ball's mass and
       inertia are found, the string's stiffness is not (it stays broad); MPPI at H = 4 fails on every model alike.
-    machine: "the 2-core AMD EPYC box with 32 MiB L3 (23 GiB), 2026-12-21, beside other runs"
-    files: ["cal_pendulum", "cal_bic10"]
-    file_labels: {"cal_pendulum": "PendulumSwingup", "cal_bic10": "BallInCupSparse"}
+      FrankaDrawerOpen, 10 episodes, 10 test starts: damping is found, frictionloss is not (it stays broad); the error on a new episode falls to 0.48 to 0.82 of the prior's; MPPI at H = 10 opens the drawer on every model alike.
+    machine: "the 2-core AMD EPYC box with 32 MiB L3 (23 GiB), 2026-12-21 (Franka: 2026-12-22), beside other runs"
+    files: ["cal_pendulum", "cal_bic10", "cal_franka10"]
+    file_labels: {"cal_pendulum": "PendulumSwingup", "cal_bic10": "BallInCupSparse", "cal_franka10": "FrankaDrawerOpen"}
     table: calibration
     figure: bic_calibration.png
 readme_rows:  # the README's one table: task, what, result file (or demo), row label, the paper's claim
