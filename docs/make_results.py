@@ -133,10 +133,10 @@ def loop_template(first: str, other: str) -> tuple[str, str, str] | None:
     """``(template, first's value, other's value)`` when the two commands differ only in numbers, and where they
     differ ``first`` has one value and ``other`` another: the template has ``$value`` there (``${value}`` before
     a letter; inside single quotes, the quotes close around it)."""
-    first_parts, other_parts = NUMBER.split(first), NUMBER.split(other)
-    numbers_first, numbers_other = NUMBER.findall(first), NUMBER.findall(other)
-    if first_parts != other_parts or len(numbers_first) != len(numbers_other):
+    first_parts = NUMBER.split(first)
+    if NUMBER.split(other) != first_parts:  # the same text between the numbers, so as many numbers
         return None
+    numbers_first, numbers_other = NUMBER.findall(first), NUMBER.findall(other)
     differ = [i for i, (a, b) in enumerate(zip(numbers_first, numbers_other, strict=True)) if a != b]
     if not differ or len({numbers_first[i] for i in differ}) > 1 or len({numbers_other[i] for i in differ}) > 1:
         return None

@@ -252,9 +252,7 @@ class MujocoModel:
         """The states (P, W, k, state_dim) that P parameter draws (``values``: (P,) per parameter) predict from W
         real states (W, state_dim) under the real actions that followed them (W, k, A). A value below its
         parameter's physical floor predicts as the floor does, as it would in a planner's draw."""
-        table = np.stack(
-            [np.maximum(np.asarray(values[p.name], dtype=np.float64), p.floor) for p in self.parameters], axis=1
-        )  # (P, n)
+        table = np.stack([p.at_floor(np.asarray(values[p.name], dtype=np.float64)) for p in self.parameters], axis=1)
         if self._calibration_pool is None:  # its own copies: the planner's keep their draws
             self._calibration_pool = ModelPool(self.model, self.parameters, max_models=512)
         n_draws, n_windows = len(table), len(states)

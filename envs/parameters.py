@@ -76,6 +76,10 @@ class Parameter:
             return self
         return dataclasses.replace(self, biased_range=scaled_range(self.true, *self.bias_sigma, convention))
 
+    def at_floor(self, values: np.ndarray) -> np.ndarray:
+        """Drawn values as the physics takes them: one below the floor is the floor."""
+        return np.maximum(values, self.floor)
+
     def row(self, model: mujoco.MjModel) -> int | np.ndarray:
         """The field's row (an int) or rows (an array: several names, or a joint with several degrees of freedom)."""
         kind, names = self.element
@@ -314,7 +318,7 @@ def sample_parameters(
         if dynamics == "true":
             values[p.name] = np.full(n, p.true)
         elif dynamics == "biased":
-            values[p.name] = np.maximum(rng.uniform(*p.biased_range, size=n), p.floor)
+            values[p.name] = p.at_floor(rng.uniform(*p.biased_range, size=n))
         else:
             values[p.name] = np.full(n, dynamics[p.name])
     return values
