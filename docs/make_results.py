@@ -16,6 +16,7 @@ import re
 import sys
 from dataclasses import dataclass, field
 from pathlib import Path
+from statistics import median
 
 import yaml
 
@@ -267,6 +268,18 @@ def demo_table(section: Section) -> list[str]:
     ratios = ", ".join(f"{r['summary']['mpq_over_reference']:.2f}" for r in results)
     long_horizon = results[0]["args"]["long_horizon"]
     lines += ["", f"MPQ's cost (the first row) over MPPI's at H = {long_horizon} on the true dynamics: {ratios}."]
+    reference = f"MPPI H={long_horizon} (true dynamics)"
+    discounted = ", ".join(f"{d[agents[0]] / d[reference]:.2f}" for d in (r["summary"]["discounted_mean"] for r in results))
+    lines[-1] = lines[-1][:-1] + f"; discounted as the planners discount it: {discounted}."
+    if section.files:  # a study: where MPQ's excess comes from
+        summaries = [r["summary"] for r in results]
+        extra = " and ".join(str(s["mpq_episodes_above_reference_by_50"]) for s in summaries)
+        gaps = " and ".join(f"{median(s['extra_swing_discounted_gap_from_parting_step']):.0%}" for s in summaries)
+        lines[-1] += (
+            f" The excess is extra swings: {extra} of {len(results[0]['episode_costs'][agents[0]])} MPQ episodes cost"
+            f" over 50 more than that MPPI's from the same start, yet a median of only {gaps} more, discounted from"
+            " the step where the two trajectories part."
+        )
     if len(results) == 1:  # one machine's seconds
         train_s = [s for name, s in results[0]["wall_s"].items() if name.startswith("MPQ train")]
         lines[-1] += f" Training took {min(train_s):.0f} to {max(train_s):.0f} s per seed."

@@ -25,7 +25,10 @@ sections:
     text: >-
       The demo at 1 MPPI iteration per step (the paper's, the default) and at 2, on its seeds and on seeds and starts
       never used to choose. 2 does better held out, worse on the demo's seeds (a seed fails to swing up from 2
-      starts): the default stays 1.
+      starts): the default stays 1. Held out, MPQ misses the aim of 1.10 times MPPI-H32-true's cost, but not in the
+      cost discounted at the paper's gamma = 0.9 that both planners minimize: at 0.05 s a step a swing two seconds
+      later weighs 0.9^40 = 0.015 of one now, so a Q-function trained on that objective has almost no reason to
+      avoid it.
     machine: "the Xeon box (500-502) and the EPYC box with 32 MiB L3 (0-2), 2 cores, one per run, 2026-12-18"
     commands:
       - ".venv/bin/python examples/pendulum_demo.py --timesteps 4000 --seeds 0 1 2 --config '{}' '{\"n_iters\": 2}' --eval-episodes 10 --out runs/pendulum_niters"
