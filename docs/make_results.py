@@ -58,6 +58,7 @@ class Section:
     file_labels: dict[str, str] = field(default_factory=dict)  # a first column telling the files' rows apart
     wall_clock: bool = False  # a column of each run's seconds (the same machine and load only)
     leave_out: list[str] = field(default_factory=list)  # row labels (``"mppi H=1"``) the table does not show
+    reached: bool = False  # a column: test episodes successful at some step, and those of them not at the end
 
 
 FLAGS = [  # paper_experiments.py's flags in the order a command gives them, and their defaults (None: always given)
@@ -178,19 +179,35 @@ def mean(values: list[float]) -> float:
     return sum(values) / len(values)
 
 
+def reached_and_lost(name: str) -> dict[str, list[int]]:
+    """Per row label of a result file: its test episodes successful at some step and, of those, the ones that end
+    unsuccessful (tasks judged at the last step, as FrankaDrawerOpen); runs too old to keep both are left out."""
+    counts: dict[str, list[int]] = {}
+    for path in sorted((RESULTS / name / "runs").glob("*.json")):
+        run = json.loads(path.read_text())
+        if "test_first_success_steps" not in run or "test_episode_successes" not in run:
+            continue
+        reached = [step >= 0 for step in run["test_first_success_steps"]]
+        entry = counts.setdefault(f"{run['agent']} H={run['horizon']}", [0, 0])
+        entry[0] += sum(reached)
+        entry[1] += sum(r and not won for r, won in zip(reached, run["test_episode_successes"], strict=True))
+    return counts
+
+
 def summary_table(section: Section) -> list[str]:
     """Test results per agent: success over all test episodes of all seeds (with its standard error), mean cost,
     and for BallInCupSparse the swing-up metrics."""
     rows, catches_any, success_any = [], False, False
     for name in section.files:
         results = json.loads((RESULTS / name / "results.json").read_text())
+        reached = reached_and_lost(name) if section.reached else {}
         reports_success = results.get("reports_success", True)  # files older than the flag: tasks with success
         success_any |= reports_success
         for label, summary in results["summary"].items():
             if label in section.leave_out:
                 continue
             catches_any |= "catches" in summary
-            rows.append((section.file_labels.get(name), label, summary, reports_success))
+            rows.append((section.file_labels.get(name), label, summary | {"reached": reached.get(label)}, reports_success))
             if "calibrated_mppi" in summary:  # the calibration experiment's MPPI on each calibrated model: its own row
                 label = f"mppi_calibrated H={label.partition(' H=')[2]}"
                 rows.append((section.file_labels.get(name), label, summary["calibrated_mppi"], reports_success))
@@ -198,6 +215,7 @@ def summary_table(section: Section) -> list[str]:
     header += ["test success (± s.e.)"] if success_any else []
     header += ["mean test cost (per seed)"]
     header += ["wins first caught after 0.5 s", "success from below the rim"] if catches_any else []
+    header += ["successful at some step (not at the end)"] if section.reached else []
     header += ["the paper"] if section.paper else []
     header += ["seconds per seed"] if section.wall_clock else []
     lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
@@ -219,6 +237,8 @@ def summary_table(section: Section) -> list[str]:
                 if catches
                 else ["-", "-"]
             )
+        if section.reached:
+            cells.append(f"{summary['reached'][0]} ({summary['reached'][1]})" if summary.get("reached") else "-")
         if section.paper:
             cells.append(section.paper.get(label, ""))
         if section.wall_clock:

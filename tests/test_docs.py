@@ -1,4 +1,4 @@
-"""The docs users read: README at most 8 KB and RESULTS.md at most 25 KB, both what the committed result files give
+"""The docs users read: README at most 8 KB and RESULTS.md at most 27 KB, both what the committed result files give
 (docs/make_results.py), and the README's first example runs as written."""
 
 from __future__ import annotations
@@ -69,3 +69,18 @@ def test_runs_that_differ_in_one_number_read_as_one_loop_over_it_that_expands_to
         expanded = subprocess.run(["bash", "-c", loop.replace("do .venv/bin/python", "do echo .venv/bin/python")],
                                   capture_output=True, text=True, check=True).stdout.splitlines()  # fmt: skip
         assert expanded == [command.replace("'", "") for command in looped]  # the shell's words, unquoted
+
+
+def test_a_task_judged_at_its_last_step_counts_the_episodes_that_reached_success_and_lost_it(tmp_path, monkeypatch):
+    sys.path.insert(0, str(ROOT / "docs"))
+    import make_results
+
+    runs = tmp_path / "study" / "runs"
+    runs.mkdir(parents=True)
+    for seed, (first, won) in enumerate([([12, -1, 30], [True, False, False]), ([5, 40, -1], [False, True, False])]):
+        run = {"agent": "mpq", "horizon": 10, "test_first_success_steps": first, "test_episode_successes": won}
+        (runs / f"mpq_h10_seed{seed}.json").write_text(make_results.json.dumps(run))
+    (runs / "mpq_h1_seed0.json").write_text('{"agent": "mpq", "horizon": 1, "test_episode_successes": [true]}')
+    monkeypatch.setattr(make_results, "RESULTS", tmp_path)
+    # seed 0: 2 reached, 1 of them lost; seed 1: 2 reached, 1 lost. A run without first-success steps: no entry.
+    assert make_results.reached_and_lost("study") == {"mpq H=10": [4, 2]}

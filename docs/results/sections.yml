@@ -153,8 +153,8 @@ sections:
       MPQ-REAL and MPQ-DR at H = 10 after 100 of the paper's 200 episodes (1 seed, 50 test starts), against MPPI at
       H = 10 on the same biased model and starts; Table 2 at H = 1 (3 seeds, caption convention). MPPI at H = 10 opens
       the drawer more often than MPQ: this drawer is easier than the paper's for a greedy planner (the control step,
-      below), so the paper's claims cannot show on it. Both MPQs reach the target opening from 47 to 49 starts, but end
-      outside its 1 cm on 16 (REAL) and 12 (DR) of them; MPPI on 4. MPQ-REAL's model is in `trained_agents/`.
+      below), so the paper's claims cannot show on it. Success is judged at the last step: MPQ reaches the target
+      opening as often as MPPI does, but ends outside its 1 cm more often. MPQ-REAL's model is in `trained_agents/`.
     machine: "H = 10: the 2-core AMD EPYC box with 32 MiB L3 (23 GiB), one core per run, 2026-12-21 (DR: 2026-12-22); H = 1: {amd}, 2026-12-13/14"
     files: ["t2_franka_h10", "t2_franka_dr", "t2_franka_h1"]
     file_labels: {"t2_franka_h10": "100 episodes", "t2_franka_dr": "100 episodes",
@@ -162,6 +162,7 @@ sections:
     paper: {"mpq H=10": "0.53 (MPQ-REAL, 200 episodes)", "mpq_dr H=10": "0.17 (MPQ-DR, 200 episodes)",
             "mpq H=1": "0.0 (MPQ-REAL, 200 episodes)", "mpq_dr H=1": "0.0 (MPQ-DR, 200 episodes)"}
     then: {"t2_franka_h1": *caption_flags}
+    reached: true
   - title: "FrankaDrawerOpen: the control step"
     text: >-
       MPPI at H = 10 on the biased model, 4 s episodes, 10 validation starts, at the default 0.04 s a step and at 0.02
