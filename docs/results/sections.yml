@@ -150,14 +150,18 @@ sections:
     wall_clock: true
   - title: "FrankaDrawerOpen: Table 2 at H = 10 against MPPI, and at H = 1"
     text: >-
-      MPQ-REAL and MPQ-DR at H = 10 after 100 of the paper's 200 episodes (1 seed, 50 test starts), against MPPI at
-      H = 10 on the same biased model and starts; Table 2 at H = 1 (3 seeds, caption convention). MPPI at H = 10 opens
-      the drawer more often than MPQ: this drawer is easier than the paper's for a greedy planner (the control step,
-      below), so the paper's claims cannot show on it. Success is judged at the last step: MPQ reaches the target
-      opening as often as MPPI does, but ends outside its 1 cm more often. MPQ-REAL's model is in `trained_agents/`.
-    machine: "H = 10: the 2-core AMD EPYC box with 32 MiB L3 (23 GiB), one core per run, 2026-12-21 (DR: 2026-12-22); H = 1: {amd}, 2026-12-13/14"
-    files: ["t2_franka_h10", "t2_franka_dr", "t2_franka_h1"]
-    file_labels: {"t2_franka_h10": "100 episodes", "t2_franka_dr": "100 episodes",
+      MPQ-REAL and MPQ-DR at H = 10 after the paper's 200 episodes (1 seed, 50 test starts), against MPPI at H = 10 on
+      the same biased model and starts; Table 2 at H = 1 (3 seeds, caption convention, 100 episodes). MPQ-DR is
+      below MPQ-REAL, as in the paper (on one seed, within 2 s.e.), but MPPI at H = 10 does not fail here: this
+      drawer is easier than the paper's for a greedy planner (the control step, below), so the paper's claim over
+      MPPI cannot show on it. Success is judged at the last step, and every agent reaches the target opening nearly
+      always. Replayed with fresh planner noise, MPQ-REAL wins the 5 starts it lost: after reaching the target it
+      keeps moving the drawer about it by a centimetre or two where MPPI mostly holds it still
+      ([drawer_traces.log](results/t2_franka200/drawer_traces.log)), so ending inside is partly chance. MPQ-REAL's
+      model is in `trained_agents/`.
+    machine: "H = 10: the 2-core AMD EPYC box with 32 MiB L3 (23 GiB), one core per run, 2026-12-22 (MPPI: 2026-12-21); H = 1: {amd}, 2026-12-13/14"
+    files: ["t2_franka200", "franka_mppi_h10", "t2_franka_h1"]
+    file_labels: {"t2_franka200": "200 episodes", "franka_mppi_h10": "no learning",
                   "t2_franka_h1": "100 episodes, caption convention"}
     paper: {"mpq H=10": "0.53 (MPQ-REAL, 200 episodes)", "mpq_dr H=10": "0.17 (MPQ-DR, 200 episodes)",
             "mpq H=1": "0.0 (MPQ-REAL, 200 episodes)", "mpq_dr H=1": "0.0 (MPQ-DR, 200 episodes)"}
@@ -212,6 +216,6 @@ readme_rows:  # the README's one table: task, what, result file (or demo), row l
   - ["", "MPPI, H = 4, biased model (success)", "t2_bic_mppi", "mppi H=4", ""]
   - ["FetchPushBlock", "MPQ, H = 10 (success; 30 episodes)", "fig2_fetch_paper", "mpq H=10", "above MPPI at H = 64"]
   - ["", "MPPI, H = 64, biased model (success)", "fig2_fetch_paper", "mppi_long H=64", ""]
-  - ["FrankaDrawerOpen", "MPQ-REAL, H = 10 (success; 100 episodes)", "t2_franka_h10", "mpq H=10", "0.53 after 200"]
-  - ["", "MPQ-DR, H = 10 (success; 100 episodes)", "t2_franka_dr", "mpq_dr H=10", "0.17 after 200"]
-  - ["", "MPPI, H = 10, biased model (success)", "t2_franka_h10", "mppi H=10", "under a fifth of MPQ"]
+  - ["FrankaDrawerOpen", "MPQ-REAL, H = 10 (success; 200 episodes)", "t2_franka200", "mpq H=10", "0.53"]
+  - ["", "MPQ-DR, H = 10 (success; 200 episodes)", "t2_franka200", "mpq_dr H=10", "0.17"]
+  - ["", "MPPI, H = 10, biased model (success)", "franka_mppi_h10", "mppi H=10", "under a fifth of MPQ"]

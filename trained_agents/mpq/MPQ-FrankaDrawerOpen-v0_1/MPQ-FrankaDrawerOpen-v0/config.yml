@@ -11,7 +11,7 @@ model_env_kwargs:
 n_iters: 1
 n_samples: 36
 n_target_iters: 1
-n_timesteps: 10000
+n_timesteps: 20000
 noise_cov: 4.0
 noise_smoothing: 0.0
 planner_kwargs: {}
