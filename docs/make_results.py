@@ -287,10 +287,10 @@ def demo_table(section: Section) -> list[str]:
         lines.append(f"| {agent} | " + " | ".join(cells) + " |")
     ratios = ", ".join(f"{r['summary']['mpq_over_reference']:.2f}" for r in results)
     long_horizon = results[0]["args"]["long_horizon"]
-    lines += ["", f"MPQ's cost (the first row) over MPPI's at H = {long_horizon} on the true dynamics: {ratios}."]
     reference = f"MPPI H={long_horizon} (true dynamics)"
     discounted = ", ".join(f"{d[agents[0]] / d[reference]:.2f}" for d in (r["summary"]["discounted_mean"] for r in results))
-    lines[-1] = lines[-1][:-1] + f"; discounted as the planners discount it: {discounted}."
+    lines += ["", f"MPQ's cost (the first row) over MPPI's at H = {long_horizon} on the true dynamics: {ratios};"
+                  f" discounted as the planners discount it: {discounted}."]  # fmt: skip
     if section.files:  # a study: where MPQ's excess comes from
         summaries = [r["summary"] for r in results]
         extra = " and ".join(str(s["mpq_episodes_above_reference_by_50"]) for s in summaries)
