@@ -154,7 +154,7 @@ sections:
       the same biased model and starts; Table 2 at H = 1 (3 seeds, caption convention, 100 episodes). MPQ-DR is
       below MPQ-REAL, as in the paper (on one seed, within 2 s.e.), but MPPI at H = 10 does not fail here: this
       drawer is easier than the paper's for a greedy planner (the control step, below), so the paper's claim over
-      MPPI cannot show on it. Success is judged at the last step, and every agent reaches the target opening nearly
+      MPPI cannot show on it. Success is judged at the last step, and every agent at H = 10 reaches the target opening nearly
       always. Replayed with fresh planner noise, MPQ-REAL wins the 5 starts it lost: after reaching the target it
       keeps moving the drawer about it by a centimetre or two where MPPI mostly holds it still
       ([drawer_traces.log](results/t2_franka200/drawer_traces.log)), so ending inside is partly chance. MPQ-REAL's
