@@ -207,10 +207,10 @@ def summary_table(section: Section) -> list[str]:
             if label in section.leave_out:
                 continue
             catches_any |= "catches" in summary
-            rows.append((section.file_labels.get(name), label, summary | {"reached": reached.get(label)}, reports_success))
+            rows.append((section.file_labels.get(name), label, summary, reports_success, reached.get(label)))
             if "calibrated_mppi" in summary:  # the calibration experiment's MPPI on each calibrated model: its own row
                 label = f"mppi_calibrated H={label.partition(' H=')[2]}"
-                rows.append((section.file_labels.get(name), label, summary["calibrated_mppi"], reports_success))
+                rows.append((section.file_labels.get(name), label, summary["calibrated_mppi"], reports_success, None))
     header = (["run"] if section.file_labels else []) + ["agent", "seeds"]
     header += ["test success (± s.e.)"] if success_any else []
     header += ["mean test cost (per seed)"]
@@ -219,7 +219,7 @@ def summary_table(section: Section) -> list[str]:
     header += ["the paper"] if section.paper else []
     header += ["seconds per seed"] if section.wall_clock else []
     lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
-    for file_label, label, summary, reports_success in rows:
+    for file_label, label, summary, reports_success, reached_lost in rows:
         costs = summary["cost"]
         cells = ([file_label or ""] if section.file_labels else []) + [row_name(label), str(len(costs))]
         if success_any:
@@ -238,7 +238,7 @@ def summary_table(section: Section) -> list[str]:
                 else ["-", "-"]
             )
         if section.reached:
-            cells.append(f"{summary['reached'][0]} ({summary['reached'][1]})" if summary.get("reached") else "-")
+            cells.append(f"{reached_lost[0]} ({reached_lost[1]})" if reached_lost else "-")
         if section.paper:
             cells.append(section.paper.get(label, ""))
         if section.wall_clock:

@@ -13,24 +13,36 @@ import numpy as np
 
 import mpq_envs  # noqa: F401
 from sb3_mpq import MPPI, MPQ
+from sb3_mpq.evaluation import evaluate_records
+
+
+class DrawerOpening(gym.Wrapper):
+    """Records the drawer's opening after every step of the episode."""
+
+    def __init__(self, env: gym.Env):
+        super().__init__(env)
+        self.drawer, self.opening = env.unwrapped.model.joint("drawer").qposadr[0], []
+
+    def reset(self, **kwargs):
+        self.opening = []
+        return super().reset(**kwargs)
+
+    def step(self, action):
+        result = super().step(action)
+        self.opening.append(self.unwrapped.data.qpos[self.drawer])
+        return result
+
 
 run_json, model_zip = sys.argv[1], sys.argv[2]
 run = json.load(open(run_json))
 steps_and_wins = zip(run["test_first_success_steps"], run["test_episode_successes"], strict=True)
 lost = [i for i, (first, won) in enumerate(steps_and_wins) if first >= 0 and not won]
 print("lost starts", lost)
-env = gym.make("MPQ/FrankaDrawerOpen-v0")
-drawer = env.unwrapped.model.joint("drawer").qposadr[0]
+env = DrawerOpening(gym.make("MPQ/FrankaDrawerOpen-v0"))
 agents = {"mpq": MPQ.load(model_zip, env=env), "mppi": MPPI("MlpPolicy", env, horizon=10, seed=0)}
 for i in lost[:6]:
     for name, agent in agents.items():
-        obs, _ = env.reset(seed=2000 + i)  # the test starts: seeds 2000 and up
-        state, start, done, opening = None, np.array([True]), False, []
-        while not done:
-            action, state = agent.predict(obs, state=state, episode_start=start)
-            obs, _, terminated, truncated, info = env.step(action)
-            opening.append(env.unwrapped.data.qpos[drawer])
-            start, done = np.array([False]), terminated or truncated
-        o = np.array(opening)
-        print(f"start {2000 + i} {name:5s} success {info['is_success']}  opening every 10 steps (target 0.15):",
+        won = evaluate_records(agent, env, [2000 + i]).successes[0]  # the test starts: seeds 2000 and up
+        o = np.array(env.opening)
+        print(f"start {2000 + i} {name:5s} success {won}  opening every 10 steps (target 0.15):",
               " ".join(f"{x:.3f}" for x in o[9::10]), f" max {o.max():.3f} final {o[-1]:.3f}", flush=True)  # fmt: skip
