@@ -556,57 +556,71 @@ def plot_training_success(ax, results: list[dict], agent: str, horizon: str, win
     ax.plot(episodes, np.mean(trailing, axis=0), ls=":", color=color, label=f"{label}, last {window} training episodes")
 
 
+def plot_curves(panels: dict[int, Any], results: list[dict], summary: dict, eval_every: int) -> None:
+    """Evaluation success (panel 1) and cost (panel 2) against training episodes: one color per summary label, the
+    mean over seeds with their min-max; a dashed line at its test result for an agent that does not train."""
+    measured = {1: "success", 2: "cost"}
+    for index, label in enumerate(summary):
+        agent, horizon = label.split(" H=")
+        color = f"C{index}"  # one color per agent, in every panel
+        curves = [np.array(r["curve"]) for r in results if r["agent"] == agent and str(r["horizon"]) == horizon]
+        curves = [c for c in curves if len(c)]
+        if curves:
+            n = min(len(c) for c in curves)
+            stacked = np.stack([c[:n] for c in curves])  # (seeds, points, 4)
+            for column, ax in panels.items():
+                mean = stacked[:, :, column].mean(0)
+                ax.plot(stacked[0, :, 0], mean, marker="o", label=label, color=color)
+                low, high = stacked[:, :, column].min(0), stacked[:, :, column].max(0)
+                ax.fill_between(stacked[0, :, 0], low, high, alpha=0.2, color=color)
+            if 1 in panels:
+                plot_training_success(panels[1], results, agent, horizon, eval_every, label, color)
+        else:  # MPPI: no training, its test result as a line
+            for column, ax in panels.items():
+                ax.axhline(np.mean(summary[label][measured[column]]), ls="--", label=label, color=color)
+    for ax in panels.values():
+        ax.set_xlabel("training episodes")
+    next(iter(panels.values())).legend(fontsize=7)
+
+
 def plot(results: list[dict], summary: dict, args: argparse.Namespace, reports_success: bool = True) -> Path:
-    """Fig. 3: test success (test cost where the env reports no success) against H; otherwise evaluation success and
-    cost against training episodes (the cost panel alone where the env reports no success)."""
+    """Fig. 3: the paper's evaluation curves, one per H, beside test success (test cost where the env reports no
+    success) against H; otherwise evaluation success and cost against training episodes (the cost panel alone where
+    the env reports no success)."""
     path = args.out / f"{args.experiment}.png"
+    column = 1 if reports_success else 2
+    measure = "success rate" if reports_success else "mean episode cost"
     if args.experiment == "fig3":
-        fig, ax = plt.subplots(figsize=(6, 4))
-        horizons = sorted(args.horizons)
-        measure = "test_success" if reports_success else "test_cost"
+        fig, (ax_curves, ax) = plt.subplots(1, 2, figsize=(11, 4))
+        plot_curves({column: ax_curves}, results, summary, args.eval_every)
+        ax_curves.set_ylabel(f"{measure}, {args.eval_episodes} fixed starts (dotted: training; dashed: test)")
+        horizons = sorted({r["horizon"] for r in results})  # those run: --gather may find some of --horizons only
+        test_measure = "test_success" if reports_success else "test_cost"
         for agent in dict.fromkeys(r["agent"] for r in results):  # the agents run, in their order
-            per_horizon = [[r[measure] for r in results if r["agent"] == agent and r["horizon"] == h] for h in horizons]
-            means = np.array([np.mean(s) for s in per_horizon])
-            spread = np.array([means - [min(s) for s in per_horizon], [max(s) for s in per_horizon] - means])
-            ax.errorbar(horizons, means, yerr=spread, marker="o", capsize=3, label=agent.upper())
+            per_horizon: dict[int, list[float]] = {}
+            for r in results:
+                if r["agent"] == agent:
+                    per_horizon.setdefault(r["horizon"], []).append(r[test_measure])
+            per_horizon = dict(sorted(per_horizon.items()))
+            means = np.array([np.mean(values) for values in per_horizon.values()])
+            spread = np.array([means - [min(v) for v in per_horizon.values()], [max(v) for v in per_horizon.values()] - means])
+            ax.errorbar(list(per_horizon), means, yerr=spread, marker="o", capsize=3, label=agent.upper())
         ax.set_xscale("log", base=2)
         ax.set_xticks(horizons, [str(h) for h in horizons])
         ax.set_xlabel("horizon H")
         ax.set_ylabel(f"test {'success' if reports_success else 'mean episode cost'}, {args.test_episodes} episodes")
         ax.legend()
     else:
-        # Panels by the curve column they show: 1 success (where the env reports it: else a line at zero), 2 cost.
+        # Panels by the curve column they show: 1 success (where the env reports it), 2 cost.
         if reports_success:
             fig, (ax_success, ax_cost) = plt.subplots(1, 2, figsize=(11, 4))
             panels = {1: ax_success, 2: ax_cost}
+            ax_success.set_ylabel(f"success rate, {args.eval_episodes} fixed starts (dotted: training episodes)")
         else:
             fig, ax_cost = plt.subplots(figsize=(6.5, 4))
             panels = {2: ax_cost}
-        measured = {1: "success", 2: "cost"}
-        for index, label in enumerate(summary):
-            agent, horizon = label.split(" H=")
-            color = f"C{index}"  # one color per agent, in every panel
-            curves = [np.array(r["curve"]) for r in results if r["agent"] == agent and str(r["horizon"]) == horizon]
-            curves = [c for c in curves if len(c)]
-            if curves:
-                n = min(len(c) for c in curves)
-                stacked = np.stack([c[:n] for c in curves])  # (seeds, points, 4)
-                for column, ax in panels.items():
-                    mean = stacked[:, :, column].mean(0)
-                    ax.plot(stacked[0, :, 0], mean, marker="o", label=label, color=color)
-                    low, high = stacked[:, :, column].min(0), stacked[:, :, column].max(0)
-                    ax.fill_between(stacked[0, :, 0], low, high, alpha=0.2, color=color)
-                if 1 in panels:
-                    plot_training_success(panels[1], results, agent, horizon, args.eval_every, label, color)
-            else:  # MPPI: no training, its test result as a line
-                for column, ax in panels.items():
-                    ax.axhline(np.mean(summary[label][measured[column]]), ls="--", label=label, color=color)
+        plot_curves(panels, results, summary, args.eval_every)
         ax_cost.set_ylabel(f"mean episode cost, {args.eval_episodes} fixed starts (dashed: test)")
-        if 1 in panels:
-            panels[1].set_ylabel(f"success rate, {args.eval_episodes} fixed starts (dotted: training episodes)")
-        for ax in panels.values():
-            ax.set_xlabel("training episodes")
-        next(iter(panels.values())).legend(fontsize=7)
     env = args.env + (f" {args.env_kwargs}" if args.env_kwargs else "")
     fig.suptitle(f"{args.experiment}: {env}, biased model, seeds {args.seeds} (mean, min-max)", fontsize=10)
     fig.tight_layout()
