@@ -150,16 +150,18 @@ sections:
     wall_clock: true
   - title: "FrankaDrawerOpen: Table 2 at H = 10 against MPPI, and at H = 1"
     text: >-
-      MPQ-REAL and MPQ-DR at H = 10 after the paper's 200 episodes (1 seed, 50 test starts), against MPPI at H = 10 on
-      the same biased model and starts; Table 2 at H = 1 (3 seeds, caption convention, 100 episodes). MPQ-DR is
-      below MPQ-REAL, as in the paper (on one seed, within 2 s.e.), but MPPI at H = 10 does not fail here: this
-      drawer is easier than the paper's for a greedy planner (the control step, below), so the paper's claim over
-      MPPI cannot show on it. Success is judged at the last step, and every agent at H = 10 reaches the target opening nearly
-      always. Replayed with fresh planner noise, MPQ-REAL wins the 5 starts it lost: after reaching the target it
-      keeps moving the drawer about it by a centimetre or two where MPPI mostly holds it still
-      ([drawer_traces.log](results/t2_franka200/drawer_traces.log)), so ending inside is partly chance. MPQ-REAL's
-      model is in `trained_agents/`.
-    machine: "H = 10: the 2-core AMD EPYC box with 32 MiB L3 (23 GiB), one core per run, 2026-12-22 (MPPI: 2026-12-21); H = 1: {amd}, 2026-12-13/14"
+      MPQ-REAL and MPQ-DR at H = 10 after the paper's 200 episodes (2 seeds, 50 test starts each), against MPPI at
+      H = 10 on the same biased model and starts (3 seeds); Table 2 at H = 1 (3 seeds, caption convention, 100
+      episodes). MPQ-DR is below MPQ-REAL, as in the paper, but within 1 s.e. (above it on seed 1), and MPPI at H =
+      10 does not fail here: it wins more starts than MPQ. This drawer is easier than the paper's for a greedy
+      planner (the control step, below), so the paper's claim over MPPI cannot show on it. Success is judged at the
+      last step: every agent at H = 10 reaches the target opening nearly always, and MPQ loses more of those starts
+      by the end. Replayed with fresh planner noise, MPQ-REAL wins the 5 starts seed 0 lost: after reaching the
+      target it moves the drawer about it by a centimetre or two where MPPI mostly holds it still
+      ([drawer_traces.log](results/t2_franka200/drawer_traces.log)). Its Q there is not flat but off the cost then
+      paid by about what a centimetre is worth ([q_near_target.log](results/t2_franka200/q_near_target.log)).
+      MPQ-REAL's model (seed 0) is in `trained_agents/`.
+    machine: "H = 10: 2-core AMD EPYC boxes with 32 MiB L3 (23 GiB), one core per run, 2026-12-22 (MPPI seed 0: 2026-12-21); H = 1: {amd}, 2026-12-13/14"
     files: ["t2_franka200", "franka_mppi_h10", "t2_franka_h1"]
     file_labels: {"t2_franka200": "200 episodes", "franka_mppi_h10": "no learning",
                   "t2_franka_h1": "100 episodes, caption convention"}
