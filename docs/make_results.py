@@ -312,10 +312,10 @@ BENCH_SHOWN_ELSEWHERE = re.compile(r"--(env|samples|horizon|states|dynamics|repe
 
 
 def bench_table(section: Section) -> list[str]:
-    """The planner's rate against raw ``mujoco.rollout`` per benchmark line of ``make bench``: the env and its
-    dynamics, E start states x N samples x H steps per call, and the benchmark's other flags."""
-    lines = ["| model, start states x samples x H | threads | physics limit (steps/s) | planner (steps/s) | share |"]
-    lines.append("|---|---|---|---|---|")
+    """The planner's rate against raw ``mujoco.rollout`` per benchmark case of ``make bench`` (the env and its
+    dynamics, E start states x N samples x H steps per call, and the benchmark's other flags), a row each with its
+    thread counts side by side."""
+    rows: dict[str, list[tuple[str, str, str, str]]] = {}
     flags, title = "", ""
     for line in (RESULTS / "bench_epyc32" / "bench_table.log").read_text().splitlines():
         if line.startswith("### "):
@@ -326,8 +326,15 @@ def bench_table(section: Section) -> list[str]:
             title = f"{env} ({dynamics}), {states} x {samples} x H {horizon}" + (f", {flags}" if flags else "")
         match = BENCH_LINE.match(line)
         if match:
-            threads, limit, planner, share = match.groups()
-            lines.append(f"| {title} | {threads} | {limit} | {planner} | {share} % |")
+            rows.setdefault(title, []).append(match.groups())
+    thread_counts = {tuple(run[0] for run in runs) for runs in rows.values()}
+    assert len(thread_counts) == 1, f"bench cases ran at different thread counts: {thread_counts}"
+    threads = " / ".join(thread_counts.pop())
+    lines = [f"| model, start states x samples x H | physics limit (steps/s), {threads} threads | planner (steps/s) "
+             "| share |", "|---|---|---|---|"]  # fmt: skip
+    for title, runs in rows.items():
+        _, limits, planners, shares = (" / ".join(column) for column in zip(*runs, strict=True))
+        lines.append(f"| {title} | {limits} | {planners} | {shares} % |")
     return lines
 
 

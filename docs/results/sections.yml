@@ -51,21 +51,15 @@ sections:
       final model on 100 held-out starts per seed; MPPI at the same H on the same biased model. Half of MPQ's wins are
       swing-up catches; MPPI swings none up. MPQ-DR (parameters redrawn every step) learns the swing-up too, 0.06
       below MPQ-REAL (2.98 standard errors, short of our 3), losing more starts below the rim. MPQ at H = 1 nudges
-      falling balls in (above our 0.15 aim) and swings almost none up.
+      falling balls in (above our 0.15 aim) and swings almost none up. In the figure (40 validation starts, seeds
+      1000-1039, every 25 episodes; bands: lowest and highest seed) MPQ has learned by episode 100 and keeps it to 350
+      on every seed: no collapse.
     machine: "the 2-core Intel Xeon box and, for MPQ-DR seed 2, the 2-core EPYC box with 32 MiB L3; one core per run; 2026-12-18"
     files: ["t2_bic", "t2_bic_h1", "t2_bic_mppi"]
     file_labels: {"t2_bic": "trained 350 episodes", "t2_bic_h1": "trained 350 episodes", "t2_bic_mppi": "nothing learned"}
     paper: {"mpq H=4": "0.85 (MPQ-REAL, 350 episodes)", "mpq_dr H=4": "0.41 (MPQ-DR, 350 episodes)",
             "mpq H=1": "0.09 (MPQ-REAL, 350 episodes)"}
     figure: ballincup_t2.png
-  - title: "BallInCupSparse: the validation curves of those runs"
-    text: >-
-      Success on the 40 validation starts (seeds 1000-1039), every 50 episodes: learned by episode 100, kept to 350
-      on every seed, no collapse.
-    machine: "those of the runs above"
-    commands: ["# the runs above"]
-    files: ["t2_bic"]
-    table: curves
   - title: "BallInCupSparse: the control step"
     text: >-
       One seed, 100 episodes each, on the 40 validation starts (`--test-seed 1000`). At 0.02 s a step (the old
