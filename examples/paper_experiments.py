@@ -556,13 +556,17 @@ def plot_training_success(ax, results: list[dict], agent: str, horizon: str, win
     ax.plot(episodes, np.mean(trailing, axis=0), ls=":", color=color, label=f"{label}, last {window} training episodes")
 
 
-def plot_curves(panels: dict[int, Any], results: list[dict], summary: dict, eval_every: int) -> None:
-    """Evaluation success (panel 1) and cost (panel 2) against training episodes: one color per summary label, the
-    mean over seeds with their min-max; a dashed line at its test result for an agent that does not train."""
+def plot_curves(
+    panels: dict[int, Any], results: list[dict], summary: dict, eval_every: int, color_by_horizon: bool = False
+) -> None:
+    """Evaluation success (panel 1) and cost (panel 2) against training episodes: one color per summary label (per H
+    with ``color_by_horizon``, which also leaves out the training episodes' success), the mean over seeds with their
+    min-max; a dashed line at its test result for an agent that does not train."""
     measured = {1: "success", 2: "cost"}
+    horizons = list(dict.fromkeys(label.split(" H=")[1] for label in summary))
     for index, label in enumerate(summary):
         agent, horizon = label.split(" H=")
-        color = f"C{index}"  # one color per agent, in every panel
+        color = f"C{horizons.index(horizon) if color_by_horizon else index}"  # the same in every panel
         curves = [np.array(r["curve"]) for r in results if r["agent"] == agent and str(r["horizon"]) == horizon]
         curves = [c for c in curves if len(c)]
         if curves:
@@ -573,7 +577,7 @@ def plot_curves(panels: dict[int, Any], results: list[dict], summary: dict, eval
                 ax.plot(stacked[0, :, 0], mean, marker="o", label=label, color=color)
                 low, high = stacked[:, :, column].min(0), stacked[:, :, column].max(0)
                 ax.fill_between(stacked[0, :, 0], low, high, alpha=0.2, color=color)
-            if 1 in panels:
+            if 1 in panels and not color_by_horizon:
                 plot_training_success(panels[1], results, agent, horizon, eval_every, label, color)
         else:  # MPPI: no training, its test result as a line
             for column, ax in panels.items():
@@ -592,11 +596,13 @@ def plot(results: list[dict], summary: dict, args: argparse.Namespace, reports_s
     measure = "success rate" if reports_success else "mean episode cost"
     if args.experiment == "fig3":
         fig, (ax_curves, ax) = plt.subplots(1, 2, figsize=(11, 4))
-        plot_curves({column: ax_curves}, results, summary, args.eval_every)
-        ax_curves.set_ylabel(f"{measure}, {args.eval_episodes} fixed starts (dotted: training; dashed: test)")
+        plot_curves({column: ax_curves}, results, summary, args.eval_every, color_by_horizon=True)
+        ax_curves.set_ylabel(f"{measure}, {args.eval_episodes} fixed starts (dashed: test)")
         horizons = sorted({r["horizon"] for r in results})  # those run: --gather may find some of --horizons only
         test_measure = "test_success" if reports_success else "test_cost"
-        for agent in dict.fromkeys(r["agent"] for r in results):  # the agents run, in their order
+        # Black and grey, apart from the curves' colors (one per H)
+        styles = [{"color": "k"}, {"color": "0.55", "ls": "--"}, {"color": "0.3", "ls": ":"}]
+        for index, agent in enumerate(dict.fromkeys(r["agent"] for r in results)):  # the agents run, in their order
             per_horizon: dict[int, list[float]] = {}
             for r in results:
                 if r["agent"] == agent:
@@ -604,7 +610,15 @@ def plot(results: list[dict], summary: dict, args: argparse.Namespace, reports_s
             per_horizon = dict(sorted(per_horizon.items()))
             means = np.array([np.mean(values) for values in per_horizon.values()])
             spread = np.array([means - [min(v) for v in per_horizon.values()], [max(v) for v in per_horizon.values()] - means])
-            ax.errorbar(list(per_horizon), means, yerr=spread, marker="o", capsize=3, label=agent.upper())
+            ax.errorbar(
+                list(per_horizon),
+                means,
+                yerr=spread,
+                marker="o",
+                capsize=3,
+                label=agent.upper(),
+                **styles[index % len(styles)],
+            )
         ax.set_xscale("log", base=2)
         ax.set_xticks(horizons, [str(h) for h in horizons])
         ax.set_xlabel("horizon H")
