@@ -25,10 +25,9 @@ sections:
     text: >-
       The demo at 1 MPPI iteration per step (the paper's, the default) and at 2, on its seeds and on seeds and starts
       never used to choose. 2 does better held out, worse on the demo's seeds (a seed fails to swing up from 2
-      starts): the default stays 1. Held out, MPQ misses the aim of 1.10 times MPPI-H32-true's cost, but not in the
-      cost discounted at the paper's gamma = 0.9 that both planners minimize: at 0.05 s a step a swing two seconds
-      later weighs 0.9^40 = 0.015 of one now, so a Q-function trained on that objective has almost no reason to
-      avoid it.
+      starts): the default stays 1. Held out, MPQ misses the aim of 1.10 times MPPI-H32-true's cost,
+      but not in the cost both planners minimize, discounted at gamma = 0.9: a swing 2 s later weighs 0.9^40 = 0.015
+      of one now.
     machine: "the Xeon box (500-502) and the EPYC box with 32 MiB L3 (0-2), 2 cores, one per run, 2026-12-18"
     commands:
       - ".venv/bin/python examples/pendulum_demo.py --timesteps 4000 --seeds 0 1 2 --config '{}' '{\"n_iters\": 2}' --eval-episodes 10 --out runs/pendulum_niters"
@@ -39,9 +38,9 @@ sections:
     table: demo
   - title: "PendulumSwingup: Fig. 2, all six agents"
     text: >-
-      20 training episodes, 3 seeds, 10 test starts each (mean episode cost). The
-      paper's ordering shows: MPQ at a short horizon on the biased model far below MPPI at the same H and at H = 64 on
-      the same model, and near MPPI at H = 64 on the true model; soft Q (H = 1) does not learn in 20 episodes.
+      20 training episodes, 3 seeds, 10 test starts each (mean episode cost). The paper's ordering shows: MPQ at a
+      short H far below MPPI at the same H and at H = 64 on the same biased model, near MPPI at H = 64 on the true
+      model; soft Q (H = 1) does not learn in 20 episodes.
     machine: "{epyc32}"
     files: ["fig2_pendulum3"]
     figure: pendulum_fig2.png
@@ -51,15 +50,26 @@ sections:
       final model on 100 held-out starts per seed; MPPI at the same H on the same biased model. Half of MPQ's wins are
       swing-up catches; MPPI swings none up. MPQ-DR (parameters redrawn every step) learns the swing-up too, 0.06
       below MPQ-REAL (2.98 standard errors, short of our 3), losing more starts below the rim. MPQ at H = 1 nudges
-      falling balls in (above our 0.15 aim) and swings almost none up. In the figure (40 validation starts, seeds
-      1000-1039, every 25 episodes; bands: lowest and highest seed) MPQ has learned by episode 100 and keeps it to 350
-      on every seed: no collapse.
+      falling balls in (above our 0.15 aim) and swings almost none up. In the figure (40 validation starts
+      every 25 episodes; bands: lowest and highest seed) MPQ has learned by episode 100 and keeps it to 350 on every
+      seed.
     machine: "the 2-core Intel Xeon box and, for MPQ-DR seed 2, the 2-core EPYC box with 32 MiB L3; one core per run; 2026-12-18"
     files: ["t2_bic", "t2_bic_h1", "t2_bic_mppi"]
     file_labels: {"t2_bic": "trained 350 episodes", "t2_bic_h1": "trained 350 episodes", "t2_bic_mppi": "nothing learned"}
     paper: {"mpq H=4": "0.85 (MPQ-REAL, 350 episodes)", "mpq_dr H=4": "0.41 (MPQ-DR, 350 episodes)",
             "mpq H=1": "0.09 (MPQ-REAL, 350 episodes)"}
     figure: ballincup_t2.png
+  - title: "BallInCupSparse: Fig. 3, the horizon"
+    text: >-
+      MPQ at H = 1, 2, 4 and 8 at the defaults for 100 of Table 2's 350 episodes, 100 test starts a seed, against
+      MPPI at the same H and model; curves: 40 validation starts. H = 4 and 8: 2 seeds of 3 (64 min a
+      seed at H = 8). The paper finds H = 4 best, worse beyond. Here H = 8 learns the swing-up sooner than H = 4
+      (validation 0.95 at episode 25 against 0.84) and catches sooner (lower cost, same success); H = 1 and 2 keep
+      nothing (H = 2's best validation models win 0.22), at or below MPPI at their H. No drop up to H = 8.
+    machine: "the 2-core AMD EPYC box with 32 MiB L3 (23 GiB), one core per run, 2026-12-22"
+    files: ["fig3_bic100"]
+    paper: {"mpq H=4": "the best H (Fig. 3)"}
+    figure: ballincup_fig3.png
   - title: "BallInCupSparse: the control step"
     text: >-
       One seed, 100 episodes each, on the 40 validation starts (`--test-seed 1000`). At 0.02 s a step (the old
@@ -150,11 +160,10 @@ sections:
       10 does not fail here: it wins more starts than MPQ. This drawer is easier than the paper's for a greedy
       planner (the control step, below), so the paper's claim over MPPI cannot show on it. Success is judged at the
       last step: every agent at H = 10 reaches the target opening nearly always, and MPQ loses more of those starts
-      by the end. Replayed with fresh planner noise, MPQ-REAL wins the 5 starts seed 0 lost: after reaching the
-      target it moves the drawer about it by a centimetre or two where MPPI mostly holds it still
+      by the end. Replayed with fresh noise, MPQ-REAL wins the 5 starts seed 0 lost: at the target it moves the
+      drawer a centimetre or two about it where MPPI mostly holds it still
       ([drawer_traces.log](results/t2_franka200/drawer_traces.log)). Its Q there is not flat but off the cost then
       paid by about what a centimetre is worth ([q_near_target.log](results/t2_franka200/q_near_target.log)).
-      MPQ-REAL's model (seed 0) is in `trained_agents/`.
     machine: "H = 10: 2-core AMD EPYC boxes with 32 MiB L3 (23 GiB), one core per run, 2026-12-22 (MPPI seed 0: 2026-12-21); H = 1: {amd}, 2026-12-13/14"
     files: ["t2_franka200", "franka_mppi_h10", "t2_franka_h1"]
     file_labels: {"t2_franka200": "200 episodes", "franka_mppi_h10": "no learning",
@@ -196,7 +205,8 @@ sections:
       MPQ without, 20 episodes, 10 test starts a seed: one episode finds m and l; MPQ costs less calibrating; MPPI on
       the calibrated model does as on the true one. BallInCupSparse, 10 episodes, 20 test starts: the ball's mass and
       inertia are found, the string's stiffness is not (it stays broad); MPPI at H = 4 fails on every model alike.
-      FrankaDrawerOpen, 10 episodes, 10 test starts: damping is found, frictionloss is not (it stays broad); the error on a new episode falls to 0.48 to 0.82 of the prior's; MPPI at H = 10 opens the drawer on every model alike.
+      FrankaDrawerOpen, 10 episodes, 10 test starts: damping is found, frictionloss is not; the error on a new
+      episode falls to 0.48 to 0.82 of the prior's; MPPI at H = 10 opens the drawer on every model alike.
     machine: "the 2-core AMD EPYC box with 32 MiB L3 (23 GiB), 2026-12-21 (Franka: 2026-12-22), beside other runs"
     files: ["cal_pendulum", "cal_bic10", "cal_franka10"]
     file_labels: {"cal_pendulum": "PendulumSwingup", "cal_bic10": "BallInCupSparse", "cal_franka10": "FrankaDrawerOpen"}
