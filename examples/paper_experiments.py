@@ -557,13 +557,18 @@ def plot_training_success(ax, results: list[dict], agent: str, horizon: str, win
 
 
 def plot_curves(
-    panels: dict[int, Any], results: list[dict], summary: dict, eval_every: int, color_by_horizon: bool = False
+    panels: dict[int, Any],
+    results: list[dict],
+    summary: dict,
+    eval_every: int,
+    color_by_horizon: bool = False,
+    training_success: bool = True,
 ) -> None:
     """Evaluation success (panel 1) and cost (panel 2) against training episodes: one color per summary label (per H
-    with ``color_by_horizon``, which also leaves out the training episodes' success), the mean over seeds with their
-    min-max; a dashed line at its test result for an agent that does not train."""
+    with ``color_by_horizon``), the mean over seeds with their min-max, and with ``training_success`` the training
+    episodes' success dotted; a dashed line at its test result for an agent that does not train."""
     measured = {1: "success", 2: "cost"}
-    horizons = list(dict.fromkeys(label.split(" H=")[1] for label in summary))
+    horizons = list(dict.fromkeys(label.split(" H=")[1] for label in summary))  # in their first label's order
     for index, label in enumerate(summary):
         agent, horizon = label.split(" H=")
         color = f"C{horizons.index(horizon) if color_by_horizon else index}"  # the same in every panel
@@ -577,7 +582,7 @@ def plot_curves(
                 ax.plot(stacked[0, :, 0], mean, marker="o", label=label, color=color)
                 low, high = stacked[:, :, column].min(0), stacked[:, :, column].max(0)
                 ax.fill_between(stacked[0, :, 0], low, high, alpha=0.2, color=color)
-            if 1 in panels and not color_by_horizon:
+            if 1 in panels and training_success:
                 plot_training_success(panels[1], results, agent, horizon, eval_every, label, color)
         else:  # MPPI: no training, its test result as a line
             for column, ax in panels.items():
@@ -596,7 +601,8 @@ def plot(results: list[dict], summary: dict, args: argparse.Namespace, reports_s
     measure = "success rate" if reports_success else "mean episode cost"
     if args.experiment == "fig3":
         fig, (ax_curves, ax) = plt.subplots(1, 2, figsize=(11, 4))
-        plot_curves({column: ax_curves}, results, summary, args.eval_every, color_by_horizon=True)
+        # Four H and two agents: the training dots would double an already full panel
+        plot_curves({column: ax_curves}, results, summary, args.eval_every, color_by_horizon=True, training_success=False)
         ax_curves.set_ylabel(f"{measure}, {args.eval_episodes} fixed starts (dashed: test)")
         horizons = sorted({r["horizon"] for r in results})  # those run: --gather may find some of --horizons only
         test_measure = "test_success" if reports_success else "test_cost"
