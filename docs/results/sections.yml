@@ -62,9 +62,9 @@ sections:
   - title: "BallInCupSparse: Fig. 3, the horizon"
     text: >-
       MPQ at H = 1, 2, 4 and 8 at the defaults for 100 of Table 2's 350 episodes, 100 test starts a seed, against
-      MPPI at the same H and model; curves: 40 validation starts. H = 4 and 8: 2 seeds of 3 (64 min a
-      seed at H = 8). The paper finds H = 4 best, worse beyond. Here H = 8 learns the swing-up sooner than H = 4
-      (validation 0.95 at episode 25 against 0.84) and catches sooner (lower cost, same success); H = 1 and 2 keep
+      MPPI at the same H and model; curves: 40 validation starts. The paper: H = 4 best, worse beyond. Here
+      H = 8 learns the swing-up sooner than H = 4 (validation 0.93 at episode 25 against 0.73) and catches sooner
+      (lower cost, same success) in twice the time (62 min a seed); H = 1 and 2 keep
       nothing (H = 2's best validation models win 0.22), at or below MPPI at their H. No drop up to H = 8.
     machine: "the 2-core AMD EPYC box with 32 MiB L3 (23 GiB), one core per run, 2026-12-22"
     files: ["fig3_bic100"]
