@@ -244,6 +244,10 @@ class MujocoModel:
         if self.pool is not None:
             self.pool.parameters = list(self.parameters)
 
+    def parameter_floors(self) -> dict[str, float]:
+        """Each parameter's physical floor: a value below it simulates as the floor (a calibration refits on that)."""
+        return {p.name: p.floor for p in self.parameters}
+
     def dynamics_state(self, states: np.ndarray) -> np.ndarray:
         """The part of states (..., state_dim) that the dynamics move and a calibration compares: qpos and qvel."""
         return states[..., 1 : 1 + self.model.nq + self.model.nv]

@@ -7,7 +7,9 @@ the model's current uniform ranges, resets the batched model to real states, giv
 followed, and scores each draw by how far its predicted states fall from the real ones over k steps (each state
 entry in units of its spread in the data). The ranges are refit to the best draws (the elites): a uniform range
 with their mean and standard deviation, kept inside the prior (the ranges the model started from) and at least
-``breadth_floor`` of the prior's width.
+``breadth_floor`` of the prior's width. A model may declare ``parameter_floors()``, each parameter's physical floor
+(a damping's 0): a draw below it simulates as the floor, so it is scored and refit as the floor, and a range's mean
+stays at or above it (a wide prior reaching below the floor would otherwise refit to a mean the physics never takes).
 
 A parameter the data cannot identify (a pendulum's mass when no torque acts) would still shrink under plain
 cross-entropy: the elites are then a random subset of the draws, whose spread is a little smaller each time, and
@@ -44,6 +46,11 @@ def check_calibratable(model: object) -> None:
             f"calibrate_model refits the distribution of biased parameters, but the planner's model has dynamics="
             f"{model.dynamics!r}: plan on model_env_kwargs={{'dynamics': 'biased'}}"
         )
+
+
+def physical_floors(model) -> dict[str, float]:
+    """The physical floors a model declares for its parameters (none: every value simulates as itself)."""
+    return model.parameter_floors() if hasattr(model, "parameter_floors") else {}
 
 
 @dataclass
@@ -96,8 +103,12 @@ class ModelCalibration:
         self.prior: dict[str, tuple[float, float]] | None = None  # the model's ranges before the first update
         self.history: list[dict[str, float]] = []  # what each update returned, in order
 
-    def draw(self, ranges: dict[str, tuple[float, float]], n: int) -> dict[str, np.ndarray]:
-        return {name: self.rng.uniform(low, high, size=n) for name, (low, high) in ranges.items()}
+    def draw(self, ranges: dict[str, tuple[float, float]], n: int, floors: dict[str, float]) -> dict[str, np.ndarray]:
+        """n values of each parameter, uniform in its range, as the physics takes them (one below its floor is it)."""
+        return {
+            name: np.maximum(self.rng.uniform(low, high, size=n), floors.get(name, -math.inf))
+            for name, (low, high) in ranges.items()
+        }
 
     def errors(self, model, values: dict[str, np.ndarray], windows: Windows) -> np.ndarray:
         """Each draw's k-step prediction error (P,): the mean squared difference to the real states, each entry in
@@ -113,9 +124,10 @@ class ModelCalibration:
         return np.where(np.isfinite(errors), errors, np.inf)
 
     def prediction_error(self, model, ranges: dict[str, tuple[float, float]], windows: Windows) -> float:
-        """The mean k-step prediction error of draws from ``ranges``: how well a distribution predicts the data."""
-        errors = self.errors(model, self.draw(ranges, self.population), windows)
-        return float(np.mean(errors[np.isfinite(errors)])) if np.isfinite(errors).any() else math.inf
+        """The median k-step prediction error of draws from ``ranges``: how well a distribution predicts the data.
+        A median, since a few draws whose simulation blows up (on FetchPushBlock: errors of 1e12 and more)
+        would make a mean the error of those draws alone."""
+        return float(np.median(self.errors(model, self.draw(ranges, self.population, physical_floors(model)), windows)))
 
     def update(self, model, windows: Windows, heldout: Windows | None = None) -> dict[str, float]:
         """Refit the model's ranges to ``windows`` and set them; returns what to log: each parameter's mean and
@@ -137,7 +149,7 @@ class ModelCalibration:
             checked["prior_heldout_error"] = self.prediction_error(model, self.prior, heldout)
         ranges, elite_error = dict(self.prior), math.inf
         for _ in range(self.n_iters):
-            values = self.draw(ranges, self.population)
+            values = self.draw(ranges, self.population, physical_floors(model))
             errors = self.errors(model, values, windows)
             if not np.isfinite(errors).any():
                 break  # every draw diverged: no evidence

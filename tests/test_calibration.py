@@ -85,6 +85,23 @@ def test_a_draw_below_a_physical_floor_predicts_as_the_floor_does_as_in_the_plan
     np.testing.assert_array_equal(predicted[1], predicted[0])
 
 
+def test_a_parameter_at_its_physical_floor_refits_to_a_mean_at_or_above_it():
+    # A real drawer with no damping: every prior draw below 0 simulates as 0 and predicts it equally well, so a refit
+    # on the drawn values would sit on a mean the physics never takes; the draws are refit as they simulate.
+    windows = real_windows("MPQ/FrankaDrawerOpen-v0", lambda t, rng: rng.uniform(-1, 1, size=7), n_steps=30, k=3,
+                           n_windows=8, dynamics={"damping": 0.0, "frictionloss": 0.0})  # fmt: skip
+    model = gym.make("MPQ/FrankaDrawerOpen-v0", dynamics="biased").unwrapped.make_model(seed=0)
+    stats = ModelCalibration(population=32, n_iters=2, seed=0).update(model, windows)
+    assert 0.0 <= stats["damping_mean"] < 0.1 and stats["frictionloss_mean"] >= 0.0
+
+
+def test_a_few_diverging_draws_do_not_make_a_distributions_prediction_error(monkeypatch):
+    calibration = ModelCalibration(population=64, seed=0)
+    blown_up = np.r_[np.full(60, 0.5), np.full(3, 1e15), [np.inf]]  # FetchPushBlock: a light block's contacts
+    monkeypatch.setattr(calibration, "errors", lambda model, values, windows: blown_up)
+    assert calibration.prediction_error(PendulumModel("biased"), BIASED_RANGES, windows=None) == 0.5
+
+
 def test_mpq_calibrates_after_each_episode_logs_it_and_keeps_it_on_load(tmp_path):
     model = MPQ(
         "MlpPolicy", "MPQ/PendulumSwingup-v0", horizon=2, n_samples=4, learning_starts=400, seed=0,
