@@ -432,11 +432,12 @@ class ModelPool:
 
     def models_with(self, values: np.ndarray) -> list[mujoco.MjModel]:
         """Copies with the given values (n, n_parameters), one each: at most ``max_models`` of them."""
-        if len(values) > self.max_models:
-            raise ValueError(f"models_with: {len(values)} value rows for a pool of at most {self.max_models} copies")
-        self._grow(len(values))
-        self._writer.write_many(self._copies[: len(values)], np.asarray(values).tolist(), self._scratch, self._fields)
-        return self._copies[: len(values)]
+        n = len(values)
+        if n > self.max_models:
+            raise ValueError(f"models_with: {n} value rows for a pool of at most {self.max_models} copies")
+        self._grow(n)
+        self._writer.write_many(self._copies[:n], np.asarray(values).tolist(), self._scratch, self._fields[:n])
+        return self._copies[:n]
 
     def models(self, dynamics: str | dict[str, float], rng: np.random.Generator, n: int) -> list[mujoco.MjModel]:
         n_copies = min(n, self.max_models)

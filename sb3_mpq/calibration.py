@@ -112,14 +112,16 @@ class ModelCalibration:
 
     def errors(self, model, values: dict[str, np.ndarray], windows: Windows) -> np.ndarray:
         """Each draw's k-step prediction error (P,): the mean squared difference to the real states, each entry in
-        units of its standard deviation over the windows (at least a hundredth of the median entry's); a draw whose
+        units of its standard deviation over the windows (at least a hundredth of the largest entry's); a draw whose
         simulation diverged scores inf."""
         predicted = model.dynamics_state(model.predict_states(values, windows.states, windows.actions))
         real = model.dynamics_state(windows.next_states)  # (W, k, d)
         spread = real.reshape(-1, real.shape[-1]).std(axis=0)
-        # An entry the real data hardly moves (a joint at rest) is measured in a hundredth of the typical spread, so
-        # that a draw predicting a millimetre there does not outweigh every other entry.
-        scale = np.maximum(spread, 0.01 * np.median(spread) + 1e-12)
+        # An entry the real data hardly moves (a joint at rest, a block no one touched) is measured in a hundredth of
+        # the largest spread, so that a draw predicting a millimetre there does not outweigh every other entry. Not of
+        # the median: on FetchPushBlock most entries are still (fingers, head, the block), the median spread is 1e-8,
+        # and a block settling 0.1 mm apart scored 1e12.
+        scale = np.maximum(spread, 0.01 * spread.max() + 1e-12)
         errors = np.mean(((predicted - real[None]) / scale) ** 2, axis=(1, 2, 3))
         return np.where(np.isfinite(errors), errors, np.inf)
 

@@ -95,6 +95,19 @@ def test_a_parameter_at_its_physical_floor_refits_to_a_mean_at_or_above_it():
     assert 0.0 <= stats["damping_mean"] < 0.1 and stats["frictionloss_mean"] >= 0.0
 
 
+def test_a_still_block_does_not_outweigh_what_moves_and_fewer_draws_follow_more():
+    # FetchPushBlock's fingers, head and untouched block hardly move: measured in a hundredth of the median spread
+    # (1e-8), a block settling 0.1 mm apart scored 1e12. A single draw after a population's reuses the pool's copies.
+    windows = real_windows("MPQ/FetchPushBlock-v0", lambda t, rng: rng.uniform(-1, 1, size=3), n_steps=30, k=3,
+                           n_windows=8)  # fmt: skip
+    model = gym.make("MPQ/FetchPushBlock-v0", dynamics="biased").unwrapped.make_model(seed=0)
+    calibration = ModelCalibration(population=16, seed=0)
+    prior_draws = calibration.draw(model.parameter_ranges(), 16, model.parameter_floors())
+    prior_errors = calibration.errors(model, prior_draws, windows)
+    true_error = calibration.errors(model, {p.name: np.array([p.true]) for p in model.parameters}, windows)[0]
+    assert np.median(prior_errors) < 10 and true_error < np.median(prior_errors)
+
+
 def test_a_few_diverging_draws_do_not_make_a_distributions_prediction_error(monkeypatch):
     calibration = ModelCalibration(population=64, seed=0)
     blown_up = np.r_[np.full(60, 0.5), np.full(3, 1e15), [np.inf]]  # FetchPushBlock: a light block's contacts
