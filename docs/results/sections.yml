@@ -154,10 +154,9 @@ sections:
     wall_clock: true
   - title: "FrankaDrawerOpen: Table 2 at H = 10 against MPPI, and at H = 1"
     text: >-
-      MPQ-REAL (3 seeds) and MPQ-DR (2) at H = 10 after the paper's 200 episodes, 50 test starts a seed, against MPPI at
-      H = 10 on the same model and starts (3 seeds); Table 2 at H = 1 (3 seeds, caption convention, 100
-      episodes). MPQ-DR is below MPQ-REAL, as in the paper, but within 1 s.e. (above it on seed 1), and MPPI at H =
-      10 does not fail here: it wins more starts than MPQ. This drawer is easier than the paper's for a greedy
+      MPQ-REAL and MPQ-DR at H = 10 after the paper's 200 episodes, 50 test starts a seed, against MPPI at H = 10 on
+      the same model and starts, 3 seeds each; Table 2 at H = 1 (caption convention, 100 episodes). MPQ-DR is below
+      MPQ-REAL, as in the paper, but by 1.1 s.e. (above it on seed 1), and MPPI at H = 10 does not fail here: it wins more starts than MPQ. This drawer is easier than the paper's for a greedy
       planner (the control step, below), so the paper's claim over MPPI cannot show on it. Success is judged at the
       last step: every agent at H = 10 nearly always reaches the target opening; MPQ loses more of those
       by the end. Replayed with fresh noise, MPQ-REAL wins the 5 starts seed 0 lost: at the target it moves the
