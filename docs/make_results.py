@@ -343,12 +343,44 @@ def log_tail(section: Section) -> list[str]:
     return ["```", *text[-5:], "```"]
 
 
+CALIBRATION_COLUMNS = (  # (the agent's summary label before " H=", the column)
+    ("mpq_cal", "MPQ, calibrating"),
+    ("mpq", "MPQ, not calibrating"),
+    ("calibrated_mppi", "MPPI, the calibrated models"),
+    ("mppi", "MPPI, biased model"),
+    ("mppi_true", "MPPI, true model"),
+)
+
+
+def calibration_cell(summary: dict | None, reports_success: bool) -> str:
+    """Test success (± s.e.) and mean cost, or the cost alone where the env reports no success; swing-ups if any."""
+    if summary is None:
+        return "-"
+    cost = f"{mean(summary['cost']):.1f}"
+    if not reports_success:
+        return cost
+    cell = f"{summary['won'] / summary['test_episodes']:.2f} ± {summary['pooled_success_se']:.2f}, {cost}"
+    catches = summary.get("catches")
+    return cell + (f", {catches['late_catch_wins']} of {catches['wins']} swung up" if catches else "")
+
+
 def calibration_table(section: Section, checked_episode: int = 10) -> list[str]:
-    """The calibration experiment: its agents' test results (MPPI on each calibrated model as a row of its own), and
-    per run file the calibrated ranges' means against the real values and the prior after ``checked_episode``
-    episodes, with the k-step prediction error on the episode just ended (before that refit) as a share of the
-    prior's."""
-    lines = summary_table(section)
+    """The calibration experiment: a row per task, a column per agent (MPPI on each calibrated model as one of its
+    own), and per run file the calibrated ranges' means against the real values and the prior after
+    ``checked_episode`` episodes, with the k-step prediction error on the episode just ended (before that refit) as a
+    share of the prior's."""
+    header = ["task, H (seeds)"] + [column for _, column in CALIBRATION_COLUMNS]
+    lines = ["Success ± s.e. and mean cost (or the cost alone):", "", "| " + " | ".join(header) + " |",
+             "|" + "---|" * len(header)]  # fmt: skip
+    for name in section.files:
+        results = json.loads((RESULTS / name / "results.json").read_text())
+        by_agent = {label.partition(" H=")[0]: summary for label, summary in results["summary"].items()}
+        by_agent["calibrated_mppi"] = by_agent["mpq_cal"]["calibrated_mppi"]
+        horizon = next(label for label in results["summary"] if label.startswith("mpq_cal")).partition(" H=")[2]
+        seeds = len(by_agent["mpq_cal"]["cost"])
+        reports_success = results.get("reports_success", True)
+        cells = [calibration_cell(by_agent.get(agent), reports_success) for agent, _ in CALIBRATION_COLUMNS]
+        lines.append(f"| {section.file_labels[name]}, H = {horizon} ({seeds}) | " + " | ".join(cells) + " |")
     for name in section.files:  # the same test starts for both agents: the difference paired by start
         results = json.loads((RESULTS / name / "results.json").read_text())
         costs = {agent: [c for r in sorted(results["runs"], key=lambda r: r["seed"]) if r["agent"] == agent
@@ -370,7 +402,7 @@ def calibration_table(section: Section, checked_episode: int = 10) -> list[str]:
             lines.append(f"| {run_label} | {parameter} | {runs[0]['calibration']['true'][parameter]:.3g} | {low:.3g} "
                          f"to {high:.3g} | {values} |")  # fmt: skip
         shares = ", ".join(f"{entry['heldout_error'] / entry['prior_heldout_error']:.2g}" for entry in after)
-        lines.append(f"| {run_label} | k-step error on a new episode / the prior's | | | {shares} |")
+        lines.append(f"| {run_label} | new episode's k-step error / prior's | | | {shares} |")
     return lines
 
 
