@@ -112,12 +112,12 @@ sections:
   - title: "FetchPushBlock: Fig. 2 at the paper's target budget"
     text: >-
       MPQ at H = 10, 30 episodes at the paper's target budget (64-state minibatches, 3 MPPI iterations per target), 8
-      minibatches per episode, the planner's model at 5 substeps (below): a seed took 54 min alone on a core (seed 0)
-      and 59 min beside one other run (seed 2). MPPI at H = 10 and 64 on the same biased model and on the true one; 10
+      minibatches per episode, the planner's model at 5 substeps (below): 54 min a seed alone on a core. MPPI at H = 10
+      and 64 on the same biased model and on the true one; 10
       test starts a seed. MPPI at H = 10 ends each test where zero actions do (`docs/results/fig2_fetch3/zero_actions.py`):
       the block is beyond its 0.4 s. MPQ pushes it (a lower cost than MPPI at H = 10 on 23 of 30 starts, higher on 1), but wins fewer
       starts than MPPI at H = 64. Validation success rose to 0.8 and 1.0 by episode 30 on seeds 0 and 1, not on seed 2.
-    machine: "the 2-core AMD EPYC box with 32 MiB L3 (23 GiB), one core per run (`taskset`), 2026-12-18 (seed 0), 2026-12-21 (seed 1), 2026-12-22 (seed 2)"
+    machine: "the 2-core AMD EPYC box with 32 MiB L3 (23 GiB), one core per run (`taskset`), 2026-12-18/21/22 (seeds 0/1/2)"
     files: ["fig2_fetch_paper"]
     paper: {"mpq H=10": "above MPPI at H = 64 within 30 episodes"}
     wall_clock: true
@@ -200,15 +200,17 @@ sections:
     table: log
   - title: "Calibrating the biased model online"
     text: >-
-      MPQ with `calibrate_model=True`, MPPI at the task's H on the biased, true and calibrated models. Pendulum: also
-      MPQ without, 20 episodes, 10 test starts a seed: one episode finds m and l; MPQ costs less calibrating; MPPI on
-      the calibrated model does as on the true one. BallInCupSparse, 10 episodes, 20 test starts: the ball's mass and
-      inertia are found, the string's stiffness is not (it stays broad); MPPI at H = 4 fails on every model alike.
-      FrankaDrawerOpen, 10 episodes, 10 test starts: damping is found, frictionloss is not; the error on a new
-      episode falls to 0.48 to 0.82 of the prior's; MPPI at H = 10 opens the drawer on every model alike.
-    machine: "the 2-core AMD EPYC box with 32 MiB L3 (23 GiB), 2026-12-21 (Franka: 2026-12-22), beside other runs"
-    files: ["cal_pendulum", "cal_bic10", "cal_franka10"]
-    file_labels: {"cal_pendulum": "PendulumSwingup", "cal_bic10": "BallInCupSparse", "cal_franka10": "FrankaDrawerOpen"}
+      MPQ with `calibrate_model=True`; MPPI at the task's H on each model. Pendulum (20 episodes, 10 test starts a
+      seed): one episode finds m and l; MPQ costs less calibrating; MPPI on the calibrated model does as on the
+      true. BallInCupSparse (10 episodes, 20 starts): the ball's mass and inertia are found, the string's
+      stiffness is not. FetchPushBlock (10 episodes, 10 starts): the block's size is found, its mass and frictions
+      are not; MPPI at H = 10 on the calibrated models closes most of the gap from the biased to the true.
+      FrankaDrawerOpen (10 episodes, 10 starts): damping is found, frictionloss is not. Error rows: the median
+      k-step error of draws from the ranges so far on the episode just ended, over the prior's.
+    machine: "2-core AMD EPYC boxes with 32 MiB L3 (23 GiB), beside one other run; MPQ calibrating: 2026-12-22"
+    files: ["cal_pendulum", "cal_bic10", "cal_fetch10", "cal_franka10"]
+    file_labels: {"cal_pendulum": "PendulumSwingup", "cal_bic10": "BallInCupSparse", "cal_fetch10": "FetchPushBlock",
+                  "cal_franka10": "FrankaDrawerOpen"}
     table: calibration
     figure: bic_calibration.png
 readme_rows:  # the README's one table: task, what, result file (or demo), row label, the paper's claim
