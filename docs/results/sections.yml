@@ -200,13 +200,13 @@ sections:
     table: log
   - title: "Calibrating the biased model online"
     text: >-
-      MPQ with `calibrate_model=True`; MPPI at the task's H on each model. Pendulum (20 episodes, 10 test starts a
-      seed): one episode finds m and l; MPQ costs less calibrating; MPPI on the calibrated model does as on the
-      true. BallInCupSparse (10 episodes, 20 starts): the ball's mass and inertia are found, the string's
-      stiffness is not. FetchPushBlock (10 episodes, 10 starts): the block's size is found, its mass and frictions
-      are not; MPPI at H = 10 on the calibrated models closes most of the gap from the biased to the true.
-      FrankaDrawerOpen (10 episodes, 10 starts): damping is found, frictionloss is not. Error rows: the median
-      k-step error of draws from the ranges so far on the episode just ended, over the prior's.
+      MPQ with `calibrate_model=True` for 10 real episodes (the pendulum: 20); MPPI at the task's H on each model.
+      Pendulum: one episode finds m and l; MPQ costs less calibrating; MPPI on the calibrated model does as on the
+      true. BallInCupSparse: the ball's mass and inertia are found, the string's stiffness is not. FetchPushBlock:
+      the block's size is found, its mass and frictions are not; MPPI at H = 10 on the calibrated models closes
+      most of the gap from the biased to the true. FrankaDrawerOpen: damping and frictionloss are found; a new
+      episode's error falls least. Error rows: the median k-step error of draws from the ranges so far on the
+      episode just ended, over the prior's.
     machine: "2-core AMD EPYC boxes with 32 MiB L3 (23 GiB), beside one other run; MPQ calibrating: 2026-12-22"
     files: ["cal_pendulum", "cal_bic10", "cal_fetch10", "cal_franka10"]
     file_labels: {"cal_pendulum": "PendulumSwingup", "cal_bic10": "BallInCupSparse", "cal_fetch10": "FetchPushBlock",
