@@ -127,7 +127,7 @@ class ModelCalibration:
 
     def prediction_error(self, model, ranges: dict[str, tuple[float, float]], windows: Windows) -> float:
         """The median k-step prediction error of draws from ``ranges``: how well a distribution predicts the data.
-        A median, since a few draws whose simulation blows up (on FetchPushBlock: errors of 1e12 and more)
+        A median, since a few draws whose simulation goes wild (BallInCupSparse's prior: errors of 1e4 and more)
         would make a mean the error of those draws alone."""
         return float(np.median(self.errors(model, self.draw(ranges, self.population, physical_floors(model)), windows)))
 
