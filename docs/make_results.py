@@ -179,6 +179,11 @@ def mean(values: list[float]) -> float:
     return sum(values) / len(values)
 
 
+def pooled_success(summary: dict) -> str:
+    """Success over all test episodes of all seeds, with its standard error."""
+    return f"{summary['won'] / summary['test_episodes']:.2f} ± {summary['pooled_success_se']:.2f}"
+
+
 def reached_and_lost(name: str) -> dict[str, list[int]]:
     """Per row label of a result file: its test episodes successful at some step and, of those, the ones that end
     unsuccessful (tasks judged at the last step, as FrankaDrawerOpen); runs too old to keep both are left out."""
@@ -224,10 +229,7 @@ def summary_table(section: Section) -> list[str]:
         cells = ([file_label or ""] if section.file_labels else []) + [row_name(label), str(len(costs))]
         if success_any:
             cells.append(
-                f"{summary['won'] / summary['test_episodes']:.2f} ± {summary['pooled_success_se']:.2f} "
-                f"({summary['won']} / {summary['test_episodes']})"
-                if reports_success
-                else "-"
+                f"{pooled_success(summary)} ({summary['won']} / {summary['test_episodes']})" if reports_success else "-"
             )
         cells.append(f"{mean(costs):.1f} ({', '.join(f'{c:.1f}' for c in costs)})" if len(costs) > 1 else f"{costs[0]:.1f}")
         if catches_any:
@@ -359,7 +361,7 @@ def calibration_cell(summary: dict | None, reports_success: bool) -> str:
     cost = f"{mean(summary['cost']):.1f}"
     if not reports_success:
         return cost
-    cell = f"{summary['won'] / summary['test_episodes']:.2f} ± {summary['pooled_success_se']:.2f}, {cost}"
+    cell = f"{pooled_success(summary)}, {cost}"
     catches = summary.get("catches")
     return cell + (f", {catches['late_catch_wins']} of {catches['wins']} swung up" if catches else "")
 
