@@ -355,6 +355,37 @@ def test_ctrl_c_during_learn_leaves_a_loadable_model(tmp_path, model_class):
     assert model.num_timesteps == timesteps + 20
 
 
+@pytest.mark.parametrize("what", ["model", "replay buffer"])
+def test_ctrl_c_while_saving_finishes_the_file_then_interrupts(tmp_path, monkeypatch, what):
+    """Ctrl-C landing inside a checkpoint's write (the moment rl-zoo3's Ctrl-C test once hit) still leaves a whole
+    file, and then interrupts as a KeyboardInterrupt, which rl-zoo3 and users catch to save the model."""
+    from stable_baselines3.common import save_util
+
+    model = MPQ("MlpPolicy", ENV_ID, **SMALL, seed=0)
+    model.learn(60)
+    writer_module, writer = (th, "save") if what == "model" else (save_util.pickle, "dump")
+    write = getattr(writer_module, writer)
+
+    def ctrl_c_midway(*args, **kwargs):
+        signal.raise_signal(signal.SIGINT)
+        return write(*args, **kwargs)
+
+    monkeypatch.setattr(writer_module, writer, ctrl_c_midway)
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)  # also where pytest runs with SIGINT ignored
+    path = tmp_path / "checkpoint"
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            model.save(path) if what == "model" else model.save_replay_buffer(path)
+    finally:
+        signal.signal(signal.SIGINT, previous)
+    monkeypatch.undo()
+    if what == "model":
+        assert MPQ.load(path).num_timesteps == 60
+    else:
+        model.load_replay_buffer(path)
+        assert model.replay_buffer.size() == 60
+
+
 # 8. Honest counters: gradient steps taken, MuJoCo's warnings and silent resets
 
 SMALL_FAULTS = dict(horizon=3, n_samples=8, learning_starts=10, batch_size=8, buffer_size=1000)

@@ -1,7 +1,13 @@
 from __future__ import annotations
 
+import contextlib
 import dataclasses
+import io
+import pathlib
+import signal
+import threading
 import warnings
+from collections.abc import Iterable, Iterator
 from typing import Any, ClassVar, TypeVar
 
 import gymnasium as gym
@@ -74,6 +80,26 @@ def _check_action_bounds(action_space: spaces.Space | None, name: str) -> None:
             f"{name} clips planned actions to the action bounds, which must be finite: low={action_space.low}, "
             f"high={action_space.high}. Give the env's action space the actuator limits."
         )
+
+
+@contextlib.contextmanager
+def _ctrl_c_after_writing() -> Iterator[None]:
+    """Ctrl-C while a file is written takes effect once the file is whole. A KeyboardInterrupt inside torch's zip
+    writer leaves a truncated file and comes out as a RuntimeError, which rl-zoo3's ``except KeyboardInterrupt``
+    (its save on Ctrl-C) does not catch. Only where Python's own handler is installed, in the main thread."""
+    if threading.current_thread() is not threading.main_thread() or (
+        signal.getsignal(signal.SIGINT) is not signal.default_int_handler
+    ):
+        yield
+        return
+    interrupted: list[int] = []
+    previous = signal.signal(signal.SIGINT, lambda signum, frame: interrupted.append(signum))
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, previous)
+    if interrupted:
+        raise KeyboardInterrupt
 
 
 class MPQ(OffPolicyAlgorithm):
@@ -394,6 +420,19 @@ class MPQ(OffPolicyAlgorithm):
 
     def _excluded_save_params(self) -> list[str]:
         return [*super()._excluded_save_params(), "planner", "_model_env", "_rollout_mean"]
+
+    def save(
+        self,
+        path: str | pathlib.Path | io.BufferedIOBase,
+        exclude: Iterable[str] | None = None,
+        include: Iterable[str] | None = None,
+    ) -> None:
+        with _ctrl_c_after_writing():
+            super().save(path, exclude, include)
+
+    def save_replay_buffer(self, path: str | pathlib.Path | io.BufferedIOBase) -> None:
+        with _ctrl_c_after_writing():
+            super().save_replay_buffer(path)
 
     def _get_torch_save_params(self) -> tuple[list[str], list[str]]:
         # The Adam moments are saved too: a resumed run continues the same optimization.
