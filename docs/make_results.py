@@ -59,6 +59,7 @@ class Section:
     wall_clock: bool = False  # a column of each run's seconds (the same machine and load only)
     leave_out: list[str] = field(default_factory=list)  # row labels (``"mppi H=1"``) the table does not show
     reached: bool = False  # a column: test episodes successful at some step, and those of them not at the end
+    compare: dict[str, str] = field(default_factory=dict)  # calibration_gains: calibrating file -> file of MPQ without
 
 
 FLAGS = [  # paper_experiments.py's flags in the order a command gives them, and their defaults (None: always given)
@@ -66,7 +67,7 @@ FLAGS = [  # paper_experiments.py's flags in the order a command gives them, and
     ("long_horizon", 64), ("episodes", None), ("seeds", None), ("minibatches", 20), ("batch_size", 64),
     ("n_target_iters", None), ("eval_every", None), ("eval_episodes", None), ("test_episodes", None),
     ("test_seed", 2000), ("planner_kwargs", {}), ("algo_kwargs", {}), ("policy_kwargs", None), ("sac_kwargs", {}),
-    ("calibration_kwargs", {}), ("out", None),
+    ("calibration_kwargs", {}), ("calibration_validation_episodes", 5), ("out", None),
 ]  # fmt: skip
 
 
@@ -369,8 +370,8 @@ def calibration_cell(summary: dict | None, reports_success: bool) -> str:
 def calibration_table(section: Section, checked_episode: int = 10) -> list[str]:
     """The calibration experiment: a row per task, a column per agent (MPPI on each calibrated model as one of its
     own), and per run file the calibrated ranges' means against the real values and the prior after
-    ``checked_episode`` episodes, with the k-step prediction error on the episode just ended (before that refit) as a
-    share of the prior's."""
+    ``checked_episode`` episodes, with their k-step prediction error on fresh real episodes as a share of the
+    prior's (``paper_experiments.validate_calibration``)."""
     header = ["task, H (seeds)"] + [column for _, column in CALIBRATION_COLUMNS]
     lines = ["Success ± s.e. and mean cost (or the cost alone):", "", "| " + " | ".join(header) + " |",
              "|" + "---|" * len(header)]  # fmt: skip
@@ -403,12 +404,48 @@ def calibration_table(section: Section, checked_episode: int = 10) -> list[str]:
             values = ", ".join(f"{entry[parameter + '_mean']:.3g}" for entry in after)
             lines.append(f"| {run_label} | {parameter} | {runs[0]['calibration']['true'][parameter]:.3g} | {low:.3g} "
                          f"to {high:.3g} | {values} |")  # fmt: skip
-        shares = ", ".join(f"{entry['heldout_error'] / entry['prior_heldout_error']:.2g}" for entry in after)
-        lines.append(f"| {run_label} | new episode's k-step error / prior's | | | {shares} |")
+        validation = results.get("calibration_validation")
+        if validation:  # older files have none
+            shares = ", ".join(f"{share:.2g}" for share in validation["shares"].values())
+            true_share = validation["true_share"] if validation["true_share"] > 1e-9 else 0  # 1e-30: rounding
+            lines.append(f"| {run_label} | {validation['episodes']} fresh episodes' error / prior's | {true_share:.2g} | "
+                         f"1 | {shares} |")  # fmt: skip
+    return lines
+
+
+def paired_by_start(calibrating: list[dict], plain: list[dict], key: str) -> list[float]:
+    """Each test start's ``key`` (``test_episode_successes`` or ``_costs``) of MPQ calibrating less MPQ's, seed by seed."""
+    plain_by_seed = {run["seed"]: run for run in plain}
+    if sorted(plain_by_seed) != sorted(run["seed"] for run in calibrating):
+        raise SystemExit(f"calibration_gains: seeds {sorted(plain_by_seed)} against {[r['seed'] for r in calibrating]}")
+    return [float(a) - float(b) for run in sorted(calibrating, key=lambda r: r["seed"])
+            for a, b in zip(run[key], plain_by_seed[run["seed"]][key], strict=True)]  # fmt: skip
+
+
+def calibration_gains(section: Section) -> list[str]:
+    """MPQ calibrating against MPQ on the biased model alone, from another file where they ran apart, on the same test
+    starts: success (or cost) each, and the gain paired by start with its standard error."""
+    header = ["task, training episodes (seeds)", "MPQ, calibrating", "MPQ, not calibrating", "gain, paired by start"]
+    lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+    for name, plain_name in section.compare.items():
+        results, plain_results = (json.loads((RESULTS / n / "results.json").read_text()) for n in (name, plain_name))
+        calibrating = [r for r in results["runs"] if r["agent"] == "mpq_cal"]
+        horizon = calibrating[0]["horizon"]
+        plain = [r for r in plain_results["runs"] if r["agent"] == "mpq" and r["horizon"] == horizon]
+        reports_success = results.get("reports_success", True)
+        key, sign = ("test_episode_successes", 1) if reports_success else ("test_episode_costs", -1)
+        gains = [sign * gain for gain in paired_by_start(calibrating, plain, key)]
+        se = (sum((g - mean(gains)) ** 2 for g in gains) / (len(gains) - 1) / len(gains)) ** 0.5
+        summaries = (results["summary"][f"mpq_cal H={horizon}"], plain_results["summary"][f"mpq H={horizon}"])
+        cells = [calibration_cell(summary, reports_success) for summary in summaries]
+        episodes = len(calibrating[0]["train_success"])
+        lines.append(f"| {section.file_labels[name]}, {episodes} ({len(calibrating)}) | {cells[0]} | {cells[1]} | "
+                     f"{mean(gains):+.2g} ± {se:.2g} ({mean(gains) / se:+.1f} s.e., {len(gains)} starts) |")  # fmt: skip
     return lines
 
 
 RENDERERS = {
+    "calibration_gains": calibration_gains,
     "calibration": calibration_table,
     "summary": summary_table,
     "curves": curves_table,

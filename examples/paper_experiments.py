@@ -75,6 +75,7 @@ from stable_baselines3 import SAC  # noqa: E402
 import mpq_envs  # noqa: E402, F401
 from mpq_envs.mujoco_model import PER_EPISODE_SCHEDULE  # noqa: E402
 from sb3_mpq import MPPI, MPQ, SoftQ  # noqa: E402
+from sb3_mpq.calibration import ModelCalibration, Windows  # noqa: E402
 from sb3_mpq.callbacks import FixedStartEvalCallback, ResumableCheckpoint  # noqa: E402
 from sb3_mpq.defaults import task_settings  # noqa: E402
 from sb3_mpq.evaluation import EpisodeRecords, evaluate_records  # noqa: E402
@@ -501,6 +502,65 @@ def summarize(results: list[dict], args: argparse.Namespace, reports_success: bo
     return summary
 
 
+class StateRecorder(gym.Wrapper):
+    """Keeps each episode's states (the observations' ``"state"``) and actions: real data to validate a calibration on."""
+
+    def __init__(self, env: gym.Env):
+        super().__init__(env)
+        self.episodes: list[tuple[list, list]] = []
+
+    def reset(self, **kwargs):
+        obs, info = self.env.reset(**kwargs)
+        self.episodes.append(([obs["state"]], []))
+        return obs, info
+
+    def step(self, action):
+        obs, *rest = self.env.step(action)
+        states, actions = self.episodes[-1]
+        states.append(obs["state"])
+        actions.append(np.asarray(action))
+        return obs, *rest
+
+
+def validate_calibration(results: list[dict], args: argparse.Namespace, after: int = 10) -> dict[str, Any] | None:
+    """Each calibrating run's ranges after ``after`` episodes, scored on ``--calibration-validation-episodes`` fresh
+    real episodes (the evaluation starts, with MPPI at the run's H on the biased model acting, the same data for
+    every run): the median k-step prediction error of 128 draws from them on 256 windows, as a share of the prior's;
+    the true parameters' share too (above 0 where the model's physics is not the real system's, e.g. fewer substeps). Pooled
+    over episodes, unlike the logged error on the newest episode alone (32 windows), which swings several-fold from
+    one episode to the next."""
+    calibrated = sorted((r for r in results if "calibration" in r), key=lambda r: r["seed"])
+    n_episodes = args.calibration_validation_episodes
+    if not calibrated or n_episodes == 0:
+        return None
+    behaviour = Run(args, "mppi", calibrated[0]["horizon"], seed=0)
+    recorder = StateRecorder(behaviour.true_env)
+    mppi = behaviour.build()
+    evaluate_records(mppi, recorder, range(EVAL_SEED, EVAL_SEED + n_episodes))
+    scorer = ModelCalibration(**(args.calibration_kwargs | {"population": 128}), seed=0)
+    episodes = [(np.array(states), np.array(actions)) for states, actions in recorder.episodes]
+    windows = Windows.of_episodes(episodes, scorer.k_steps, 256, np.random.default_rng(0))
+    model = mppi.planner.model
+    prior, true = calibrated[0]["calibration"]["prior"], calibrated[0]["calibration"]["true"]
+    prior_error = scorer.prediction_error(model, prior, windows)
+    shares = {}
+    for result in calibrated:
+        fitted = result["calibration"]["history"][min(after, len(result["calibration"]["history"])) - 1]
+        ranges = {name: (fitted[f"{name}_mean"] - np.sqrt(3) * fitted[f"{name}_std"],
+                         fitted[f"{name}_mean"] + np.sqrt(3) * fitted[f"{name}_std"]) for name in prior}  # fmt: skip
+        shares[Run.name_of(result["agent"], result["horizon"], result["seed"])] = (
+            scorer.prediction_error(model, ranges, windows) / prior_error
+        )
+    true_share = scorer.prediction_error(model, {name: (value, value) for name, value in true.items()}, windows)
+    validation = {"after_episode": after, "episodes": n_episodes, "windows": len(windows.states),
+                  "k_steps": scorer.k_steps, "prior_error": prior_error, "true_share": true_share / prior_error,
+                  "shares": shares}  # fmt: skip
+    print(f"  k-step error on {n_episodes} fresh real episodes after {after} episodes, a share of the "
+          f"prior's: {', '.join(f'{share:.2g}' for share in shares.values())} (the true parameters: "
+          f"{validation['true_share']:.2g})")  # fmt: skip
+    return validation
+
+
 def plot_calibration(results: list[dict], path: Path) -> Path | None:
     """The calibrated ranges over the training episodes, a panel per parameter: each seed's mean and range as a
     fraction of its prior's (0: the prior's low end, 1: its high end; episode 0 is the prior), with the real system's
@@ -681,12 +741,16 @@ def main(argv: list[str] | None = None) -> None:
                         "'{\"train_freq\": [1, \"episode\"], \"gradient_steps\": 20, \"batch_size\": 64}'")  # fmt: skip
     parser.add_argument("--calibration-kwargs", type=json.loads, default={}, help="JSON dict for mpq_cal's "
                         "ModelCalibration, e.g. '{\"population\": 32, \"k_steps\": 10}'")  # fmt: skip
+    parser.add_argument("--calibration-validation-episodes", type=int, default=5, help="calibration: fresh real "
+                        "episodes to score the calibrated ranges on (0: none)")  # fmt: skip
     parser.add_argument("--out", type=Path, default=None, help="default: runs/<experiment>_<task>")
     parser.add_argument("--jobs", type=int, default=1, help="runs at once, each in a process on its share of the cores")
     parser.add_argument("--gather", action="store_true", help="train nothing: the table and plot of the runs finished")
     args = parser.parse_args(argv)
     if args.jobs < 1:
         parser.error(f"--jobs must be >= 1, got {args.jobs}")
+    if args.calibration_validation_episodes < 0:
+        parser.error(f"--calibration-validation-episodes must be >= 0, got {args.calibration_validation_episodes}")
     paper_horizon = task_settings(args.env)["horizon"]
     args.horizons = args.horizons or ([paper_horizon] if args.experiment == "calibration" else [paper_horizon, 1])
     args.out = args.out or Path("runs") / f"{args.experiment}_{args.env.split('/')[-1].split('-')[0]}"
@@ -697,10 +761,12 @@ def main(argv: list[str] | None = None) -> None:
     summary = summarize(results, args, reports_success)
     path = plot(results, summary, args, reports_success)
     plot_calibration(results, args.out / "calibration_params.png")
+    validation = validate_calibration(results, args)
     machine = f"{platform.machine()}, {platform.python_version()}"
     (args.out / "results.json").write_text(json.dumps({"args": vars(args) | {"out": str(args.out)}, "machine": machine,
                                                         "reports_success": reports_success, "summary": summary,
-                                                        "runs": results}, indent=2))  # fmt: skip
+                                                        "calibration_validation": validation, "runs": results},
+                                                       indent=2))  # fmt: skip
     print(f"Wrote {args.out / 'results.json'} and {path}")
 
 

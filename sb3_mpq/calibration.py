@@ -62,6 +62,21 @@ class Windows:
     actions: np.ndarray
     next_states: np.ndarray
 
+    @classmethod
+    def of_episodes(cls, episodes: list[tuple[np.ndarray, np.ndarray]], k: int, n: int, rng: np.random.Generator) -> Windows:
+        """``n`` of the windows of ``k`` steps inside logged episodes, each ``(states (T + 1, state_dim), actions
+        (T, A))``, drawn without replacement (all of them where there are fewer): real data to validate a
+        calibration on."""
+        starts = [(e, t) for e, (_, actions) in enumerate(episodes) for t in range(len(actions) - k + 1)]
+        if not starts:
+            raise ValueError(f"no episode has {k} steps for a window of k_steps={k}")
+        chosen = [starts[i] for i in sorted(rng.choice(len(starts), size=min(n, len(starts)), replace=False))]
+        return cls(
+            states=np.stack([episodes[e][0][t] for e, t in chosen]),
+            actions=np.stack([episodes[e][1][t : t + k] for e, t in chosen]),
+            next_states=np.stack([episodes[e][0][t + 1 : t + k + 1] for e, t in chosen]),
+        )
+
 
 class ModelCalibration:
     """Cross-entropy refit of a calibratable model's uniform parameter ranges (see the module docstring).

@@ -22,9 +22,23 @@ def real_windows(env_id: str, actions, n_steps: int = 200, k: int = 5, n_windows
         taken.append(actions(t, rng))
         obs, *_ = env.step(taken[-1])
         states.append(obs["state"])
-    states, taken = np.array(states), np.array(taken)
-    starts = rng.integers(0, n_steps - k, n_windows)
-    return Windows(states[starts], taken[starts[:, None] + np.arange(k)], states[starts[:, None] + 1 + np.arange(k)])
+    return Windows.of_episodes([(np.array(states), np.array(taken))], k, n_windows, rng)
+
+
+def test_logged_episodes_give_windows_of_consecutive_steps_inside_one_episode():
+    # State t of episode e is 100 e + t, and so is the action taken there: a window's entries tell where they are from.
+    episodes = [(100 * e + np.arange(n + 1.0)[:, None], 100 * e + np.arange(n + 0.0)[:, None]) for e, n in enumerate((3, 7))]
+    windows = Windows.of_episodes(episodes, 3, 100, np.random.default_rng(0))
+    assert len(windows.states) == 1 + 5  # all there are: none runs past its episode's end
+    for state, actions, next_states in zip(
+        windows.states[:, 0], windows.actions[..., 0], windows.next_states[..., 0], strict=True
+    ):
+        np.testing.assert_array_equal(actions, state + np.arange(3))
+        np.testing.assert_array_equal(next_states, state + 1 + np.arange(3))
+    fewer = Windows.of_episodes(episodes, 3, 4, np.random.default_rng(0))
+    assert len(np.unique(fewer.states)) == 4  # drawn without replacement
+    with pytest.raises(ValueError, match="k_steps=9"):
+        Windows.of_episodes(episodes, 9, 4, np.random.default_rng(0))
 
 
 def random_torques(t, rng):

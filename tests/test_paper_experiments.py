@@ -166,13 +166,17 @@ def test_fig3_of_mppi_alone_writes_its_table_and_plot(paper_experiments, tmp_pat
 def test_the_calibration_run_records_every_update_and_tests_mppi_on_its_calibrated_model(paper_experiments, tmp_path):
     printed = paper_experiments(
         "calibration", *TINY, "--agents", "mpq_cal", "--calibration-kwargs", '{"population": 16}',
-        "--out", str(tmp_path),
+        "--calibration-validation-episodes", "1", "--out", str(tmp_path),
     )  # fmt: skip
     calibration = json.loads((tmp_path / "runs" / "mpq_cal_h1_seed0.json").read_text())["calibration"]
     assert len(calibration["history"]) == 1  # one update after the real episode
     assert set(calibration["prior"]) == set(calibration["true"]) == {"ball_mass", "ball_inertia", "string_stiffness"}
     assert len(calibration["mppi_test_episode_costs"]) == 1 and "on its calibrated models" in printed
     assert (tmp_path / "calibration_params.png").stat().st_size > 10_000
+    validation = json.loads((tmp_path / "results.json").read_text())["calibration_validation"]  # one fresh real episode
+    assert validation["episodes"] == 1 and validation["windows"] == 80 - 5 + 1  # all of its 5-step windows
+    assert list(validation["shares"]) == ["mpq_cal_h1_seed0"] and validation["shares"]["mpq_cal_h1_seed0"] > 0
+    assert validation["true_share"] < 1e-6  # the model's physics is the real system's
 
 
 def test_a_task_without_success_flag_gets_costs_only(paper_experiments, tmp_path):

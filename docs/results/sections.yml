@@ -156,13 +156,12 @@ sections:
     text: >-
       MPQ-REAL and MPQ-DR at H = 10 after the paper's 200 episodes, 50 test starts a seed, against MPPI at H = 10 on
       the same model and starts, 3 seeds each; Table 2 at H = 1 (caption convention, 100 episodes). MPQ-DR is below
-      MPQ-REAL, as in the paper, but by 1.1 s.e. (above it on seed 1), and MPPI at H = 10 does not fail here: it wins more starts than MPQ. This drawer is easier than the paper's for a greedy
-      planner (the control step, below), so the paper's claim over MPPI cannot show on it. Success is judged at the
-      last step: every agent at H = 10 nearly always reaches the target opening; MPQ loses more of those
-      by the end. Replayed with fresh noise, MPQ-REAL wins the 5 starts seed 0 lost: at the target it moves the
-      drawer a centimetre or two about it where MPPI mostly holds it still
-      ([drawer_traces.log](results/t2_franka200/drawer_traces.log)). Its Q there is not flat but off the cost then
-      paid by about what a centimetre is worth ([q_near_target.log](results/t2_franka200/q_near_target.log)).
+      MPQ-REAL, as in the paper, by 1.1 s.e., and MPPI at H = 10 wins more starts than MPQ: this drawer is easier
+      than the paper's for a greedy planner (the control step, below). Success is judged at the last step: every
+      agent at H = 10 nearly always reaches the target opening; MPQ loses more of those by the end, moving the drawer
+      a centimetre or two about the target where MPPI holds it still
+      ([traces](results/t2_franka200/drawer_traces.log); its Q there is off by about what a centimetre is worth:
+      [q_near_target.log](results/t2_franka200/q_near_target.log)).
     machine: "H = 10: 2-core AMD EPYC boxes with 32 MiB L3 (23 GiB), one core per run, 2026-12-22 (MPPI seed 0: 2026-12-21); H = 1: {amd}, 2026-12-13/14"
     files: ["t2_franka200", "franka_mppi_h10", "t2_franka_h1"]
     file_labels: {"t2_franka200": "200 episodes", "franka_mppi_h10": "no learning",
@@ -204,9 +203,11 @@ sections:
       Pendulum: one episode finds m and l; MPQ costs less calibrating; MPPI on the calibrated model does as on the
       true. BallInCupSparse: the ball's mass and inertia are found, the string's stiffness is not. FetchPushBlock:
       the block's size is found, its mass and frictions are not; MPPI at H = 10 on the calibrated models closes
-      most of the gap from the biased to the true. FrankaDrawerOpen: damping and frictionloss are found; a new
-      episode's error falls least. Error rows: the median k-step error of draws from the ranges so far on the
-      episode just ended, over the prior's.
+      most of the gap from the biased to the true. FrankaDrawerOpen: damping and frictionloss are found. Error
+      rows: the median k-step error of draws from the ranges after 10 episodes over the prior's, on 5 fresh real
+      episodes of the validation starts (256 windows, MPPI on the biased model acting; `real`: the true
+      parameters'). The plot's last panel, on each episode just ended (32 windows), swings several-fold between
+      episodes.
     machine: "2-core AMD EPYC boxes with 32 MiB L3 (23 GiB), beside one other run; MPQ calibrating: 2026-12-22"
     files: ["cal_pendulum", "cal_bic10", "cal_fetch10", "cal_franka10"]
     file_labels: {"cal_pendulum": "PendulumSwingup", "cal_bic10": "BallInCupSparse", "cal_fetch10": "FetchPushBlock",
