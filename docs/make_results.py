@@ -59,7 +59,8 @@ class Section:
     wall_clock: bool = False  # a column of each run's seconds (the same machine and load only)
     leave_out: list[str] = field(default_factory=list)  # row labels (``"mppi H=1"``) the table does not show
     reached: bool = False  # a column: test episodes successful at some step, and those of them not at the end
-    compare: dict[str, str] = field(default_factory=dict)  # calibration_gains: calibrating file -> file of MPQ without
+    # calibration: a file of MPQ calibrating -> the file of MPQ without, for the table of gains (its commands shown)
+    compare: dict[str, str] = field(default_factory=dict)
 
 
 FLAGS = [  # paper_experiments.py's flags in the order a command gives them, and their defaults (None: always given)
@@ -254,23 +255,25 @@ CURVE_POINTS = 8  # the most evaluations a curve row shows
 
 
 def curves_table(section: Section) -> list[str]:
-    """Validation success at each evaluation, per run (the fixed validation starts, never the test starts); the
-    evaluations' episodes in the header where every run has the same."""
+    """Validation success at each evaluation, per run (the fixed validation starts, never the test starts); the seed
+    and the evaluations' episodes in the header where every run has the same."""
+    runs = [(name, run) for name in section.files for run in json.loads((RESULTS / name / "results.json").read_text())["runs"]]
+    one_seed = len({run["seed"] for _, run in runs}) == 1
     rows = []
-    for name in section.files:
-        for run in json.loads((RESULTS / name / "results.json").read_text())["runs"]:
-            label = f"{row_name(run['agent'] + ' H=' + str(run['horizon']))}, seed {run['seed']}"
-            label = f"{section.file_labels[name]}: {label}" if name in section.file_labels else label
-            points = run["curve"]
-            stride = max(1, -(-len(points) // CURVE_POINTS))  # long curves: every stride-th evaluation, the last kept
-            points = points[::stride] + ([points[-1]] if (len(points) - 1) % stride else [])
-            curve = " / ".join(f"{point[1]:.2f}" for point in points) if points else "no learning"
-            every = f", every {points[1][0] - points[0][0]}" if len(points) > 1 else ""
-            span = f"episodes {points[0][0]} to {points[-1][0]}{every}" if points else ""
-            rows.append((label, curve, span, run["test_success"]))
-    spans = {span for _, _, span, _ in rows}
+    for name, run in runs:
+        label = row_name(run["agent"] + " H=" + str(run["horizon"])) + ("" if one_seed else f", seed {run['seed']}")
+        label = f"{section.file_labels[name]}: {label}" if name in section.file_labels else label
+        points = run["curve"]
+        stride = max(1, -(-len(points) // CURVE_POINTS))  # long curves: every stride-th evaluation, the last kept
+        points = points[::stride] + ([points[-1]] if (len(points) - 1) % stride else [])
+        curve = " / ".join(f"{point[1]:.2f}" for point in points) if points else "-"  # nothing learned: no curve
+        every = f", every {points[1][0] - points[0][0]}" if len(points) > 1 else ""
+        span = f"episodes {points[0][0]} to {points[-1][0]}{every}" if points else ""
+        rows.append((label, curve, span, run["test_success"]))
+    spans = {span for _, _, span, _ in rows if span}
     shared = spans.pop() if len(spans) == 1 else None
-    header = f"validation success at each evaluation ({shared})" if shared else "validation success at each evaluation"
+    notes = ([f"seed {runs[0][1]['seed']}"] if one_seed else []) + ([shared] if shared else [])
+    header = "validation success at each evaluation" + (f" ({'; '.join(notes)})" if notes else "")
     lines = [f"| run | {header} | final test |", "|---|---|---|"]
     for label, curve, span, test_success in rows:
         lines.append(f"| {label} | {curve}{'' if shared or not span else f' ({span})'} | {test_success:.2f} |")
@@ -348,7 +351,6 @@ def log_tail(section: Section) -> list[str]:
 
 CALIBRATION_COLUMNS = (  # (the agent's summary label before " H=", the column)
     ("mpq_cal", "MPQ, calibrating"),
-    ("mpq", "MPQ, not calibrating"),
     ("calibrated_mppi", "MPPI, the calibrated models"),
     ("mppi", "MPPI, biased model"),
     ("mppi_true", "MPPI, true model"),
@@ -365,52 +367,6 @@ def calibration_cell(summary: dict | None, reports_success: bool) -> str:
     cell = f"{pooled_success(summary)}, {cost}"
     catches = summary.get("catches")
     return cell + (f", {catches['late_catch_wins']} of {catches['wins']} swung up" if catches else "")
-
-
-def calibration_table(section: Section, checked_episode: int = 10) -> list[str]:
-    """The calibration experiment: a row per task, a column per agent (MPPI on each calibrated model as one of its
-    own), and per run file the calibrated ranges' means against the real values and the prior after
-    ``checked_episode`` episodes, with their k-step prediction error on fresh real episodes as a share of the
-    prior's (``paper_experiments.validate_calibration``)."""
-    header = ["task, H (seeds)"] + [column for _, column in CALIBRATION_COLUMNS]
-    lines = ["Success ± s.e. and mean cost (or the cost alone):", "", "| " + " | ".join(header) + " |",
-             "|" + "---|" * len(header)]  # fmt: skip
-    for name in section.files:
-        results = json.loads((RESULTS / name / "results.json").read_text())
-        by_agent = {label.partition(" H=")[0]: summary for label, summary in results["summary"].items()}
-        by_agent["calibrated_mppi"] = by_agent["mpq_cal"]["calibrated_mppi"]
-        horizon = next(label for label in results["summary"] if label.startswith("mpq_cal")).partition(" H=")[2]
-        seeds = len(by_agent["mpq_cal"]["cost"])
-        reports_success = results.get("reports_success", True)
-        cells = [calibration_cell(by_agent.get(agent), reports_success) for agent, _ in CALIBRATION_COLUMNS]
-        lines.append(f"| {section.file_labels[name]}, H = {horizon} ({seeds}) | " + " | ".join(cells) + " |")
-    for name in section.files:  # the same test starts for both agents: the difference paired by start
-        results = json.loads((RESULTS / name / "results.json").read_text())
-        costs = {agent: [c for r in sorted(results["runs"], key=lambda r: r["seed"]) if r["agent"] == agent
-                         for c in r["test_episode_costs"]] for agent in ("mpq", "mpq_cal")}  # fmt: skip
-        if all(costs.values()) and len(costs["mpq"]) == len(costs["mpq_cal"]) > 1:
-            gains = [plain - calibrated for plain, calibrated in zip(costs["mpq"], costs["mpq_cal"], strict=True)]
-            se = (sum((g - mean(gains)) ** 2 for g in gains) / (len(gains) - 1) / len(gains)) ** 0.5
-            where = f"{section.file_labels[name]}: " if name in section.file_labels else ""
-            lines += ["", f"{where}MPQ's test cost less MPQ's calibrating, paired by start ({len(gains)} starts): "
-                          f"{mean(gains):.1f} ± {se:.1f} (s.e.)."]  # fmt: skip
-    lines += ["", f"| run | parameter | real | prior | after {checked_episode} episodes (per seed) |", "|---|---|---|---|---|"]
-    for name in section.files:
-        results = json.loads((RESULTS / name / "results.json").read_text())
-        runs = [r for r in results["runs"] if "calibration" in r]
-        run_label = section.file_labels.get(name, results["args"]["env"].removeprefix("MPQ/").removesuffix("-v0"))
-        after = [r["calibration"]["history"][min(checked_episode, len(r["calibration"]["history"])) - 1] for r in runs]
-        for parameter, (low, high) in runs[0]["calibration"]["prior"].items():
-            values = ", ".join(f"{entry[parameter + '_mean']:.3g}" for entry in after)
-            lines.append(f"| {run_label} | {parameter} | {runs[0]['calibration']['true'][parameter]:.3g} | {low:.3g} "
-                         f"to {high:.3g} | {values} |")  # fmt: skip
-        validation = results.get("calibration_validation")
-        if validation:  # older files have none
-            shares = ", ".join(f"{share:.2g}" for share in validation["shares"].values())
-            true_share = validation["true_share"] if validation["true_share"] > 1e-9 else 0  # 1e-30: rounding
-            lines.append(f"| {run_label} | {validation['episodes']} fresh episodes' error / prior's | {true_share:.2g} | "
-                         f"1 | {shares} |")  # fmt: skip
-    return lines
 
 
 def paired_by_start(calibrating: list[dict], plain: list[dict], key: str) -> list[float]:
@@ -439,13 +395,50 @@ def calibration_gains(section: Section) -> list[str]:
         summaries = (results["summary"][f"mpq_cal H={horizon}"], plain_results["summary"][f"mpq H={horizon}"])
         cells = [calibration_cell(summary, reports_success) for summary in summaries]
         episodes = len(calibrating[0]["train_success"])
+        digits = 2 if reports_success else 1
+        gain = f"{mean(gains):+.{digits}f} ± {se:.{digits}f} ({mean(gains) / se:+.1f} s.e., {len(gains)} starts)"
         lines.append(f"| {section.file_labels[name]}, {episodes} ({len(calibrating)}) | {cells[0]} | {cells[1]} | "
-                     f"{mean(gains):+.2g} ± {se:.2g} ({mean(gains) / se:+.1f} s.e., {len(gains)} starts) |")  # fmt: skip
+                     f"{gain} |")  # fmt: skip
     return lines
 
 
+def calibration_table(section: Section, checked_episode: int = 10) -> list[str]:
+    """The calibration experiment: a row per task, a column per agent (MPPI on each calibrated model as one of its
+    own), and per run file the calibrated ranges' means against the real values and the prior after
+    ``checked_episode`` episodes, with their k-step prediction error on fresh real episodes as a share of the
+    prior's (``paper_experiments.validate_calibration``)."""
+    header = ["task, H (seeds)"] + [column for _, column in CALIBRATION_COLUMNS]
+    lines = ["Success ± s.e. and mean cost (or the cost alone):", "", "| " + " | ".join(header) + " |",
+             "|" + "---|" * len(header)]  # fmt: skip
+    for name in section.files:
+        results = json.loads((RESULTS / name / "results.json").read_text())
+        by_agent = {label.partition(" H=")[0]: summary for label, summary in results["summary"].items()}
+        by_agent["calibrated_mppi"] = by_agent["mpq_cal"]["calibrated_mppi"]
+        horizon = next(label for label in results["summary"] if label.startswith("mpq_cal")).partition(" H=")[2]
+        seeds = len(by_agent["mpq_cal"]["cost"])
+        reports_success = results.get("reports_success", True)
+        cells = [calibration_cell(by_agent.get(agent), reports_success) for agent, _ in CALIBRATION_COLUMNS]
+        lines.append(f"| {section.file_labels[name]}, H = {horizon} ({seeds}) | " + " | ".join(cells) + " |")
+    lines += ["", f"| run | parameter | real | prior | after {checked_episode} episodes (per seed) |", "|---|---|---|---|---|"]
+    for name in section.files:
+        results = json.loads((RESULTS / name / "results.json").read_text())
+        runs = [r for r in results["runs"] if "calibration" in r]
+        run_label = section.file_labels.get(name, results["args"]["env"].removeprefix("MPQ/").removesuffix("-v0"))
+        after = [r["calibration"]["history"][min(checked_episode, len(r["calibration"]["history"])) - 1] for r in runs]
+        for parameter, (low, high) in runs[0]["calibration"]["prior"].items():
+            values = ", ".join(f"{entry[parameter + '_mean']:.3g}" for entry in after)
+            lines.append(f"| {run_label} | {parameter} | {runs[0]['calibration']['true'][parameter]:.3g} | {low:.3g} "
+                         f"to {high:.3g} | {values} |")  # fmt: skip
+        validation = results.get("calibration_validation")
+        if validation:  # older files have none
+            shares = ", ".join(f"{share:.2g}" for share in validation["shares"].values())
+            true_share = validation["true_share"] if validation["true_share"] > 1e-9 else 0  # 1e-30: rounding
+            lines.append(f"| {run_label} | {validation['episodes']} fresh episodes' error / prior's | {true_share:.2g} | "
+                         f"1 | {shares} |")  # fmt: skip
+    return lines + (["", *calibration_gains(section)] if section.compare else [])
+
+
 RENDERERS = {
-    "calibration_gains": calibration_gains,
     "calibration": calibration_table,
     "summary": summary_table,
     "curves": curves_table,
@@ -501,8 +494,9 @@ def render() -> str:
         "1000 and up). Success is the share of all test episodes of all seeds, with its standard error.",
     ]
     for section in SECTIONS:
+        names = section.files + [name for name in section.compare if name not in section.files]
         commands = section.commands or as_value_loops(
-            as_loops([command_of(name, section.then.get(name, section.then.get("*", {}))) for name in section.files])
+            as_loops([command_of(name, section.then.get(name, section.then.get("*", {}))) for name in names])
         )
         lines += ["", f"## {section.title}", "", section.text, "", f"Machine: {section.machine}.", "", "```bash"]
         lines += [*commands, "```", ""]

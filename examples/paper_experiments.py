@@ -537,7 +537,7 @@ def validate_calibration(results: list[dict], args: argparse.Namespace, after: i
     recorder = StateRecorder(behaviour.true_env)
     mppi = behaviour.build()
     evaluate_records(mppi, recorder, range(EVAL_SEED, EVAL_SEED + n_episodes))
-    scorer = ModelCalibration(**(args.calibration_kwargs | {"population": 128}), seed=0)
+    scorer = ModelCalibration(**(args.calibration_kwargs | {"population": 128, "seed": 0}))
     episodes = [(np.array(states), np.array(actions)) for states, actions in recorder.episodes]
     windows = Windows.of_episodes(episodes, scorer.k_steps, 256, np.random.default_rng(0))
     model = mppi.planner.model

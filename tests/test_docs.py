@@ -8,6 +8,8 @@ import subprocess
 import sys
 from pathlib import Path
 
+import pytest
+
 ROOT = Path(__file__).resolve().parents[1]
 
 
@@ -84,3 +86,31 @@ def test_a_task_judged_at_its_last_step_counts_the_episodes_that_reached_success
     monkeypatch.setattr(make_results, "RESULTS", tmp_path)
     # seed 0: 2 reached, 1 of them lost; seed 1: 2 reached, 1 lost. A run without first-success steps: no entry.
     assert make_results.reached_and_lost("study") == {"mpq H=10": [4, 2]}
+
+
+def test_mpq_with_and_without_calibration_is_compared_start_by_start_across_files(tmp_path, monkeypatch):
+    sys.path.insert(0, str(ROOT / "docs"))
+    import make_results
+
+    def write(name: str, agent: str, successes_by_seed: list[list[bool]]) -> None:
+        runs = [{"agent": agent, "horizon": 10, "seed": seed, "train_success": [0.0] * 30,
+                 "test_episode_successes": successes} for seed, successes in enumerate(successes_by_seed)]  # fmt: skip
+        won, n = sum(map(sum, successes_by_seed)), sum(map(len, successes_by_seed))
+        summary = {"won": won, "test_episodes": n, "pooled_success_se": 0.1, "cost": [1.0] * len(runs)}
+        (tmp_path / name).mkdir()
+        (tmp_path / name / "results.json").write_text(
+            make_results.json.dumps({"runs": runs, "summary": {f"{agent} H=10": summary}})
+        )
+
+    write("calibrating", "mpq_cal", [[True, True, False], [True, False, True]])
+    write("plain", "mpq", [[True, False, False], [False, False, True]])  # starts 2 and 4 won only calibrating
+    monkeypatch.setattr(make_results, "RESULTS", tmp_path)
+    section = make_results.Section(title="t", text="", machine="", commands=[], compare={"calibrating": "plain"},
+                                   file_labels={"calibrating": "Task"})  # fmt: skip
+    row = make_results.calibration_gains(section)[-1]
+    # gains [0, 1, 0, 1, 0, 0]: mean 1/3, s.e. sqrt(4/15 / 6) = 0.21
+    assert row.startswith("| Task, 30 (2) | 0.67 ± 0.10, 1.0 | 0.33 ± 0.10, 1.0 | +0.33 ± 0.21 (+1.6 s.e., 6 starts)")
+    write("other_seeds", "mpq", [[True, False, False]])
+    section.compare = {"calibrating": "other_seeds"}
+    with pytest.raises(SystemExit, match="seeds"):
+        make_results.calibration_gains(section)

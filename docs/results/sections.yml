@@ -200,18 +200,20 @@ sections:
   - title: "Calibrating the biased model online"
     text: >-
       MPQ with `calibrate_model=True` for 10 real episodes (the pendulum: 20); MPPI at the task's H on each model.
-      Pendulum: one episode finds m and l; MPQ costs less calibrating; MPPI on the calibrated model does as on the
+      Pendulum: one episode finds m and l; MPPI on the calibrated model does as on the
       true. BallInCupSparse: the ball's mass and inertia are found, the string's stiffness is not. FetchPushBlock:
       the block's size is found, its mass and frictions are not; MPPI at H = 10 on the calibrated models closes
       most of the gap from the biased to the true. FrankaDrawerOpen: damping and frictionloss are found. Error
       rows: the median k-step error of draws from the ranges after 10 episodes over the prior's, on 5 fresh real
       episodes of the validation starts (256 windows, MPPI on the biased model acting; `real`: the true
       parameters'). The plot's last panel, on each episode just ended (32 windows), swings several-fold between
-      episodes.
+      episodes. Last table: MPQ calibrating against MPQ on the biased model alone, on the same test starts; the gain
+      paired by start (the pendulum: cost saved).
     machine: "2-core AMD EPYC boxes with 32 MiB L3 (23 GiB), beside one other run; MPQ calibrating: 2026-12-22"
     files: ["cal_pendulum", "cal_bic10", "cal_fetch10", "cal_franka10"]
     file_labels: {"cal_pendulum": "PendulumSwingup", "cal_bic10": "BallInCupSparse", "cal_fetch10": "FetchPushBlock",
                   "cal_franka10": "FrankaDrawerOpen"}
+    compare: {"cal_pendulum": "cal_pendulum"}
     table: calibration
     figure: bic_calibration.png
 readme_rows:  # the README's one table: task, what, result file (or demo), row label, the paper's claim
