@@ -20,7 +20,8 @@ the Q-features), and, only where ``--agents`` names it, ``mppi_true`` (the task'
 ``mpq`` and ``mpq_dr``; of fig3: ``mpq`` and ``mppi``; of calibration (at the task's H): ``mpq``, ``mpq_cal`` (MPQ
 calibrating its model after every episode, ``--calibration-kwargs``; its result file keeps every update's ranges and
 the test of MPPI at the same H on its final calibrated model), ``mppi`` and ``mppi_true`` (MPPI on the biased and on
-the true model). ``--agents`` runs only some of
+the true model); its ``results.json`` also scores each calibrating run's ranges after 10 episodes on
+``--calibration-validation-episodes`` fresh real episodes (:func:`validate_calibration`). ``--agents`` runs only some of
 them, e.g. two commands side by side that write into one ``--out``; a last command without it gathers them, and
 ``--gather`` makes the table and plot of the runs finished so far without training the others.
 
@@ -526,9 +527,9 @@ def validate_calibration(results: list[dict], args: argparse.Namespace, after: i
     """Each calibrating run's ranges after ``after`` episodes, scored on ``--calibration-validation-episodes`` fresh
     real episodes (the evaluation starts, with MPPI at the run's H on the biased model acting, the same data for
     every run): the median k-step prediction error of 128 draws from them on 256 windows, as a share of the prior's;
-    the true parameters' share too (above 0 where the model's physics is not the real system's, e.g. fewer substeps). Pooled
-    over episodes, unlike the logged error on the newest episode alone (32 windows), which swings several-fold from
-    one episode to the next."""
+    the true parameters' share too (above 0 where the model's physics is not the real system's, e.g. fewer
+    substeps). Pooled over episodes, unlike the logged error on the newest episode alone (32 windows), which swings
+    several-fold from one episode to the next."""
     calibrated = sorted((r for r in results if "calibration" in r), key=lambda r: r["seed"])
     n_episodes = args.calibration_validation_episodes
     if not calibrated or n_episodes == 0:
