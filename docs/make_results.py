@@ -408,7 +408,7 @@ def calibration_table(section: Section, checked_episode: int = 10) -> list[str]:
     ``checked_episode`` episodes, with their k-step prediction error on fresh real episodes as a share of the
     prior's (``paper_experiments.validate_calibration``)."""
     header = ["task, H (seeds)"] + [column for _, column in CALIBRATION_COLUMNS]
-    lines = ["Success ± s.e. and mean cost (or the cost alone):", "", "| " + " | ".join(header) + " |",
+    lines = ["Success ± s.e., mean cost (or the cost alone):", "", "| " + " | ".join(header) + " |",
              "|" + "---|" * len(header)]  # fmt: skip
     for name in section.files:
         results = json.loads((RESULTS / name / "results.json").read_text())

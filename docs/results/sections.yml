@@ -24,10 +24,9 @@ sections:
   - title: "PendulumSwingup: MPPI iterations per step, on the demo's seeds and held out"
     text: >-
       The demo at 1 MPPI iteration per step (the paper's, the default) and at 2, on its seeds and on seeds and starts
-      never used to choose. 2 does better held out, worse on the demo's seeds (a seed fails to swing up from 2
-      starts): the default stays 1. Held out, MPQ misses the aim of 1.10 times MPPI-H32-true's cost,
-      but not in the cost both planners minimize, discounted at gamma = 0.9: a swing 2 s later weighs 0.9^40 = 0.015
-      of one now.
+      never used to choose. 2 does better held out, worse on the demo's seeds: the default stays 1. Held out, MPQ
+      misses the aim of 1.10 times MPPI-H32-true's cost, but not in the cost both planners minimize, discounted at
+      gamma = 0.9 (a swing 2 s later weighs 0.015 of one now).
     machine: "the Xeon box (500-502) and the EPYC box with 32 MiB L3 (0-2), 2 cores, one per run, 2026-12-18"
     commands:
       - ".venv/bin/python examples/pendulum_demo.py --timesteps 4000 --seeds 0 1 2 --config '{}' '{\"n_iters\": 2}' --eval-episodes 10 --out runs/pendulum_niters"
@@ -200,20 +199,18 @@ sections:
   - title: "Calibrating the biased model online"
     text: >-
       MPQ with `calibrate_model=True` for 10 real episodes (the pendulum: 20); MPPI at the task's H on each model.
-      Pendulum: one episode finds m and l; MPPI on the calibrated model does as on the
-      true. BallInCupSparse: the ball's mass and inertia are found, the string's stiffness is not. FetchPushBlock:
-      the block's size is found, its mass and frictions are not; MPPI at H = 10 on the calibrated models closes
-      most of the gap from the biased to the true. FrankaDrawerOpen: damping and frictionloss are found. Error
-      rows: the median k-step error of draws from the ranges after 10 episodes over the prior's, on 5 fresh real
-      episodes of the validation starts (256 windows, MPPI on the biased model acting; `real`: the true
-      parameters'). The plot's last panel, on each episode just ended (32 windows), swings several-fold between
-      episodes. Last table: MPQ calibrating against MPQ on the biased model alone, on the same test starts; the gain
-      paired by start (the pendulum: cost saved).
-    machine: "2-core AMD EPYC boxes with 32 MiB L3 (23 GiB), beside one other run; MPQ calibrating: 2026-12-22"
+      Found: the pendulum's m and l, the ball's mass and inertia (not the string's stiffness), the block's size (not
+      its mass or frictions), the drawer's damping and frictionloss. Error rows: the draws' median k-step error over
+      the prior's on 5 fresh real episodes (validation starts, MPPI on the biased model acting; `real`: the true
+      parameters'); on the episode just ended (the plot's last panel) it swings several-fold. Last table: MPQ
+      calibrating against MPQ without (Fetch: its Fig. 2 runs; both alike until the first refit), paired by start.
+      Calibrating, Fetch's MPQ has the block at the target at some step from 26 of 30 starts, without from 8 (3
+      start there).
+    machine: "2-core AMD EPYC boxes with 32 MiB L3 (23 GiB), beside one other run, 2026-12-22/23 (Fetch at 30: seed 2 alone on both cores)"
     files: ["cal_pendulum", "cal_bic10", "cal_fetch10", "cal_franka10"]
     file_labels: {"cal_pendulum": "PendulumSwingup", "cal_bic10": "BallInCupSparse", "cal_fetch10": "FetchPushBlock",
-                  "cal_franka10": "FrankaDrawerOpen"}
-    compare: {"cal_pendulum": "cal_pendulum"}
+                  "cal_franka10": "FrankaDrawerOpen", "cal_fetch30": "FetchPushBlock"}
+    compare: {"cal_pendulum": "cal_pendulum", "cal_fetch30": "fig2_fetch_paper"}
     table: calibration
     figure: bic_calibration.png
 readme_rows:  # the README's one table: task, what, result file (or demo), row label, the paper's claim
@@ -226,6 +223,7 @@ readme_rows:  # the README's one table: task, what, result file (or demo), row l
   - ["", "MPPI, H = 4, biased model (success)", "t2_bic_mppi", "mppi H=4", ""]
   - ["FetchPushBlock", "MPQ, H = 10 (success; 30 episodes)", "fig2_fetch_paper", "mpq H=10", "above MPPI at H = 64"]
   - ["", "MPPI, H = 64, biased model (success)", "fig2_fetch_paper", "mppi_long H=64", ""]
+  - ["", "MPQ, H = 10, calibrating its model (success; 30 episodes)", "cal_fetch30", "mpq_cal H=10", "beyond the paper"]
   - ["FrankaDrawerOpen", "MPQ-REAL, H = 10 (success; 200 episodes)", "t2_franka200", "mpq H=10", "0.53"]
   - ["", "MPQ-DR, H = 10 (success; 200 episodes)", "t2_franka200", "mpq_dr H=10", "0.17"]
   - ["", "MPPI, H = 10, biased model (success)", "franka_mppi_h10", "mppi H=10", "under a fifth of MPQ"]
