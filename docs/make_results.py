@@ -16,7 +16,7 @@ import re
 import sys
 from dataclasses import dataclass, field
 from pathlib import Path
-from statistics import median
+from statistics import median, stdev
 
 import yaml
 
@@ -391,7 +391,7 @@ def calibration_gains(section: Section) -> list[str]:
         reports_success = results.get("reports_success", True)
         key, sign = ("test_episode_successes", 1) if reports_success else ("test_episode_costs", -1)
         gains = [sign * gain for gain in paired_by_start(calibrating, plain, key)]
-        se = (sum((g - mean(gains)) ** 2 for g in gains) / (len(gains) - 1) / len(gains)) ** 0.5
+        se = stdev(gains) / len(gains) ** 0.5
         summaries = (results["summary"][f"mpq_cal H={horizon}"], plain_results["summary"][f"mpq H={horizon}"])
         cells = [calibration_cell(summary, reports_success) for summary in summaries]
         episodes = len(calibrating[0]["train_success"])
