@@ -247,7 +247,8 @@ class FetchPushBlockEnv(MujocoTaskEnv):
 
     model_class = FetchPushModel
     # MPQ's settings on this task (sb3_mpq.defaults): the paper's Table 3, its case study's H = 10, Algorithm 1's
-    # schedule; the paper's equations (the authors' MPPI details not yet measured here).
+    # schedule; the paper's equations (none of the authors' MPPI details won more validation starts:
+    # docs/results/fetch_mppi_options).
     mpq_settings: ClassVar[dict[str, Any]] = dict(
         horizon=10, n_samples=36, noise_cov=3.0, temperature=0.01, step_size=0.5, gamma=0.9, n_iters=1, n_target_iters=3,
         **PER_EPISODE_SCHEDULE,

@@ -116,27 +116,13 @@ sections:
       test starts a seed. MPPI at H = 10 ends each test where zero actions do (`docs/results/fig2_fetch3/zero_actions.py`):
       the block is beyond its 0.4 s. MPQ pushes it (a lower cost than MPPI at H = 10 on 23 of 30 starts, higher on 1), but wins fewer
       starts than MPPI at H = 64. Validation success rose to 0.8 and 1.0 by episode 30 on seeds 0 and 1, not on seed 2.
+      None of BallInCupSparse's MPPI options (below) won MPPI more validation starts here
+      (docs/results/fetch_mppi_options).
     machine: "the 2-core AMD EPYC box with 32 MiB L3 (23 GiB), one core per run (`taskset`), 2026-12-18/21/22 (seeds 0/1/2)"
     files: ["fig2_fetch_paper"]
     paper: {"mpq H=10": "above MPPI at H = 64 within 30 episodes"}
     wall_clock: true
     figure: fetch_fig2.png
-  - title: "FetchPushBlock: the authors' MPPI details"
-    text: >-
-      BallInCupSparse's options for MPPI alone at H = 10 on the biased model (5 substeps), 10 validation starts: none
-      wins more starts than the paper's equations, the task's default.
-    machine: "the 2-core AMD EPYC box with 32 MiB L3 (23 GiB), one core, 2026-12-18"
-    files:
-      - "fetch_mppi_options/paper"
-      - "fetch_mppi_options/clip_samplesfalse"
-      - "fetch_mppi_options/noise_filter"
-      - "fetch_mppi_options/discount_control_costtrue"
-    file_labels:
-      "fetch_mppi_options/paper": "the paper's equations"
-      "fetch_mppi_options/clip_samplesfalse": "unclipped samples"
-      "fetch_mppi_options/noise_filter": "noise filter"
-      "fetch_mppi_options/discount_control_costtrue": "discounted control cost"
-    table: curves
   - title: "FetchPushBlock: a cheaper planner model (`model_substeps`, `model_contacts`)"
     text: >-
       MPPI at H = 10 on the true parameters, 10 validation starts, the planner's model at 20, 10 and 5 physics steps
