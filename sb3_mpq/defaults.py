@@ -12,7 +12,7 @@ import numpy as np
 from gymnasium import spaces
 from gymnasium.envs.registration import EnvSpec, load_env_creator
 
-# For envs that declare nothing; noise_cov None means a std of a quarter of each action's range (default_noise_cov).
+# For envs that declare nothing; noise_cov None means a std of a sixteenth of each action's range (default_noise_cov).
 # SB3's per-step schedule, with minibatches of 128.
 GENERIC_SETTINGS: dict[str, Any] = dict(
     horizon=10,
@@ -51,5 +51,7 @@ def task_settings(env_id: str | EnvSpec | None) -> dict[str, Any]:
 
 
 def default_noise_cov(action_space: spaces.Box) -> np.ndarray:
-    """Sigma's diagonal for an unknown env: a noise std of a quarter of each action's range."""
-    return ((action_space.high - action_space.low).astype(np.float64) / 4) ** 2
+    """Sigma's diagonal for an unknown env: a noise std of a sixteenth of each action's range. Measured on two stock
+    envs (docs/RESULTS.md, "Stock Gymnasium MuJoCo envs"): MPPI did better there at a sixteenth than at a quarter or
+    an eighth, on validation starts, and MPQ beat MPPI at it on the test starts."""
+    return ((action_space.high - action_space.low).astype(np.float64) / 16) ** 2

@@ -152,6 +152,8 @@ def test_any_gym_mujoco_env_trains_mpq(tmp_path):
     # SB3's per-step schedule, so that learn(80) stops at 80 steps (the default, per episode, ends the episode).
     model = MPQ("MlpPolicy", env, seed=0, train_freq=1, gradient_steps=1, **kwargs).learn(80)
     assert model.num_timesteps == 80 and isinstance(model.planner.model, GymMujocoModel)  # its reward is vectorized
+    # The generic noise: a std of a sixteenth of the action range ([-3, 3]), what measured best on two stock envs.
+    np.testing.assert_allclose(model.planner.noise_std, [6 / 16])
     model.save(tmp_path / "mpq")
     loaded = MPQ.load(tmp_path / "mpq", env=env)
     action, _ = loaded.predict(obs)
