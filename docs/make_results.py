@@ -467,11 +467,13 @@ def readme_table() -> str:
         if name == "demo":
             value = f"{mean(json.loads((RESULTS / 'demo' / 'results.json').read_text())['episode_costs'][label]):.1f}"
         else:
-            summary = json.loads((RESULTS / name / "results.json").read_text())["summary"][label]
-            seeds = len(summary["cost"])
+            results = json.loads((RESULTS / name / "results.json").read_text())
+            summary = results["summary"][label]
+            seeds = f"{len(summary['cost'])} seed{'s' if len(summary['cost']) > 1 else ''}"
             value = (
-                f"{summary['won'] / summary['test_episodes']:.2f} ({summary['won']} / {summary['test_episodes']}, "
-                f"{seeds} seed{'s' if seeds > 1 else ''})"
+                f"{summary['won'] / summary['test_episodes']:.2f} ({summary['won']} / {summary['test_episodes']}, {seeds})"
+                if results.get("reports_success", True)
+                else f"{mean(summary['cost']):.1f} ({seeds})"  # an env with no info["is_success"]: its cost
             )
         lines.append(f"| {task} | {what} | {paper} | {value} |")
     return "\n".join(lines)

@@ -88,6 +88,25 @@ def test_a_task_judged_at_its_last_step_counts_the_episodes_that_reached_success
     assert make_results.reached_and_lost("study") == {"mpq H=10": [4, 2]}
 
 
+def test_the_readme_table_gives_a_cost_where_the_env_reports_no_success(tmp_path, monkeypatch):
+    sys.path.insert(0, str(ROOT / "docs"))
+    import make_results
+
+    for name, reports_success in (("sparse", True), ("stock", False)):
+        summary = {"mpq H=10": {"won": 3, "test_episodes": 10, "cost": [40.0, 50.0]}}
+        (tmp_path / name).mkdir()
+        (tmp_path / name / "results.json").write_text(
+            make_results.json.dumps({"reports_success": reports_success, "summary": summary})
+        )
+    monkeypatch.setattr(make_results, "RESULTS", tmp_path)
+    rows = [("Task", "MPQ", name, "mpq H=10", "") for name in ("sparse", "stock")]
+    monkeypatch.setattr(make_results, "README_ROWS", rows)
+    assert make_results.readme_table().splitlines()[2:] == [
+        "| Task | MPQ |  | 0.30 (3 / 10, 2 seeds) |",
+        "| Task | MPQ |  | 45.0 (2 seeds) |",  # Pusher's success is always 0: the mean cost tells
+    ]
+
+
 def test_mpq_with_and_without_calibration_is_compared_start_by_start_across_files(tmp_path, monkeypatch):
     sys.path.insert(0, str(ROOT / "docs"))
     import make_results

@@ -231,3 +231,5 @@ readme_rows:  # the README's one table: task, what, result file (or demo), row l
   - ["FrankaDrawerOpen", "MPQ-REAL, H = 10 (success; 200 episodes)", "t2_franka200", "mpq H=10", "0.53"]
   - ["", "MPQ-DR, H = 10 (success; 200 episodes)", "t2_franka200", "mpq_dr H=10", "0.17"]
   - ["", "MPPI, H = 10, biased model (success)", "franka_mppi_h10", "mppi H=10", "under a fifth of MPQ"]
+  - ["Pusher-v5 (stock env)", "MPQ, H = 10, true model, generic settings (cost; 50 episodes)", "pusher_noise", "mpq H=10", "beyond the paper"]
+  - ["", "MPPI, H = 10, true model (cost)", "pusher_noise", "mppi H=10", ""]
