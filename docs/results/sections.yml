@@ -186,19 +186,16 @@ sections:
     text: >-
       `MPQ/GymMujoco-v0` with a stock v5 env gets the generic settings (sb3_mpq/defaults.py: H = 10, 32 samples,
       Algorithm 1's schedule). Its noise std, a sixteenth of each action's range, did better for MPPI at H = 10 on 5
-      validation starts of both envs than a quarter or an eighth (docs/results/generic_noise). On the test starts: MPQ
+      validation starts of both envs than a quarter or an eighth (docs/results/generic_noise; MPQ at a quarter:
+      docs/results/stock_inverted_pendulum). On the test starts: MPQ
       at H = 10 on the true model against MPPI at the same H, and SAC at the same env steps (10 episodes of up to
       1,000 steps; Pusher: 50 of 100). MPQ ends below MPPI on every test start of every seed here (InvertedPendulum:
       the pole up all 1,000 steps); SAC, after so few steps, above both. On Pusher, MPQ has learned to bring the
       fingertip to the object, not yet to push it to the goal: it moves it in 2 of 10 test episodes (seeds 0 and 1), by 4
       cm at most, and MPPI's fingertip stays further off ([traces](results/pusher_noise/pusher_traces.log)).
     machine: "the 2-core AMD EPYC box with 32 MiB L3 (23 GiB), one core per run, 2026-12-22/23/24"
-    files: ["stock_inverted_pendulum", "generic_noise/InvertedPendulum-v5_study_div16", "pusher_noise"]
-    file_labels:
-      "stock_inverted_pendulum": "InvertedPendulum, range / 4"
-      "generic_noise/InvertedPendulum-v5_study_div16": "InvertedPendulum, range / 16"
-      "pusher_noise": "Pusher, range / 16"
-    then: {"stock_inverted_pendulum": {"algo_kwargs": {"noise_cov": 2.25}}}  # the generic noise until 2026-12-24
+    files: ["inverted_pendulum_generic", "pusher_noise"]
+    file_labels: {"inverted_pendulum_generic": "InvertedPendulum-v5", "pusher_noise": "Pusher-v5"}
     wall_clock: true
   - title: "Calibrating the biased model online"
     text: >-
