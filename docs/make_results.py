@@ -369,18 +369,28 @@ def calibration_cell(summary: dict | None, reports_success: bool) -> str:
     return cell + (f", {catches['late_catch_wins']} of {catches['wins']} swung up" if catches else "")
 
 
-def paired_by_start(calibrating: list[dict], plain: list[dict], key: str) -> list[float]:
-    """Each test start's ``key`` (``test_episode_successes`` or ``_costs``) of MPQ calibrating less MPQ's, seed by seed."""
+def pooled_summary(runs: list[dict]) -> dict:
+    """The summary entry ``calibration_cell`` reads, pooled over ``runs`` alone (a file's summary pools all its
+    seeds): the test episodes won with the binomial standard error, and each run's test cost."""
+    won = sum(sum(run["test_episode_successes"]) for run in runs)
+    episodes = sum(len(run["test_episode_successes"]) for run in runs)
+    rate = won / episodes
+    return {"won": won, "test_episodes": episodes, "pooled_success_se": (rate * (1 - rate) / episodes) ** 0.5,
+            "cost": [run["test_cost"] for run in runs]}  # fmt: skip
+
+
+def paired_runs(calibrating: list[dict], plain: list[dict]) -> list[tuple[dict, dict]]:
+    """MPQ calibrating and MPQ not, seed by seed, on the calibrating runs' seeds (the other file may hold more)."""
     plain_by_seed = {run["seed"]: run for run in plain}
-    if sorted(plain_by_seed) != sorted(run["seed"] for run in calibrating):
-        raise SystemExit(f"calibration_gains: seeds {sorted(plain_by_seed)} against {[r['seed'] for r in calibrating]}")
-    return [float(a) - float(b) for run in sorted(calibrating, key=lambda r: r["seed"])
-            for a, b in zip(run[key], plain_by_seed[run["seed"]][key], strict=True)]  # fmt: skip
+    missing = sorted(run["seed"] for run in calibrating if run["seed"] not in plain_by_seed)
+    if missing:
+        raise SystemExit(f"calibration_gains: seeds {missing} calibrated but not run without; it has {sorted(plain_by_seed)}")
+    return [(run, plain_by_seed[run["seed"]]) for run in sorted(calibrating, key=lambda r: r["seed"])]
 
 
 def calibration_gains(section: Section) -> list[str]:
-    """MPQ calibrating against MPQ on the biased model alone, from another file where they ran apart, on the same test
-    starts: success (or cost) each, and the gain paired by start with its standard error."""
+    """MPQ calibrating against MPQ on the biased model alone, from another file where they ran apart, on the same
+    seeds and test starts: success (or cost) each, and the gain paired by start with its standard error."""
     header = ["task, training episodes (seeds)", "MPQ, calibrating", "MPQ, not calibrating", "gain, paired by start"]
     lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
     for name, plain_name in section.compare.items():
@@ -388,16 +398,18 @@ def calibration_gains(section: Section) -> list[str]:
         calibrating = [r for r in results["runs"] if r["agent"] == "mpq_cal"]
         horizon = calibrating[0]["horizon"]
         plain = [r for r in plain_results["runs"] if r["agent"] == "mpq" and r["horizon"] == horizon]
+        pairs = paired_runs(calibrating, plain)
         reports_success = results.get("reports_success", True)
         key, sign = ("test_episode_successes", 1) if reports_success else ("test_episode_costs", -1)
-        gains = [sign * gain for gain in paired_by_start(calibrating, plain, key)]
+        gains = [sign * (float(a) - float(b)) for run, plain_run in pairs
+                 for a, b in zip(run[key], plain_run[key], strict=True)]  # fmt: skip
         se = stdev(gains) / len(gains) ** 0.5
-        summaries = (results["summary"][f"mpq_cal H={horizon}"], plain_results["summary"][f"mpq H={horizon}"])
-        cells = [calibration_cell(summary, reports_success) for summary in summaries]
+        cells = [calibration_cell(pooled_summary(list(side)), reports_success) for side in zip(*pairs, strict=True)]
         episodes = len(calibrating[0]["train_success"])
         digits = 2 if reports_success else 1
         gain = f"{mean(gains):+.{digits}f} ± {se:.{digits}f} ({mean(gains) / se:+.1f} s.e., {len(gains)} starts)"
-        lines.append(f"| {section.file_labels[name]}, {episodes} ({len(calibrating)}) | {cells[0]} | {cells[1]} | "
+        seeds = ("seeds " if len(pairs) > 1 else "seed ") + ", ".join(str(run["seed"]) for run, _ in pairs)
+        lines.append(f"| {section.file_labels[name]}, {episodes} ({seeds}) | {cells[0]} | {cells[1]} | "
                      f"{gain} |")  # fmt: skip
     return lines
 

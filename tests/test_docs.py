@@ -107,29 +107,26 @@ def test_the_readme_table_gives_a_cost_where_the_env_reports_no_success(tmp_path
     ]
 
 
-def test_mpq_with_and_without_calibration_is_compared_start_by_start_across_files(tmp_path, monkeypatch):
+def test_mpq_with_and_without_calibration_is_compared_seed_by_seed_and_start_by_start(tmp_path, monkeypatch):
     sys.path.insert(0, str(ROOT / "docs"))
     import make_results
 
     def write(name: str, agent: str, successes_by_seed: list[list[bool]]) -> None:
-        runs = [{"agent": agent, "horizon": 10, "seed": seed, "train_success": [0.0] * 30,
+        runs = [{"agent": agent, "horizon": 10, "seed": seed, "train_success": [0.0] * 30, "test_cost": float(seed),
                  "test_episode_successes": successes} for seed, successes in enumerate(successes_by_seed)]  # fmt: skip
-        won, n = sum(map(sum, successes_by_seed)), sum(map(len, successes_by_seed))
-        summary = {"won": won, "test_episodes": n, "pooled_success_se": 0.1, "cost": [1.0] * len(runs)}
         (tmp_path / name).mkdir()
-        (tmp_path / name / "results.json").write_text(
-            make_results.json.dumps({"runs": runs, "summary": {f"{agent} H=10": summary}})
-        )
+        (tmp_path / name / "results.json").write_text(make_results.json.dumps({"runs": runs}))
 
     write("calibrating", "mpq_cal", [[True, True, False], [True, False, True]])
-    write("plain", "mpq", [[True, False, False], [False, False, True]])  # starts 2 and 4 won only calibrating
+    # starts 2 and 4 won only calibrating; seed 2 is not calibrated, so it stays out of both cells
+    write("plain", "mpq", [[True, False, False], [False, False, True], [True, True, True]])
     monkeypatch.setattr(make_results, "RESULTS", tmp_path)
     section = make_results.Section(title="t", text="", machine="", commands=[], compare={"calibrating": "plain"},
                                    file_labels={"calibrating": "Task"})  # fmt: skip
     row = make_results.calibration_gains(section)[-1]
-    # gains [0, 1, 0, 1, 0, 0]: mean 1/3, s.e. sqrt(4/15 / 6) = 0.21
-    assert row.startswith("| Task, 30 (2) | 0.67 ± 0.10, 1.0 | 0.33 ± 0.10, 1.0 | +0.33 ± 0.21 (+1.6 s.e., 6 starts)")
-    write("other_seeds", "mpq", [[True, False, False]])
-    section.compare = {"calibrating": "other_seeds"}
-    with pytest.raises(SystemExit, match="seeds"):
+    # 4 of 6 against 2 of 6 (binomial s.e. 0.19 each), costs 0 and 1; gains [0, 1, 0, 1, 0, 0]: s.e. sqrt(4/15 / 6)
+    assert row.startswith("| Task, 30 (seeds 0, 1) | 0.67 ± 0.19, 0.5 | 0.33 ± 0.19, 0.5 | +0.33 ± 0.21 (+1.6 s.e., 6 starts)")
+    write("fewer_seeds", "mpq", [[True, False, False]])
+    section.compare = {"calibrating": "fewer_seeds"}
+    with pytest.raises(SystemExit, match=r"seeds \[1\] calibrated but not run without"):
         make_results.calibration_gains(section)
