@@ -204,14 +204,16 @@ sections:
       its mass or frictions), the drawer's damping and frictionloss. Error rows: the draws' median k-step error over
       the prior's on 5 fresh real episodes (validation starts, MPPI on the biased model acting; `real`: the true
       parameters'); on the episode just ended (the plot's last panel) it swings several-fold. Last table: MPQ
-      calibrating against MPQ without (Fetch: its Fig. 2 runs, both alike until the first refit; Franka: its Table 2 runs), paired by seed and start.
-      Calibrating, Fetch's MPQ has the block at the target at some step from 26 of 30 starts, without from 8 (3
+      calibrating against MPQ without (Fetch: its Fig. 2 runs, both alike until the first refit; BallInCup and
+      Franka: their Table 2 runs), paired by seed and start. Calibrating, Fetch's MPQ has the block at the target at some step from 26 of 30 starts, without from 8 (3
       start there).
     machine: "2-core AMD EPYC boxes with 32 MiB L3 (23 GiB), beside one other run, 2026-12-22/23/24 (Fetch at 30: seed 2 alone on both cores)"
     files: ["cal_pendulum", "cal_bic10", "cal_fetch10", "cal_franka10"]
     file_labels: {"cal_pendulum": "PendulumSwingup", "cal_bic10": "BallInCupSparse", "cal_fetch10": "FetchPushBlock",
-                  "cal_franka10": "FrankaDrawerOpen", "cal_fetch30": "FetchPushBlock", "cal_franka200": "FrankaDrawerOpen"}
-    compare: {"cal_pendulum": "cal_pendulum", "cal_fetch30": "fig2_fetch_paper", "cal_franka200": "t2_franka200"}
+                  "cal_franka10": "FrankaDrawerOpen", "cal_fetch30": "FetchPushBlock", "cal_franka200": "FrankaDrawerOpen",
+                  "cal_bic350": "BallInCupSparse"}
+    compare: {"cal_pendulum": "cal_pendulum", "cal_fetch30": "fig2_fetch_paper", "cal_bic350": "t2_bic",
+              "cal_franka200": "t2_franka200"}
     table: calibration
     figure: bic_calibration.png
 readme_rows:  # the README's one table: task, what, result file (or demo), row label, the paper's claim
