@@ -205,8 +205,8 @@ sections:
       the prior's on 5 fresh real episodes (validation starts, MPPI on the biased model acting; `real`: the true
       parameters'); on the episode just ended (the plot's last panel) it swings several-fold. Last table: MPQ
       calibrating against MPQ without (Fetch: its Fig. 2 runs, both alike until the first refit; BallInCup and
-      Franka: their Table 2 runs), paired by seed and start. Calibrating, Fetch's MPQ has the block at the target at some step from 26 of 30 starts, without from 8 (3
-      start there).
+      Franka: their Table 2 runs), paired by seed and start. Calibrating, Fetch's MPQ has the block at the target at
+      some step from 26 of 30 starts, without from 8 (3 start there).
     machine: "2-core AMD EPYC boxes with 32 MiB L3 (23 GiB), beside one other run, 2026-12-22/23/24 (Fetch at 30: seed 2 alone on both cores)"
     files: ["cal_pendulum", "cal_bic10", "cal_fetch10", "cal_franka10"]
     file_labels: {"cal_pendulum": "PendulumSwingup", "cal_bic10": "BallInCupSparse", "cal_fetch10": "FetchPushBlock",
