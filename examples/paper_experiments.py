@@ -526,10 +526,10 @@ class StateRecorder(gym.Wrapper):
 def validate_calibration(results: list[dict], args: argparse.Namespace, after: int = 10) -> dict[str, Any] | None:
     """Each calibrating run's ranges after ``after`` episodes, scored on ``--calibration-validation-episodes`` fresh
     real episodes (the evaluation starts, with MPPI at the run's H on the biased model acting, the same data for
-    every run): the median k-step prediction error of 128 draws from them on 256 windows, as a share of the prior's;
-    the true parameters' share too (above 0 where the model's physics is not the real system's, e.g. fewer
-    substeps). Pooled over episodes, unlike the logged error on the newest episode alone (32 windows), which swings
-    several-fold from one episode to the next."""
+    every run): the median k-step prediction error of 128 draws from them (the same uniform draws, mapped into each
+    run's ranges) on 256 windows, as a share of the prior's; the true parameters' share too (above 0 where the
+    model's physics is not the real system's, e.g. fewer substeps). Pooled over episodes, unlike the logged error
+    on the newest episode alone (32 windows), which swings several-fold from one episode to the next."""
     calibrated = sorted((r for r in results if "calibration" in r), key=lambda r: r["seed"])
     n_episodes = args.calibration_validation_episodes
     if not calibrated or n_episodes == 0:
@@ -538,23 +538,28 @@ def validate_calibration(results: list[dict], args: argparse.Namespace, after: i
     recorder = StateRecorder(behaviour.true_env)
     mppi = behaviour.build()
     evaluate_records(mppi, recorder, range(EVAL_SEED, EVAL_SEED + n_episodes))
-    scorer = ModelCalibration(**(args.calibration_kwargs | {"population": 128, "seed": 0}))
     episodes = [(np.array(states), np.array(actions)) for states, actions in recorder.episodes]
-    windows = Windows.of_episodes(episodes, scorer.k_steps, 256, np.random.default_rng(0))
+    k_steps = ModelCalibration(**args.calibration_kwargs).k_steps
+    windows = Windows.of_episodes(episodes, k_steps, 256, np.random.default_rng(0))
     model = mppi.planner.model
+
+    def error_of(ranges: dict[str, tuple[float, float]]) -> float:
+        # the same draws for every distribution scored, so that a run's share depends neither on the runs
+        # gathered beside it nor on their order
+        scorer = ModelCalibration(**(args.calibration_kwargs | {"population": 128, "seed": 0}))
+        return scorer.prediction_error(model, ranges, windows)
+
     prior, true = calibrated[0]["calibration"]["prior"], calibrated[0]["calibration"]["true"]
-    prior_error = scorer.prediction_error(model, prior, windows)
+    prior_error = error_of(prior)
     shares = {}
     for result in calibrated:
         fitted = result["calibration"]["history"][min(after, len(result["calibration"]["history"])) - 1]
         ranges = {name: (fitted[f"{name}_mean"] - np.sqrt(3) * fitted[f"{name}_std"],
                          fitted[f"{name}_mean"] + np.sqrt(3) * fitted[f"{name}_std"]) for name in prior}  # fmt: skip
-        shares[Run.name_of(result["agent"], result["horizon"], result["seed"])] = (
-            scorer.prediction_error(model, ranges, windows) / prior_error
-        )
-    true_share = scorer.prediction_error(model, {name: (value, value) for name, value in true.items()}, windows)
+        shares[Run.name_of(result["agent"], result["horizon"], result["seed"])] = error_of(ranges) / prior_error
+    true_share = error_of({name: (value, value) for name, value in true.items()})
     validation = {"after_episode": after, "episodes": n_episodes, "windows": len(windows.states),
-                  "k_steps": scorer.k_steps, "prior_error": prior_error, "true_share": true_share / prior_error,
+                  "k_steps": k_steps, "prior_error": prior_error, "true_share": true_share / prior_error,
                   "shares": shares}  # fmt: skip
     print(f"  k-step error on {n_episodes} fresh real episodes after {after} episodes, a share of the "
           f"prior's: {', '.join(f'{share:.2g}' for share in shares.values())} (the true parameters: "

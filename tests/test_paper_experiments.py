@@ -178,6 +178,17 @@ def test_the_calibration_run_records_every_update_and_tests_mppi_on_its_calibrat
     assert list(validation["shares"]) == ["mpq_cal_h1_seed0"] and validation["shares"]["mpq_cal_h1_seed0"] > 0
     assert validation["true_share"] < 1e-6  # the model's physics is the real system's
 
+    # A run's share is the same gathered beside other runs: the same draws score every run.
+    twin = json.loads((tmp_path / "runs" / "mpq_cal_h1_seed0.json").read_text()) | {"seed": 1}
+    (tmp_path / "runs" / "mpq_cal_h1_seed1.json").write_text(json.dumps(twin))
+    paper_experiments(
+        "calibration", *TINY[:6], "--seeds", "0", "1", *TINY[8:], "--agents", "mpq_cal",
+        "--calibration-kwargs", '{"population": 16}', "--calibration-validation-episodes", "1", "--gather",
+        "--out", str(tmp_path),
+    )  # fmt: skip
+    shares = json.loads((tmp_path / "results.json").read_text())["calibration_validation"]["shares"]
+    assert shares["mpq_cal_h1_seed0"] == validation["shares"]["mpq_cal_h1_seed0"] == shares["mpq_cal_h1_seed1"]
+
 
 def test_a_task_without_success_flag_gets_costs_only(paper_experiments, tmp_path):
     """PendulumSwingup says no ``info["is_success"]``: no success column of zeros, and the plot is the cost panel."""
