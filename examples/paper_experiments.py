@@ -539,15 +539,18 @@ def validate_calibration(results: list[dict], args: argparse.Namespace, after: i
     mppi = behaviour.build()
     evaluate_records(mppi, recorder, range(EVAL_SEED, EVAL_SEED + n_episodes))
     episodes = [(np.array(states), np.array(actions)) for states, actions in recorder.episodes]
-    k_steps = ModelCalibration(**args.calibration_kwargs).k_steps
+
+    def scorer() -> ModelCalibration:
+        # a fresh generator for every distribution scored: the same draws for each, so that a run's share depends
+        # neither on the runs gathered beside it nor on their order
+        return ModelCalibration(**(args.calibration_kwargs | {"population": 128, "seed": 0}))
+
+    k_steps = scorer().k_steps
     windows = Windows.of_episodes(episodes, k_steps, 256, np.random.default_rng(0))
     model = mppi.planner.model
 
     def error_of(ranges: dict[str, tuple[float, float]]) -> float:
-        # the same draws for every distribution scored, so that a run's share depends neither on the runs
-        # gathered beside it nor on their order
-        scorer = ModelCalibration(**(args.calibration_kwargs | {"population": 128, "seed": 0}))
-        return scorer.prediction_error(model, ranges, windows)
+        return scorer().prediction_error(model, ranges, windows)
 
     prior, true = calibrated[0]["calibration"]["prior"], calibrated[0]["calibration"]["true"]
     prior_error = error_of(prior)

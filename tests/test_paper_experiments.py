@@ -182,7 +182,7 @@ def test_the_calibration_run_records_every_update_and_tests_mppi_on_its_calibrat
     twin = json.loads((tmp_path / "runs" / "mpq_cal_h1_seed0.json").read_text()) | {"seed": 1}
     (tmp_path / "runs" / "mpq_cal_h1_seed1.json").write_text(json.dumps(twin))
     paper_experiments(
-        "calibration", *TINY[:6], "--seeds", "0", "1", *TINY[8:], "--agents", "mpq_cal",
+        "calibration", *TINY, "--seeds", "0", "1", "--agents", "mpq_cal",
         "--calibration-kwargs", '{"population": 16}', "--calibration-validation-episodes", "1", "--gather",
         "--out", str(tmp_path),
     )  # fmt: skip
