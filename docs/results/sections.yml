@@ -191,8 +191,8 @@ sections:
       at H = 10 on the true model against MPPI at the same H, and SAC at the same env steps (10 episodes of up to
       1,000 steps; Pusher: 50 of 100). MPQ ends below MPPI on every test start of every seed here (InvertedPendulum:
       the pole up all 1,000 steps); SAC, after so few steps, above both. On Pusher, MPQ has learned to bring the
-      fingertip to the object, not yet to push it to the goal: it moves it in 2 of 10 test episodes (seeds 0 and 1), by 4
-      cm at most, and MPPI's fingertip stays further off ([traces](results/pusher_noise/pusher_traces.log)).
+      fingertip to the object, not yet to push it to the goal: it moves it in 2 of 15 test episodes (3 seeds; both
+      seed 0's), by 4 cm at most, and MPPI's fingertip stays further off ([traces](results/pusher_noise/pusher_traces.log)).
     machine: "the 2-core AMD EPYC box with 32 MiB L3 (23 GiB), one core per run, 2026-12-22/23/24"
     files: ["inverted_pendulum_generic", "pusher_noise"]
     file_labels: {"inverted_pendulum_generic": "InvertedPendulum-v5", "pusher_noise": "Pusher-v5"}
