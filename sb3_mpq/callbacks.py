@@ -140,7 +140,7 @@ class FixedStartEvalCallback(BaseCallback):
             os.makedirs(self.best_model_save_path, exist_ok=True)
 
     def _on_training_start(self) -> None:
-        if not self.history or self.history[-1][0] != self.num_timesteps:
+        if not self.history:  # a resumed run's checkpoint may fall between evaluations: its schedule stays
             self.evaluate()
 
     def _on_step(self) -> bool:
