@@ -206,7 +206,8 @@ sections:
       parameters'); on the episode just ended (the plot's last panel) it swings several-fold. Last table: MPQ
       calibrating against MPQ without (Fetch: its Fig. 2 runs, both alike until the first refit; BallInCup and
       Franka: their Table 2 runs), paired by seed and start. Calibrating, Fetch's MPQ has the block at the target at
-      some step from 26 of 30 starts, without from 8 (3 start there).
+      some step from 26 of 30 starts, without from 8 (3 start there). Franka's losses, with or without, nearly all
+      reached the target and left it by the end (22 of 25; 19 of 19).
     machine: "2-core AMD EPYC boxes with 32 MiB L3 (23 GiB), beside one other run, 2026-12-22/23/24 (Fetch at 30: seed 2 alone on both cores)"
     files: ["cal_pendulum", "cal_bic10", "cal_fetch10", "cal_franka10"]
     file_labels: {"cal_pendulum": "PendulumSwingup", "cal_bic10": "BallInCupSparse", "cal_fetch10": "FetchPushBlock",
