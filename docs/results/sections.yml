@@ -200,14 +200,15 @@ sections:
   - title: "Calibrating the biased model online"
     text: >-
       MPQ with `calibrate_model=True` for 10 real episodes (the pendulum: 20); MPPI at the task's H on each model.
-      Found: the pendulum's m and l, the ball's mass and inertia (not the string's stiffness), the block's size (not
-      its mass or frictions), the drawer's damping and frictionloss. Error rows: the draws' median k-step error over
+      Found: the pendulum's m and l, the ball's mass and inertia, the block's size, the drawer's damping and
+      frictionloss. Not found, so left wide (planning stays robust to them), and of little weight in the k-step
+      error: the string's stiffness, the block's mass and frictions. Error rows: the draws' median k-step error over
       the prior's on 5 fresh real episodes (validation starts, MPPI on the biased model acting; `real`: the true
       parameters'); on the episode just ended (the plot's last panel) it swings several-fold. Last table: MPQ
       calibrating against MPQ without (Fetch: its Fig. 2 runs, both alike until the first refit; BallInCup and
       Franka: their Table 2 runs), paired by seed and start. Calibrating, Fetch's MPQ has the block at the target at
       some step from 26 of 30 starts, without from 8 (3 start there). Franka's losses, with or without, nearly all
-      reached the target and left it by the end (22 of 25; 19 of 19).
+      reached the target, then left it (22 of 25; 19 of 19).
     machine: "2-core AMD EPYC boxes with 32 MiB L3 (23 GiB), beside one other run, 2026-12-22/23/24 (Fetch at 30: seed 2 alone on both cores)"
     files: ["cal_pendulum", "cal_bic10", "cal_fetch10", "cal_franka10"]
     file_labels: {"cal_pendulum": "PendulumSwingup", "cal_bic10": "BallInCupSparse", "cal_fetch10": "FetchPushBlock",
