@@ -45,8 +45,8 @@ sections:
     figure: pendulum_fig2.png
   - title: "BallInCupSparse: Table 2 at the defaults, MPQ-REAL, MPQ-DR, H = 1 and MPPI"
     text: >-
-      MPQ at H = 4 at the task's defaults trained on the real system for the paper's 350 episodes, tested with its
-      final model on 100 held-out starts per seed; MPPI at the same H on the same biased model. Half of MPQ's wins are
+      MPQ at H = 4 at the task's defaults trained on the real system for the paper's 350 episodes, its final model
+      tested on 100 held-out starts a seed; MPPI at the same H on the same biased model. Half of MPQ's wins are
       swing-up catches; MPPI swings none up. MPQ-DR (parameters redrawn every step) learns the swing-up too, 0.06
       below MPQ-REAL (2.98 standard errors, short of our 3), losing more starts below the rim. MPQ at H = 1 nudges
       falling balls in (above our 0.15 aim) and swings almost none up. In the figure (40 validation starts
@@ -64,7 +64,7 @@ sections:
       MPPI at the same H and model; curves: 40 validation starts. The paper: H = 4 best, worse beyond. Here
       H = 8 learns the swing-up sooner than H = 4 (validation 0.93 at episode 25 against 0.73) and catches sooner
       (lower cost, same success) in twice the time (62 min a seed); H = 1 and 2 keep
-      nothing (H = 2's best validation models win 0.22), at or below MPPI at their H. No drop up to H = 8.
+      nothing, at or below MPPI at their H. No drop up to H = 8.
     machine: "the 2-core AMD EPYC box with 32 MiB L3 (23 GiB), one core per run, 2026-12-22"
     files: ["fig3_bic100"]
     paper: {"mpq H=4": "the best H (Fig. 3)"}
@@ -112,11 +112,12 @@ sections:
     text: >-
       MPQ at H = 10, 30 episodes at the paper's target budget (64-state minibatches, 3 MPPI iterations per target), 8
       minibatches per episode, the planner's model at 5 substeps (below): 54 min a seed alone on a core. MPPI at H = 10
-      and 64 on the same biased model and on the true one; 10
-      test starts a seed. MPPI at H = 10 ends each test where zero actions do (`docs/results/fig2_fetch3/zero_actions.py`):
-      the block is beyond its 0.4 s. MPQ pushes it (a lower cost than MPPI at H = 10 on 23 of 30 starts, higher on 1), but wins fewer
-      starts than MPPI at H = 64. Validation success rose to 0.8 and 1.0 by episode 30 on seeds 0 and 1, not on seed 2.
-      None of BallInCupSparse's MPPI options (below) won MPPI more validation starts here
+      and 64 on the same biased model and on the true one; the same 10 test starts every seed. MPPI at H = 10 ends
+      each test where zero actions do (`docs/results/fig2_fetch3/zero_actions.py`): the block is beyond its 0.4 s.
+      MPQ pushes it (lower cost than MPPI at H = 10 on 23 of 30 starts, higher on 1), but wins fewer of these than
+      MPPI at H = 64. On 30 more, seed 0's model (5 noise passes) is within noise: 0.33 vs 0.39, -0.06 ± 0.06
+      paired; 16 won in some passes only ([log](results/fetch_more_starts/run.log)).
+      BallInCupSparse's MPPI options won MPPI no more validation starts here
       (docs/results/fetch_mppi_options).
     machine: "the 2-core AMD EPYC box with 32 MiB L3 (23 GiB), one core per run (`taskset`), 2026-12-18/21/22 (seeds 0/1/2)"
     files: ["fig2_fetch_paper"]
@@ -207,8 +208,8 @@ sections:
       parameters'); on the episode just ended (the plot's last panel) it swings several-fold. Last table: MPQ
       calibrating against MPQ without (Fetch: its Fig. 2 runs, both alike until the first refit; BallInCup and
       Franka: their Table 2 runs), paired by seed and start. Calibrating, Fetch's MPQ has the block at the target at
-      some step from 26 of 30 starts, without from 8 (3 start there). Franka's losses, with or without, nearly all
-      reached the target, then left it (22 of 25; 19 of 19).
+      some step from 26 of 30 starts, without from 8 (3 start there). Franka's losses, both ways, nearly all left a
+      reached target (22/25; 19/19).
     machine: "2-core AMD EPYC boxes with 32 MiB L3 (23 GiB), beside one other run, 2026-12-22/23/24 (Fetch at 30: seed 2 alone on both cores)"
     files: ["cal_pendulum", "cal_bic10", "cal_fetch10", "cal_franka10"]
     file_labels: {"cal_pendulum": "PendulumSwingup", "cal_bic10": "BallInCupSparse", "cal_fetch10": "FetchPushBlock",
