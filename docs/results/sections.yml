@@ -1,9 +1,9 @@
 # The sections of docs/RESULTS.md, in order: the words around the committed result files (docs/make_results.py
 # computes every number from the files). machine: a template of the machines below.
 machines:
-  xeon: "the 2-core Intel Xeon box (480 MiB L3 as `lscpu` reports, 23 GiB), one core per run (`taskset`)"
-  amd: "the first 2-core AMD EPYC box (8 MB L3, 24 GiB)"
-  epyc32: "the 2-core AMD EPYC box with 32 MiB L3 (23 GiB), 2026-12-16/17"
+  xeon: "the Xeon box, one core per run"
+  amd: "the first EPYC box"
+  epyc32: "an EPYC box, 2026-12-16/17"
 # Defaults of earlier versions, for commands that reproduce old runs today: FetchPushBlock's and FrankaDrawerOpen's
 # biased ranges by Table 1's caption (until 2026-12-18), BallInCupSparse's clipped samples (until 01:00 on 2026-12-18),
 # FetchPushBlock's planner model with every contact (until 07:00 on 2026-12-18).
@@ -18,7 +18,7 @@ sections:
       `make demo`: MPQ at H = 8 on the biased model (m, l ~ U[0.9, 1.5] per rollout) trained for 4,000 steps (20
       episodes) on the true pendulum, 3 seeds, against MPPI at the same H on the same model and MPPI at H = 32 on the
       true dynamics, on the same 10 seeded start states. MPPI alone at H = 8 never swings up; MPQ does.
-    machine: "the 2-core Intel Xeon box (480 MiB L3 as `lscpu` reports, 23 GiB), a fresh clone, beside two training runs, 2026-12-18"
+    machine: "the Xeon box, a fresh clone, beside two training runs, 2026-12-18"
     commands: ["make demo"]
     table: demo
   - title: "PendulumSwingup: MPPI iterations per step, on the demo's seeds and held out"
@@ -27,7 +27,7 @@ sections:
       never used to choose. 2 does better held out, worse on the demo's seeds: the default stays 1. Held out, MPQ
       misses the aim of 1.10 times MPPI-H32-true's cost, but not in the cost both planners minimize, discounted at
       gamma = 0.9 (a swing 2 s later weighs 0.015 of one now).
-    machine: "the Xeon box (500-502) and the EPYC box with 32 MiB L3 (0-2), 2 cores, one per run, 2026-12-18"
+    machine: "the Xeon box (seeds 500-502) and an EPYC box (0-2), one core per run, 2026-12-18"
     commands:
       - ".venv/bin/python examples/pendulum_demo.py --timesteps 4000 --seeds 0 1 2 --config '{}' '{\"n_iters\": 2}' --eval-episodes 10 --out runs/pendulum_niters"
       - ".venv/bin/python examples/pendulum_demo.py --timesteps 4000 --seeds 500 501 502 --config '{}' '{\"n_iters\": 2}' --eval-episodes 10 --test-seed 5000 --eval-freq 800 --validation-episodes 5 --out runs/pendulum_heldout"
@@ -37,7 +37,7 @@ sections:
     table: demo
   - title: "PendulumSwingup: Fig. 2, all six agents"
     text: >-
-      20 training episodes, 3 seeds, 10 test starts each (mean episode cost). The paper's ordering shows: MPQ at a
+      20 training episodes, 3 seeds, 10 test starts each. The paper's ordering shows: MPQ at a
       short H far below MPPI at the same H and at H = 64 on the same biased model, near MPPI at H = 64 on the true
       model; soft Q (H = 1) does not learn in 20 episodes.
     machine: "{epyc32}"
@@ -48,11 +48,11 @@ sections:
       MPQ at H = 4 at the task's defaults trained on the real system for the paper's 350 episodes, its final model
       tested on 100 held-out starts a seed; MPPI at the same H on the same biased model. Half of MPQ's wins are
       swing-up catches; MPPI swings none up. MPQ-DR (parameters redrawn every step) learns the swing-up too, 0.06
-      below MPQ-REAL (2.98 standard errors, short of our 3), losing more starts below the rim. MPQ at H = 1 nudges
+      below MPQ-REAL (2.98 s.e., short of our 3), losing more starts below the rim. MPQ at H = 1 nudges
       falling balls in (above our 0.15 aim) and swings almost none up. In the figure (40 validation starts
       every 25 episodes; bands: lowest and highest seed) MPQ has learned by episode 100 and keeps it to 350 on every
       seed.
-    machine: "the 2-core Intel Xeon box and, for MPQ-DR seed 2, the 2-core EPYC box with 32 MiB L3; one core per run; 2026-12-18"
+    machine: "the Xeon box and, for MPQ-DR seed 2, an EPYC box; one core per run; 2026-12-18"
     files: ["t2_bic", "t2_bic_h1", "t2_bic_mppi"]
     file_labels: {"t2_bic": "trained 350 episodes", "t2_bic_h1": "trained 350 episodes", "t2_bic_mppi": "nothing learned"}
     paper: {"mpq H=4": "0.85 (MPQ-REAL, 350 episodes)", "mpq_dr H=4": "0.41 (MPQ-DR, 350 episodes)",
@@ -63,16 +63,16 @@ sections:
       MPQ at H = 1, 2, 4 and 8 at the defaults for 100 of Table 2's 350 episodes, 100 test starts a seed, against
       MPPI at the same H and model; curves: 40 validation starts. The paper: H = 4 best, worse beyond. Here
       H = 8 learns the swing-up sooner than H = 4 (validation 0.93 at episode 25 against 0.73) and catches sooner
-      (lower cost, same success) in twice the time (62 min a seed); H = 1 and 2 keep
+      (lower cost, same success) in twice the time; H = 1 and 2 keep
       nothing, at or below MPPI at their H. No drop up to H = 8.
-    machine: "the 2-core AMD EPYC box with 32 MiB L3 (23 GiB), one core per run, 2026-12-22"
+    machine: "an EPYC box, one core per run, 2026-12-22"
     files: ["fig3_bic100"]
     paper: {"mpq H=4": "the best H (Fig. 3)"}
     figure: ballincup_fig3.png
   - title: "BallInCupSparse: the control step"
     text: >-
-      One seed, 100 episodes each, on the 40 validation starts (`--test-seed 1000`). At 0.02 s a step (the old
-      default) nothing learns; at 0.05 s MPQ at H = 4 learns swing-up catches while MPPI at H = 4 and soft Q (H = 1)
+      One seed, 100 episodes each, on the 40 validation starts. At 0.02 s a step
+      nothing learns; at 0.05 s MPQ at H = 4 learns swing-up catches while MPPI at H = 4 and soft Q (H = 1)
       do not: the three conditions for the default (0.05 s).
     machine: "{xeon}, 2026-12-17"
     files: ["bic_timescale/dt0.02", "bic_timescale/dt0.04", "bic_timescale/dt0.05"]
@@ -84,7 +84,7 @@ sections:
     then: {"*": *clipped}
   - title: "BallInCupSparse: the authors' MPPI details"
     text: >-
-      The authors' MPPI details as planner options (`--planner-kwargs`), one seed, on the 40 validation starts: MPPI
+      The authors' MPPI details as planner options, one seed, on the 40 validation starts: MPPI
       alone at H = 4 and 16, then MPQ at H = 4. Unclipped samples measured best (this task's default); the noise
       filter adds nothing to them.
     machine: "{xeon}, 2026-12-17/18"
@@ -119,7 +119,7 @@ sections:
       paired; 16 won in some passes only ([log](results/fetch_more_starts/run.log)).
       BallInCupSparse's MPPI options won MPPI no more validation starts here
       (docs/results/fetch_mppi_options).
-    machine: "the 2-core AMD EPYC box with 32 MiB L3 (23 GiB), one core per run (`taskset`), 2026-12-18/21/22 (seeds 0/1/2)"
+    machine: "an EPYC box, one core per run, 2026-12-18/21/22 (seeds 0/1/2)"
     files: ["fig2_fetch_paper"]
     paper: {"mpq H=10": "above MPPI at H = 64 within 30 episodes"}
     wall_clock: true
@@ -128,10 +128,10 @@ sections:
     text: >-
       MPPI at H = 10 on the true parameters, 10 validation starts, the planner's model at 20, 10 and 5 physics steps
       per 0.04 s env step (the env runs 20), with the robot colliding with the table and block only
-      (`model_contacts="task"`, the default: the robot's base and torso meshes took most of each step). Each wins the
+      (`model_contacts="task"`, the default: the robot's base and torso meshes cost most of a step). Each wins the
       same starts; at 5 substeps one start is swapped for another. With every contact (`"all"`;
       docs/results/fetch_substeps) each does as well, in 5 to 10 % more time.
-    machine: "{xeon}, 2026-12-18, one core beside a training run"
+    machine: "the Xeon box, 2026-12-18, one core beside a training run"
     files: ["fetch_contacts/s20_task", "fetch_contacts/s10_task", "fetch_contacts/s5_task"]
     file_labels:
       "fetch_contacts/s20_task": "20 substeps"
@@ -141,14 +141,14 @@ sections:
   - title: "FrankaDrawerOpen: Table 2 at H = 10 against MPPI, and at H = 1"
     text: >-
       MPQ-REAL and MPQ-DR at H = 10 after the paper's 200 episodes, 50 test starts a seed, against MPPI at H = 10 on
-      the same model and starts, 3 seeds each; Table 2 at H = 1 (caption convention, 100 episodes). MPQ-DR is below
+      the same model and starts; Table 2 at H = 1 (caption convention, 100 episodes). MPQ-DR is below
       MPQ-REAL, as in the paper, by 1.1 s.e., and MPPI at H = 10 wins more starts than MPQ: this drawer is easier
       than the paper's for a greedy planner (the control step, below). Success is judged at the last step: every
       agent at H = 10 nearly always reaches the target opening; MPQ loses more of those by the end, moving the drawer
       a centimetre or two about the target where MPPI holds it still
-      ([traces](results/t2_franka200/drawer_traces.log); its Q there is off by about what a centimetre is worth:
-      [q_near_target.log](results/t2_franka200/q_near_target.log)).
-    machine: "H = 10: 2-core AMD EPYC boxes with 32 MiB L3 (23 GiB), one core per run, 2026-12-22 (MPPI seed 0: 2026-12-21); H = 1: {amd}, 2026-12-13/14"
+      ([traces](results/t2_franka200/drawer_traces.log); [its Q there](results/t2_franka200/q_near_target.log) is
+      off by about what a centimetre is worth).
+    machine: "H = 10: EPYC boxes, one core per run, 2026-12-22 (MPPI seed 0: 2026-12-21); H = 1: {amd}, 2026-12-13/14"
     files: ["t2_franka200", "franka_mppi_h10", "t2_franka_h1"]
     file_labels: {"t2_franka200": "200 episodes", "franka_mppi_h10": "no learning",
                   "t2_franka_h1": "100 episodes, caption convention"}
@@ -169,8 +169,8 @@ sections:
       "franka_timescale/dt0.008": "0.008 s a step"
   - title: "Planner speed on MuJoCo: the planner against raw `mujoco.rollout`"
     text: >-
-      `make bench`: the planner's physics steps per second against `mujoco.rollout` alone on the same batch (argument
-      checks excluded). BallInCupSparse's single planning call misses the 80 % aim: its 288 physics steps take less
+      `make bench`: the planner's physics steps per second against `mujoco.rollout` alone on the same batch.
+      BallInCupSparse's single planning call misses the 80 % aim: its 288 physics steps take less
       time than the draws, Q-network and numpy around them; its target batches do not.
     machine: "{epyc32}"
     commands: ["make bench"]
@@ -187,30 +187,27 @@ sections:
     text: >-
       `MPQ/GymMujoco-v0` with a stock v5 env gets the generic settings (sb3_mpq/defaults.py: H = 10, 32 samples,
       Algorithm 1's schedule). Its noise std, a sixteenth of each action's range, did better for MPPI at H = 10 on 5
-      validation starts of both envs than a quarter or an eighth (docs/results/generic_noise; MPQ at a quarter:
-      docs/results/stock_inverted_pendulum). On the test starts: MPQ
-      at H = 10 on the true model against MPPI at the same H, and SAC at the same env steps (10 episodes of up to
+      validation starts of both envs than a quarter or an eighth (docs/results/generic_noise). On the test starts: MPQ at H = 10 on the true model against MPPI at the same H, and SAC at the same env steps (10 episodes of up to
       1,000 steps; Pusher: 50 of 100). MPQ ends below MPPI on every test start of every seed here (InvertedPendulum:
-      the pole up all 1,000 steps); SAC, after so few steps, above both. On Pusher, MPQ has learned to bring the
+      the pole up all 1,000 steps). On Pusher, MPQ has learned to bring the
       fingertip to the object, not yet to push it to the goal: it moves it in 2 of 15 test episodes (3 seeds; both
-      seed 0's), by 4 cm at most, and MPPI's fingertip stays further off ([traces](results/pusher_noise/pusher_traces.log)).
-    machine: "the 2-core AMD EPYC box with 32 MiB L3 (23 GiB), one core per run, 2026-12-22/23/24"
+      seed 0's), by 4 cm at most ([traces](results/pusher_noise/pusher_traces.log)).
+    machine: "an EPYC box, one core per run, 2026-12-22/23/24"
     files: ["inverted_pendulum_generic", "pusher_noise"]
     file_labels: {"inverted_pendulum_generic": "InvertedPendulum-v5", "pusher_noise": "Pusher-v5"}
     wall_clock: true
   - title: "Calibrating the biased model online"
     text: >-
       MPQ with `calibrate_model=True` for 10 real episodes (the pendulum: 20); MPPI at the task's H on each model.
-      Found: the pendulum's m and l, the ball's mass and inertia, the block's size, the drawer's damping and
-      frictionloss. Not found, so left wide (planning stays robust to them), and of little weight in the k-step
-      error: the string's stiffness, the block's mass and frictions. Error rows: the draws' median k-step error over
+      Found: all but the string's stiffness and the block's mass and frictions, left wide (planning stays robust to
+      them) and of little weight in the k-step error. Error rows: the draws' median k-step error over
       the prior's on 5 fresh real episodes (validation starts, MPPI on the biased model acting; `real`: the true
-      parameters'); on the episode just ended (the plot's last panel) it swings several-fold. Last table: MPQ
+      parameters'). Last table: MPQ
       calibrating against MPQ without (Fetch: its Fig. 2 runs, both alike until the first refit; BallInCup and
       Franka: their Table 2 runs), paired by seed and start. Calibrating, Fetch's MPQ has the block at the target at
       some step from 26 of 30 starts, without from 8 (3 start there). Franka's losses, both ways, nearly all left a
       reached target (22/25; 19/19).
-    machine: "2-core AMD EPYC boxes with 32 MiB L3 (23 GiB), beside one other run, 2026-12-22/23/24 (Fetch at 30: seed 2 alone on both cores)"
+    machine: "EPYC boxes, beside one other run, 2026-12-22/23/24 (Fetch at 30: seed 2 alone on both cores)"
     files: ["cal_pendulum", "cal_bic10", "cal_fetch10", "cal_franka10"]
     file_labels: {"cal_pendulum": "PendulumSwingup", "cal_bic10": "BallInCupSparse", "cal_fetch10": "FetchPushBlock",
                   "cal_franka10": "FrankaDrawerOpen", "cal_fetch30": "FetchPushBlock", "cal_franka200": "FrankaDrawerOpen",
