@@ -111,17 +111,16 @@ sections:
   - title: "FetchPushBlock: Fig. 2 at the paper's target budget"
     text: >-
       MPQ at H = 10, 30 episodes at the paper's target budget (64-state minibatches, 3 MPPI iterations per target), 8
-      minibatches per episode, the planner's model at 5 substeps (below): 54 min a seed alone on a core. MPPI at H = 10
-      and 64 on the same biased model and on the true one; the same 10 test starts every seed. MPPI at H = 10 ends
-      each test where zero actions do (`docs/results/fig2_fetch3/zero_actions.py`): the block is beyond its 0.4 s.
-      MPQ pushes it (lower cost than MPPI at H = 10 on 23 of 30 starts, higher on 1), but wins fewer of these than
-      MPPI at H = 64. On 30 more, seed 0's model (5 noise passes) is within noise: 0.33 vs 0.39, -0.06 ± 0.06
-      paired; 16 won in some passes only ([log](results/fetch_more_starts/run.log)).
-      BallInCupSparse's MPPI options won MPPI no more validation starts here
-      (docs/results/fetch_mppi_options).
-    machine: "an EPYC box, one core per run, 2026-12-18/21/22 (seeds 0/1/2)"
-    files: ["fig2_fetch_paper"]
-    paper: {"mpq H=10": "above MPPI at H = 64 within 30 episodes"}
+      minibatches per episode, the planner's model at 5 substeps (below). MPPI at H = 10 and 64 on the same biased
+      model and on the true one; the same test starts every seed, 4 of the 30 (1 of 10) with the block at the goal. MPPI at H = 10 ends each test where zero actions do (`docs/results/fig2_fetch3`): the
+      block is beyond its 0.4 s. MPQ pushes it but wins fewer starts than MPPI at H = 64: on Fig. 2's 10, and within
+      noise on 30 (all agents anew, chosen after seeing the 10-start gap, no setting changed; seed 2 trained
+      differently): -0.08 ± 0.06 paired by start; so on [30 others](results/fetch_more_starts/run.log). BallInCupSparse's
+      MPPI options won MPPI no more validation starts (docs/results/fetch_mppi_options).
+    machine: "an EPYC box, one core per run, 2026-12-18/21/22 (seeds 0/1/2); 30 starts: one of CPU family 26, 2026-12-24 (under 34 min a seed, tests included)"
+    files: ["fig2_fetch_paper", "fig2_fetch30starts"]
+    file_labels: {"fig2_fetch_paper": "10 test starts", "fig2_fetch30starts": "30 test starts"}
+    paper: {"mpq H=10": "above MPPI at H = 64"}
     wall_clock: true
     figure: fetch_fig2.png
   - title: "FetchPushBlock: a cheaper planner model (`model_substeps`, `model_contacts`)"
@@ -129,7 +128,7 @@ sections:
       MPPI at H = 10 on the true parameters, 10 validation starts, the planner's model at 20, 10 and 5 physics steps
       per 0.04 s env step (the env runs 20), with the robot colliding with the table and block only
       (`model_contacts="task"`, the default: the robot's base and torso meshes cost most of a step). Each wins the
-      same starts; at 5 substeps one start is swapped for another. With every contact (`"all"`;
+      same starts, but for one swapped at 5 substeps. With every contact (`"all"`;
       docs/results/fetch_substeps) each does as well, in 5 to 10 % more time.
     machine: "the Xeon box, 2026-12-18, one core beside a training run"
     files: ["fetch_contacts/s20_task", "fetch_contacts/s10_task", "fetch_contacts/s5_task"]
