@@ -230,7 +230,9 @@ class FetchPushBlockEnv(MujocoTaskEnv):
 
     Observations: ``"observation"`` the paper's 33 features, ``"state"`` MuJoCo's full physics state followed by the
     goal (3). ``info["is_success"]``: the block within 5 cm of the goal (read at the last step: success at 4 s).
-    Block and goal are randomized every episode (gymnasium-robotics' ranges: 15 cm about the gripper).
+    Block and goal are randomized every episode (gymnasium-robotics' ranges: 15 cm about the gripper). As there,
+    nothing keeps the goal off the block: 6 % of the test starts (seeds 2000-2299) and 9 % of the validation starts
+    (1000-1299) begin with the block within 5 cm of it, so doing nothing wins them.
 
     :param dynamics: ``"true"`` (gymnasium-robotics' block, the default), ``"biased"`` (the block's mass, inertia,
         friction and size drawn from Table 1's biased distribution, read by ``bias_convention``, at every reset) or a
