@@ -112,11 +112,12 @@ sections:
     text: >-
       MPQ at H = 10, 30 episodes at the paper's target budget (64-state minibatches, 3 MPPI iterations per target), 8
       minibatches per episode, the planner's model at 5 substeps (below). MPPI at H = 10 and 64 on the same biased
-      model and on the true one; the same test starts every seed, 4 of the 30 (1 of 10) with the block at the goal. MPPI at H = 10 ends each test where zero actions do (`docs/results/fig2_fetch3`): the
-      block is beyond its 0.4 s. MPQ pushes it but wins fewer starts than MPPI at H = 64: on Fig. 2's 10, and within
-      noise on 30 (all agents anew, chosen after seeing the 10-start gap, no setting changed; seed 2 trained
-      differently): -0.08 ± 0.06 paired by start; so on [30 others](results/fetch_more_starts/run.log). BallInCupSparse's
-      MPPI options won MPPI no more validation starts (docs/results/fetch_mppi_options).
+      model and on the true one; the same test starts every seed, 4 of the 30 (1 of 10) with the block at the goal.
+      MPPI at H = 10 ends each test where zero actions do (`docs/results/fig2_fetch3`): the block is beyond its 0.4 s.
+      MPQ pushes it but wins fewer starts than MPPI at H = 64: on Fig. 2's 10, and within noise on 30 (all agents
+      anew, chosen after seeing the 10-start gap, no setting changed; seed 2 trained differently): -0.08 ± 0.06 paired
+      by start; so on [30 others](results/fetch_more_starts/run.log). BallInCupSparse's MPPI options won MPPI no more
+      validation starts (docs/results/fetch_mppi_options).
     machine: "an EPYC box, one core per run, 2026-12-18/21/22 (seeds 0/1/2); 30 starts: one of CPU family 26, 2026-12-24 (under 34 min a seed, tests included)"
     files: ["fig2_fetch_paper", "fig2_fetch30starts"]
     file_labels: {"fig2_fetch_paper": "10 test starts", "fig2_fetch30starts": "30 test starts"}
