@@ -26,8 +26,8 @@ from sb3_mpq.callbacks import ResumableCheckpoint
 
 ZOO_ALGO = {"mpq": "mpq", "mpq_dr": "mpq", "softq": "softq", "sac": "sac"}
 SETTINGS = ("horizon", "n_samples", "noise_cov", "temperature", "step_size", "gamma", "n_iters", "n_target_iters",
-            "noise_smoothing", "planner_kwargs", "batch_size", "gradient_steps", "learning_starts", "model_env",
-            "model_env_kwargs")  # fmt: skip
+            "noise_smoothing", "planner_kwargs", "batch_size", "gradient_steps", "n_epochs", "learning_starts",
+            "model_env", "model_env_kwargs")  # fmt: skip
 
 
 def plain(value):

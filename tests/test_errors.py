@@ -116,6 +116,7 @@ PLANNER_ARGUMENTS = [
 TRAINING_ARGUMENTS = [
     (dict(n_target_iters=0), ValueError, r"n_target_iters must be an integer >= 1"),
     (dict(batch_size=0), ValueError, r"batch_size must be an integer >= 1"),
+    (dict(n_epochs=0), ValueError, r"n_epochs must be an integer >= 1 \(passes over"),
     (dict(learning_starts=-1), ValueError, r"learning_starts must be an integer >= 0 \(env steps before"),
     (dict(gradient_steps=-2), ValueError, r"gradient_steps must be an integer >= 0 \(.*or -1"),
     (dict(tau=1.5), ValueError, r"tau .* must be in \[0, 1\]"),

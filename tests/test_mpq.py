@@ -1,5 +1,6 @@
 """MPQ, SoftQ and MPPI through the SB3 API: learn, predict, evaluate, save/load, logs."""
 
+import copy
 import csv
 
 import gymnasium as gym
@@ -121,6 +122,43 @@ def test_train_regresses_q_on_free_energy_targets():
     with th.no_grad():
         q = model.policy.q_net(obs, actions).squeeze(-1).numpy()
     assert np.sqrt(np.mean((q - target) ** 2)) < 0.2 * np.std(target)
+
+
+def test_more_epochs_fit_the_same_targets_again_without_planning():
+    # n_epochs > 1 buys gradient steps without planner calls: the later passes reuse the first pass's minibatches
+    # and targets, so the Q-function ends closer to them; n_epochs = 1 is the paper's one step per target.
+    model = MPQ("MlpPolicy", ENV_ID, seed=0, **SMALL).learn(200)
+    start = copy.deepcopy((model.policy.state_dict(), model.policy.optimizer.state_dict(), model._n_updates))
+    calls, samples = [], []
+
+    def fake_plan(states, mean, terminal_cost, n_iters, for_value=False):
+        calls.append(len(states))
+        free_energy = np.sin(states[:, 0]) * 5.0 + 10.0  # a known function of s'
+        return PlanResult(np.zeros((len(states), 4, 1)), free_energy, np.zeros(len(states), int), np.zeros(len(states), bool))
+
+    def recording_sample(*args, original=model.replay_buffer.sample, **kwargs):
+        samples.append(original(*args, **kwargs))
+        return samples[-1]
+
+    model.planner.plan, model.replay_buffer.sample = fake_plan, recording_sample
+    errors = {}
+    for n_epochs in (1, 4):
+        model.policy.load_state_dict(start[0])
+        model.policy.optimizer.load_state_dict(start[1])
+        model._n_updates, model.n_epochs = start[2], n_epochs
+        model.set_random_seed(3)  # the same minibatches for both
+        calls.clear(), samples.clear()
+        model.train(gradient_steps=5, batch_size=32)
+        assert calls == [32] * 5  # one planner call per minibatch, whatever n_epochs
+        assert model._n_updates - start[2] == 5 * n_epochs
+        with th.no_grad():
+            squared = []
+            for data in samples:
+                free_energy = th.sin(data.next_observations["state"][:, :1]) * 5.0 + 10.0
+                target = -data.rewards + (1 - data.dones) * model.gamma * free_energy
+                squared.append((model.policy.q_net(data.observations["observation"], data.actions) - target) ** 2)
+            errors[n_epochs] = float(th.cat(squared).mean())
+    assert errors[4] < 0.8 * errors[1]
 
 
 def test_predict_episode_start_resets_the_warm_start():

@@ -47,7 +47,7 @@ def test_a_saved_model_loads_with_its_settings_and_plans_the_same(model_class, e
 
 @pytest.mark.parametrize("model_class", [MPQ, SoftQ, MPPI])
 def test_explicit_model_dynamics_and_every_setting_survive_save_load(tmp_path, model_class):
-    kwargs = dict(horizon=4, n_samples=8, temperature=0.2) if model_class is MPPI else dict(SMALL, temperature=0.2)
+    kwargs = dict(horizon=4, n_samples=8, temperature=0.2) if model_class is MPPI else dict(SMALL, temperature=0.2, n_epochs=2)
     if model_class is SoftQ:
         kwargs.pop("horizon")
     model = model_class("MlpPolicy", PENDULUM, seed=0, model_env_kwargs={"dynamics": {"m": 1.2}}, **kwargs).learn(120)
@@ -56,7 +56,8 @@ def test_explicit_model_dynamics_and_every_setting_survive_save_load(tmp_path, m
 
     for env in [None, gym.make(PENDULUM)]:
         loaded = model_class.load(tmp_path / "model.zip", env=env)
-        for name in ["horizon", "n_samples", "noise_cov", "temperature", "step_size", "gamma", "n_iters", "n_target_iters"]:
+        settings = ["horizon", "n_samples", "noise_cov", "temperature", "step_size", "gamma", "n_iters", "n_target_iters"]
+        for name in [*settings, "n_epochs"]:
             assert getattr(loaded, name) == getattr(model, name), name
         assert loaded.model_env_kwargs == {"dynamics": {"m": 1.2}}
         assert loaded.planner is not None and loaded.planner.model.dynamics == {"m": 1.2, "l": 1.0}

@@ -56,6 +56,7 @@ def _check_arguments(arguments: dict[str, Any]) -> None:
         "n_iters": "MPPI iterations per env step",
         "n_target_iters": "MPPI iterations per Q target",
         "batch_size": "transitions per minibatch",
+        "n_epochs": "passes over each update's minibatches",
         "buffer_size": "replay buffer capacity",
     }
     for name, meaning in counts.items():
@@ -146,6 +147,9 @@ class MPQ(OffPolicyAlgorithm):
         ``(1, "episode")`` for the MuJoCo tasks, else 1)
     :param gradient_steps: gradient steps (minibatches M) per update, -1: as many as env steps collected (None: 20
         for the MuJoCo tasks, else 1)
+    :param n_epochs: passes over each update's minibatches; the first computes their targets (each an MPPI run on
+        the model, at the Q-function of the moment: the paper's one pass), the others fit them again at no planning
+        cost
     :param use_target_network: compute targets with a Polyak-averaged Q-network; MPQ does not (the paper), SoftQ does
     :param action_noise: optional extra exploration noise on the planned (scaled) actions
     :param replay_buffer_class: replay buffer class (None: ``DictReplayBuffer``)
@@ -194,6 +198,7 @@ class MPQ(OffPolicyAlgorithm):
         tau: float = 0.005,
         train_freq: int | tuple[int, str] | None = None,
         gradient_steps: int | None = None,
+        n_epochs: int = 1,
         use_target_network: bool = False,
         action_noise: ActionNoise | None = None,
         replay_buffer_class: type[ReplayBuffer] | None = None,
@@ -262,6 +267,7 @@ class MPQ(OffPolicyAlgorithm):
         if unknown:
             raise ValueError(f"Unknown planner_kwargs {sorted(unknown)}; the planner's options are {list(PLANNER_OPTIONS)}")
         self.n_target_iters = defaults["n_target_iters"] if n_target_iters is None else n_target_iters
+        self.n_epochs = n_epochs
         if issubclass(self.policy_class, MPQPolicy):  # a planning-only policy (MPPI's) has no network to copy
             self.policy_kwargs["use_target_network"] = use_target_network
         self.planner: MPPIPlanner | None = None
@@ -509,6 +515,22 @@ class MPQ(OffPolicyAlgorithm):
         self._update_learning_rate(self.policy.optimizer)
         target_cost = self.policy.terminal_cost(use_target=True)
         q_losses, free_energies, q_means, target_means, grad_norms = [], [], [], [], []
+        fitted: list[tuple[th.Tensor, th.Tensor, th.Tensor, th.Tensor]] = []  # observations, actions, targets, valid
+
+        def fit(observations: th.Tensor, actions: th.Tensor, target: th.Tensor, valid: th.Tensor) -> None:
+            q_values = self.policy.q_net(observations, actions)[valid]
+            loss = F.mse_loss(q_values, target[valid])
+            self.policy.optimizer.zero_grad()
+            loss.backward()
+            # The norm before the step (inf: no clipping), logged to tell a diverging fit from a moving target.
+            grad_norms.append(float(th.nn.utils.clip_grad_norm_(self.policy.q_net.parameters(), float("inf"))))
+            self.policy.optimizer.step()
+            self._n_updates += 1  # gradient steps taken: a minibatch whose every target was dropped takes none
+            if self.policy.q_net_target is not None:
+                polyak_update(self.policy.q_net.parameters(), self.policy.q_net_target.parameters(), self.tau)
+            q_losses.append(loss.item())
+            q_means.append(float(q_values.detach().mean()))
+
         for _ in range(gradient_steps):
             data = self.replay_buffer.sample(batch_size, env=self._vec_normalize_env)
             next_states = data.next_observations["state"].cpu().numpy()  # (K, state_dim)
@@ -522,20 +544,13 @@ class MPQ(OffPolicyAlgorithm):
             self.n_dropped_targets += int((~valid).sum())
             if not valid.any():
                 continue
-            q_values = self.policy.q_net(data.observations["observation"].float(), data.actions.float())
-            loss = F.mse_loss(q_values[valid], target[valid])
-            self.policy.optimizer.zero_grad()
-            loss.backward()
-            # The norm before the step (inf: no clipping), logged to tell a diverging fit from a moving target.
-            grad_norms.append(float(th.nn.utils.clip_grad_norm_(self.policy.q_net.parameters(), float("inf"))))
-            self.policy.optimizer.step()
-            self._n_updates += 1  # gradient steps taken: a minibatch whose every target was dropped takes none
-            if self.policy.q_net_target is not None:
-                polyak_update(self.policy.q_net.parameters(), self.policy.q_net_target.parameters(), self.tau)
-            q_losses.append(loss.item())
-            q_means.append(float(q_values[valid].detach().mean()))
+            fitted.append((data.observations["observation"].float(), data.actions.float(), target, valid))
+            fit(*fitted[-1])
             target_means.append(float(target[valid].mean()))
             free_energies.append(float(result.free_energy[~result.invalid_free_energy].mean()))
+        for _ in range(self.n_epochs - 1):  # the same minibatches and targets again, in the same order
+            for batch in fitted:
+                fit(*batch)
         self.logger.record("train/n_updates", self._n_updates, exclude="tensorboard")
         if q_losses:
             self.logger.record("train/q_loss", np.mean(q_losses))
