@@ -17,16 +17,16 @@ sections:
     text: >-
       `make demo`: MPQ at H = 8 on the biased model (m, l ~ U[0.9, 1.5] per rollout) trained for 4,000 steps (20
       episodes) on the true pendulum, 3 seeds, against MPPI at the same H on the same model and MPPI at H = 32 on the
-      true dynamics, on the same 10 seeded start states. MPPI alone at H = 8 never swings up; MPQ does.
+      true dynamics, on the same 10 seeded starts. MPPI alone at H = 8 never swings up; MPQ does.
     machine: "the Xeon box, a fresh clone, beside two training runs, 2026-12-18"
     commands: ["make demo"]
     table: demo
   - title: "PendulumSwingup: MPPI iterations per step, on the demo's seeds and held out"
     text: >-
       The demo at 1 MPPI iteration per step (the paper's, the default) and at 2, on its seeds and on seeds and starts
-      never used to choose. 2 does better held out, worse on the demo's seeds: the default stays 1. Held out, MPQ
-      misses the aim of 1.10 times MPPI-H32-true's cost, but not in the cost both planners minimize, discounted at
-      gamma = 0.9 (a swing 2 s later weighs 0.015 of one now).
+      never used to choose. 2 does better held out, worse on the demo's seeds: the default stays 1. Held out, MPQ misses
+      the aim of 1.10 times MPPI-H32-true's cost, but not in the cost both planners minimize, discounted at gamma = 0.9
+      (a swing 2 s later weighs 0.015 of one now).
     machine: "the Xeon box (seeds 500-502) and an EPYC box (0-2), one core per run, 2026-12-18"
     commands:
       - ".venv/bin/python examples/pendulum_demo.py --timesteps 4000 --seeds 0 1 2 --config '{}' '{\"n_iters\": 2}' --eval-episodes 10 --out runs/pendulum_niters"
@@ -37,21 +37,20 @@ sections:
     table: demo
   - title: "PendulumSwingup: Fig. 2, all six agents"
     text: >-
-      20 training episodes, 3 seeds, 10 test starts each. The paper's ordering shows: MPQ at a
-      short H far below MPPI at the same H and at H = 64 on the same biased model, near MPPI at H = 64 on the true
-      model; soft Q (H = 1) does not learn in 20 episodes.
+      20 training episodes, 3 seeds, 10 test starts each. The paper's ordering shows: MPQ at a short H far below MPPI at
+      the same H and at H = 64 on the same biased model, near MPPI at H = 64 on the true model; soft Q (H = 1) does not
+      learn in 20 episodes.
     machine: "{epyc32}"
     files: ["fig2_pendulum3"]
     figure: pendulum_fig2.png
   - title: "BallInCupSparse: Table 2 at the defaults, MPQ-REAL, MPQ-DR, H = 1 and MPPI"
     text: >-
-      MPQ at H = 4 at the task's defaults trained on the real system for the paper's 350 episodes, its final model
-      tested on 100 held-out starts a seed; MPPI at the same H on the same biased model. Half of MPQ's wins are
-      swing-up catches; MPPI swings none up. MPQ-DR (parameters redrawn every step) learns the swing-up too, 0.06
-      below MPQ-REAL (2.98 s.e., short of our 3), losing more starts below the rim. MPQ at H = 1 nudges
-      falling balls in (above our 0.15 aim) and swings almost none up. In the figure (40 validation starts
-      every 25 episodes; bands: lowest and highest seed) MPQ has learned by episode 100 and keeps it to 350 on every
-      seed.
+      MPQ at H = 4 at the task's defaults, the paper's 350 episodes on the real system, its final model tested on 100
+      starts a seed; MPPI at the same H and biased model. Half of MPQ's wins are swing-up catches; MPPI swings none up.
+      MPQ-DR (parameters redrawn every step) learns the swing-up too, 0.06 below MPQ-REAL (2.98 s.e., short of our 3),
+      losing more starts below the rim. MPQ at H = 1 nudges falling balls in (above our 0.15 aim) and swings almost none
+      up. In the figure (40 validation starts every 25 episodes; bands: lowest and highest seed) MPQ learns by episode
+      100 and keeps it to 350 on every seed.
     machine: "the Xeon box and, for MPQ-DR seed 2, an EPYC box; one core per run; 2026-12-18"
     files: ["t2_bic", "t2_bic_h1", "t2_bic_mppi"]
     file_labels: {"t2_bic": "trained 350 episodes", "t2_bic_h1": "trained 350 episodes", "t2_bic_mppi": "nothing learned"}
@@ -60,20 +59,19 @@ sections:
     figure: ballincup_t2.png
   - title: "BallInCupSparse: Fig. 3, the horizon"
     text: >-
-      MPQ at H = 1, 2, 4 and 8 at the defaults for 100 of Table 2's 350 episodes, 100 test starts a seed, against
-      MPPI at the same H and model; curves: 40 validation starts. The paper: H = 4 best, worse beyond. Here
-      H = 8 learns the swing-up sooner than H = 4 (validation 0.93 at episode 25 against 0.73) and catches sooner
-      (lower cost, same success) in twice the time; H = 1 and 2 keep
-      nothing, at or below MPPI at their H. No drop up to H = 8.
+      MPQ at H = 1, 2, 4 and 8 at the defaults for 100 of Table 2's 350 episodes, 100 test starts a seed, against MPPI
+      at the same H and model; curves: 40 validation starts. The paper: H = 4 best, worse beyond. Here H = 8 learns the
+      swing-up sooner than H = 4 (validation 0.93 at episode 25 against 0.73) and catches sooner (lower cost, same
+      success) in twice the time; H = 1 and 2 keep nothing, at or below MPPI at their H. No drop up to H = 8.
     machine: "an EPYC box, one core per run, 2026-12-22"
     files: ["fig3_bic100"]
     paper: {"mpq H=4": "the best H (Fig. 3)"}
     figure: ballincup_fig3.png
   - title: "BallInCupSparse: the control step"
     text: >-
-      One seed, 100 episodes each, on the 40 validation starts. At 0.02 s a step
-      nothing learns; at 0.05 s MPQ at H = 4 learns swing-up catches while MPPI at H = 4 and soft Q (H = 1)
-      do not: the three conditions for the default (0.05 s).
+      One seed, 100 episodes each, on the 40 validation starts. At 0.02 s a step nothing learns; at 0.05 s MPQ at H = 4
+      learns swing-up catches while MPPI at H = 4 and soft Q (H = 1) do not: the three conditions for the default (0.05
+      s).
     machine: "{xeon}, 2026-12-17"
     files: ["bic_timescale/dt0.02", "bic_timescale/dt0.04", "bic_timescale/dt0.05"]
     leave_out: ["mppi H=1"]
@@ -84,9 +82,8 @@ sections:
     then: {"*": *clipped}
   - title: "BallInCupSparse: the authors' MPPI details"
     text: >-
-      The authors' MPPI details as planner options, one seed, on the 40 validation starts: MPPI
-      alone at H = 4 and 16, then MPQ at H = 4. Unclipped samples measured best (this task's default); the noise
-      filter adds nothing to them.
+      The authors' MPPI details as planner options, one seed, on the 40 validation starts: MPPI alone at H = 4 and 16,
+      then MPQ at H = 4. Unclipped samples measured best (this task's default); the noise filter adds nothing to them.
     machine: "{xeon}, 2026-12-17/18"
     files:
       - "bic_mppi_options/paper"
@@ -111,14 +108,14 @@ sections:
   - title: "FetchPushBlock: Fig. 2 at the paper's target budget"
     text: >-
       MPQ at H = 10, 30 episodes at the paper's target budget (64-state minibatches, 3 MPPI iterations per target), 8
-      minibatches per episode, the planner's model at 5 substeps (below). MPPI at H = 10 and 64 on the same biased
-      model and on the true one; the same test starts every seed, 4 of the 30 (1 of 10) with the block at the goal.
-      MPPI at H = 10 ends each test where zero actions do (`docs/results/fig2_fetch3`): the block is beyond its 0.4 s.
-      MPQ pushes it but wins fewer starts than MPPI at H = 64: on Fig. 2's 10, and within noise on 30 (all agents
-      anew, chosen after seeing the 10-start gap, no setting changed; seed 2 trained differently): -0.08 ± 0.06 paired
-      by start; so on [30 others](results/fetch_more_starts/run.log). BallInCupSparse's MPPI options won MPPI no more
-      validation starts (docs/results/fetch_mppi_options).
-    machine: "an EPYC box, one core per run, 2026-12-18/21/22 (seeds 0/1/2); 30 starts: one of CPU family 26, 2026-12-24 (under 34 min a seed, tests included)"
+      minibatches per episode, the planner's model at 5 substeps (below). MPPI at H = 10 and 64 on the same biased model
+      and on the true one; the same test starts every seed, 4 of the 30 (1 of 10) with the block at the goal. MPPI at H
+      = 10 ends each test where zero actions do (`docs/results/fig2_fetch3`): the block is beyond its 0.4 s. MPQ pushes
+      it but wins fewer starts than MPPI at H = 64: on Fig. 2's 10, and within noise on 30 (all agents anew, chosen
+      after seeing the 10-start gap, no setting changed; seed 2 trained differently): -0.08 ± 0.06 paired by start; so
+      on [30 others](results/fetch_more_starts/run.log). BallInCupSparse's MPPI options won MPPI no more validation
+      starts (docs/results/fetch_mppi_options).
+    machine: "an EPYC box, one core per run, 2026-12-18/21/22 (seeds 0/1/2); 30 starts: CPU family 26, 2026-12-24 (under 34 min a seed with tests)"
     files: ["fig2_fetch_paper", "fig2_fetch30starts"]
     file_labels: {"fig2_fetch_paper": "10 test starts", "fig2_fetch30starts": "30 test starts"}
     paper: {"mpq H=10": "above MPPI at H = 64"}
@@ -126,11 +123,11 @@ sections:
     figure: fetch_fig2.png
   - title: "FetchPushBlock: a cheaper planner model (`model_substeps`, `model_contacts`)"
     text: >-
-      MPPI at H = 10 on the true parameters, 10 validation starts, the planner's model at 20, 10 and 5 physics steps
-      per 0.04 s env step (the env runs 20), with the robot colliding with the table and block only
-      (`model_contacts="task"`, the default: the robot's base and torso meshes cost most of a step). Each wins the
-      same starts, but for one swapped at 5 substeps. With every contact (`"all"`;
-      docs/results/fetch_substeps) each does as well, in 5 to 10 % more time.
+      MPPI at H = 10 on the true parameters, 10 validation starts, the planner's model at 20, 10 and 5 physics steps per
+      0.04 s env step (the env runs 20), with the robot colliding with the table and block only
+      (`model_contacts="task"`, the default; the base and torso meshes cost most of a step). Each wins the same starts,
+      but for one swapped at 5 substeps. With every contact (`"all"`; docs/results/fetch_substeps) each does as well, in
+      5 to 10 % more time.
     machine: "the Xeon box, 2026-12-18, one core beside a training run"
     files: ["fetch_contacts/s20_task", "fetch_contacts/s10_task", "fetch_contacts/s5_task"]
     file_labels:
@@ -140,14 +137,13 @@ sections:
     wall_clock: true
   - title: "FrankaDrawerOpen: Table 2 at H = 10 against MPPI, and at H = 1"
     text: >-
-      MPQ-REAL and MPQ-DR at H = 10 after the paper's 200 episodes, 50 test starts a seed, against MPPI at H = 10 on
-      the same model and starts; Table 2 at H = 1 (caption convention, 100 episodes). MPQ-DR is below
-      MPQ-REAL, as in the paper, by 1.1 s.e., and MPPI at H = 10 wins more starts than MPQ: this drawer is easier
-      than the paper's for a greedy planner (the control step, below). Success is judged at the last step: every
-      agent at H = 10 nearly always reaches the target opening; MPQ loses more of those by the end, moving the drawer
-      a centimetre or two about the target where MPPI holds it still
-      ([traces](results/t2_franka200/drawer_traces.log); [its Q there](results/t2_franka200/q_near_target.log) is
-      off by about what a centimetre is worth).
+      MPQ-REAL and MPQ-DR at H = 10 after the paper's 200 episodes against MPPI at H = 10 on the same model, 50 test
+      starts a seed; Table 2 at H = 1 (caption convention, 100 episodes). MPQ-DR is below MPQ-REAL, as in the paper, by
+      1.1 s.e., and MPPI at H = 10 wins more starts than MPQ: this drawer is easier than the paper's for a greedy
+      planner. Success is judged at the last step: every agent at H = 10 nearly always reaches the target opening; MPQ
+      then moves the drawer a centimetre or two about it more often, where MPPI holds it still
+      ([traces](results/t2_franka200/drawer_traces.log); [its Q there](results/t2_franka200/q_near_target.log) is off by
+      about what a centimetre is worth).
     machine: "H = 10: EPYC boxes, one core per run, 2026-12-22 (MPPI seed 0: 2026-12-21); H = 1: {amd}, 2026-12-13/14"
     files: ["t2_franka200", "franka_mppi_h10", "t2_franka_h1"]
     file_labels: {"t2_franka200": "200 episodes", "franka_mppi_h10": "no learning",
@@ -170,8 +166,8 @@ sections:
   - title: "Planner speed on MuJoCo: the planner against raw `mujoco.rollout`"
     text: >-
       `make bench`: the planner's physics steps per second against `mujoco.rollout` alone on the same batch.
-      BallInCupSparse's single planning call misses the 80 % aim: its 288 physics steps take less
-      time than the draws, Q-network and numpy around them; its target batches do not.
+      BallInCupSparse's single planning call misses the 80 % aim: its 288 physics steps take less time than the draws,
+      Q-network and numpy around them; its target batches do not.
     machine: "{epyc32}"
     commands: ["make bench"]
     table: bench
@@ -185,13 +181,13 @@ sections:
     table: log
   - title: "Stock Gymnasium MuJoCo envs: the generic defaults"
     text: >-
-      `MPQ/GymMujoco-v0` with a stock v5 env gets the generic settings (sb3_mpq/defaults.py: H = 10, 32 samples,
-      Algorithm 1's schedule). Its noise std, a sixteenth of each action's range, did better for MPPI at H = 10 on 5
-      validation starts of both envs than a quarter or an eighth (docs/results/generic_noise). On the test starts: MPQ at H = 10 on the true model against MPPI at the same H, and SAC at the same env steps (10 episodes of up to
-      1,000 steps; Pusher: 50 of 100). MPQ ends below MPPI on every test start of every seed here (InvertedPendulum:
-      the pole up all 1,000 steps). On Pusher, MPQ has learned to bring the
-      fingertip to the object, not yet to push it to the goal: it moves it in 2 of 15 test episodes (3 seeds; both
-      seed 0's), by 4 cm at most ([traces](results/pusher_noise/pusher_traces.log)).
+      `MPQ/GymMujoco-v0` with a stock v5 env gets the generic settings (sb3_mpq/defaults.py). Their noise std, a
+      sixteenth of each action's range, beat a quarter and an eighth for MPPI at H = 10 on 5 validation starts each
+      (docs/results/generic_noise). Tested: MPQ at H = 10 on the true model against MPPI at the same H and SAC at the
+      same env steps (10 episodes of up to 1,000 steps; Pusher: 50 of 100). MPQ ends below MPPI on every test start of
+      every seed (InvertedPendulum: the pole up all 1,000 steps). On Pusher, MPQ brings the fingertip to the object but
+      does not yet push it to the goal: it moves it in 2 of 15 test episodes (both seed 0's), by 4 cm at most
+      ([traces](results/pusher_noise/pusher_traces.log)).
     machine: "an EPYC box, one core per run, 2026-12-22/23/24"
     files: ["inverted_pendulum_generic", "pusher_noise"]
     file_labels: {"inverted_pendulum_generic": "InvertedPendulum-v5", "pusher_noise": "Pusher-v5"}
@@ -199,14 +195,12 @@ sections:
   - title: "Calibrating the biased model online"
     text: >-
       MPQ with `calibrate_model=True` for 10 real episodes (the pendulum: 20); MPPI at the task's H on each model.
-      Found: all but the string's stiffness and the block's mass and frictions, left wide (planning stays robust to
-      them) and of little weight in the k-step error. Error rows: the draws' median k-step error over
-      the prior's on 5 fresh real episodes (validation starts, MPPI on the biased model acting; `real`: the true
-      parameters'). Last table: MPQ
-      calibrating against MPQ without (Fetch: its Fig. 2 runs, both alike until the first refit; BallInCup and
-      Franka: their Table 2 runs), paired by seed and start. Calibrating, Fetch's MPQ has the block at the target at
-      some step from 26 of 30 starts, without from 8 (3 start there). Franka's losses, both ways, nearly all left a
-      reached target (22/25; 19/19).
+      Found: all but the string's stiffness and the block's mass and frictions, left wide (planning is robust to them;
+      they weigh little in the k-step error). Error rows: the draws' median k-step error over the prior's on 5 fresh
+      real episodes (validation starts, MPPI on the biased model acting; `real`: true parameters'). Last table: MPQ
+      calibrating against MPQ without (their Fig. 2 or Table 2 runs; Fetch's alike until the first refit), paired by
+      seed and start. Calibrating, Fetch's MPQ has the block at the target at some step from 26 of 30 starts, without
+      from 8 (3 start there). Franka's losses, both ways, nearly all left a reached target (22/25; 19/19).
     machine: "EPYC boxes, beside one other run, 2026-12-22/23/24 (Fetch at 30: seed 2 alone on both cores)"
     files: ["cal_pendulum", "cal_bic10", "cal_fetch10", "cal_franka10"]
     file_labels: {"cal_pendulum": "PendulumSwingup", "cal_bic10": "BallInCupSparse", "cal_fetch10": "FetchPushBlock",
