@@ -113,8 +113,11 @@ sections:
       = 10 ends each test where zero actions do (`docs/results/fig2_fetch3`): the block is beyond its 0.4 s. MPQ pushes
       it but wins fewer starts than MPPI at H = 64: on Fig. 2's 10, and within noise on 30 (all agents anew, chosen
       after seeing the 10-start gap, no setting changed; seed 2 trained differently): -0.08 ± 0.06 paired by start; so
-      on [30 others](results/fetch_more_starts/run.log). BallInCupSparse's MPPI options won MPPI no more validation
-      starts (docs/results/fetch_mppi_options).
+      on [30 others](results/fetch_more_starts/run.log). Tried on validation starts: BallInCupSparse's MPPI options for
+      MPPI (no more wins; docs/results/fetch_mppi_options); on 60, 3 seeds
+      ([probe](results/fetch_minibatches_probe/run.log)), 4 passes over the 8 minibatches (`n_epochs = 4`) won 83/180
+      against 8's 76/180 (+0.9 s.e.), 16 (seed 0: 12/20 against 10/20; 1.4 h a seed) no more: defaults kept. On the test
+      starts `n_epochs = 4` won 49/90 (MPPI at H = 64: 41/90).
     machine: "an EPYC box, one core per run, 2026-12-18/21/22 (seeds 0/1/2); 30 starts: CPU family 26, 2026-12-24 (under 34 min a seed with tests)"
     files: ["fig2_fetch_paper", "fig2_fetch30starts"]
     file_labels: {"fig2_fetch_paper": "10 test starts", "fig2_fetch30starts": "30 test starts"}
