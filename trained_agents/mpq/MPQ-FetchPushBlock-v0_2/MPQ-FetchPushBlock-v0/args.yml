@@ -1,0 +1,3 @@
+algo: mpq
+env: MPQ/FetchPushBlock-v0
+env_kwargs: {}
