@@ -106,12 +106,12 @@ sections:
       "bic_mppi_options/discount_control_costtrue": *clipped
   - title: "FetchPushBlock: Fig. 2 at the paper's target budget"
     text: >-
-      MPQ at H = 10, 30 episodes at the paper's target budget (64-state minibatches, 3 MPPI iterations a target; 8 an
-      episode), the model at 5 substeps (below); MPPI at H = 10 and 64 on the biased and the true model; the same test
-      starts every seed (4 of 30, 1 of 10, begin at the goal). MPPI at H = 10 stays put (results/fig2_fetch3). Chosen on
-      60 validation starts by a rule set before seeds 3-4 ran ([probe](results/fetch_minibatches_probe/run.log)): 4
+      MPQ at H = 10, 30 episodes at the paper's budget (64-state minibatches, 3 MPPI iterations a target, 8 an episode),
+      the model at 5 substeps (below); MPPI at H = 10 and 64, biased and true model; the same test starts every seed (4
+      of 30, 1 of 10, begin at the goal). MPPI at H = 10 idles (results/fig2_fetch3). Chosen on 60 validation starts by
+      a rule set before seeds 3-4 ran, its 30-start test row known ([probe](results/fetch_minibatches_probe/run.log)): 4
       passes over them (`n_epochs = 4`), 146/300 against one pass's 123/300 (+2.2 s.e. paired). With it MPQ ties MPPI at
-      H = 64 on 10 starts, wins more of 30 (+1.3 s.e. paired); one pass: fewer (30: -1.2 s.e.; [30
+      H = 64 on 10 starts, wins more of 30 (+1.3 s.e. paired); one pass, fewer (30: -1.2 s.e.; [30
       others](results/fetch_more_starts/run.log)).
     machine: "EPYC boxes, one core a run, 2026-12-18/21/22 (seeds 0/1/2); 30 starts, n_epochs = 4: CPU family 26, 2026-12-24"
     files: ["fig2_fetch_paper", "fetch_minibatches_probe/ep4_10starts", "fig2_fetch30starts", "fetch_minibatches_probe/ep4_test"]
