@@ -92,3 +92,14 @@ def discounted_costs(traces: np.ndarray, gamma: float) -> np.ndarray:
     """Discounted episode costs sum_t gamma^t c_t (n_episodes,) of per-step costs (n_episodes, T): the objective the
     planner and the Q-function optimize, where the episode cost is the undiscounted sum."""
     return traces @ gamma ** np.arange(traces.shape[1])
+
+
+def paired_gain(a: np.ndarray, b: np.ndarray) -> tuple[float, float, int]:
+    """How much ``a`` beats ``b`` on the same episodes (the same seeds and starts, any shape, e.g. (seeds, starts)):
+    the mean of ``a - b``, its standard error and the number of pairs. Pairing by start removes what the starts
+    share, so it resolves smaller differences than comparing the two pooled rates."""
+    a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
+    if a.shape != b.shape or a.size < 2:
+        raise ValueError(f"paired_gain needs two results of the same episodes, at least 2; got shapes {a.shape}, {b.shape}")
+    gain = (a - b).ravel()
+    return float(gain.mean()), float(gain.std(ddof=1) / np.sqrt(gain.size)), gain.size

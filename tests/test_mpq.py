@@ -13,7 +13,7 @@ from stable_baselines3.common.logger import configure
 
 import mpq_envs  # noqa: F401
 from sb3_mpq import MPPI, MPQ, SoftQ
-from sb3_mpq.evaluation import discounted_costs, evaluate_records
+from sb3_mpq.evaluation import discounted_costs, evaluate_records, paired_gain
 from sb3_mpq.planner import PlanResult
 
 ENV_ID = "MPQ/PendulumSwingup-v0"
@@ -358,3 +358,12 @@ def test_a_checkpoint_is_due_at_the_first_rollout_end_past_each_multiple(tmp_pat
     checkpoint.save = lambda: (saved.append(checkpoint.num_timesteps), save())[1]
     model = MPQ("MlpPolicy", ENV_ID, seed=0, **dict(SMALL, train_freq=3)).learn(110, callback=checkpoint)
     assert saved == [102, model.num_timesteps] and model.num_timesteps >= 110
+
+
+def test_paired_gain_is_the_mean_difference_with_its_standard_error_and_refuses_unpaired_results():
+    a, b = np.array([[1.0, 0.0, 1.0], [1.0, 1.0, 0.0]]), np.array([[0.0, 0.0, 1.0], [1.0, 0.0, 0.0]])
+    gain, error, n = paired_gain(a, b)
+    assert (gain, n) == (pytest.approx(2 / 6), 6)
+    assert error == pytest.approx(np.std([1, 0, 0, 0, 1, 0], ddof=1) / np.sqrt(6))
+    with pytest.raises(ValueError, match="same episodes"):
+        paired_gain(a, b[:, :2])

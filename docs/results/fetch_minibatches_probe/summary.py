@@ -12,6 +12,8 @@ from pathlib import Path
 
 import numpy as np
 
+from sb3_mpq.evaluation import paired_gain
+
 HERE = Path(__file__).parent
 
 
@@ -23,9 +25,8 @@ def successes(folder: Path, agent: str = "mpq") -> np.ndarray:
 
 
 def paired(a: np.ndarray, b: np.ndarray) -> str:
-    gain = (a - b).ravel()
-    error = gain.std(ddof=1) / np.sqrt(gain.size)
-    return f"{gain.mean():+.2f} +- {error:.2f} ({gain.mean() / error:+.1f} s.e., {gain.size} episodes)"
+    gain, error, n = paired_gain(a, b)
+    return f"{gain:+.2f} +- {error:.2f} ({gain / error:+.1f} s.e., {n} episodes)"
 
 
 def won(a: np.ndarray) -> str:
@@ -42,10 +43,9 @@ for label, runs in (("seeds 0-2", first_seeds), ("seeds 3-4", more_seeds)):
         f"paired {paired(runs['ep4'], runs['m8'])}"
     )
 validation = {name: np.concatenate([first_seeds[name], more_seeds[name]]) for name in ("m8", "ep4")}
-gain = paired(validation["ep4"], validation["m8"])
 print(
     f"validation, seeds 0-4 pooled: 8 minibatches {won(validation['m8'])}, n_epochs = 4 {won(validation['ep4'])}, "
-    f"paired {gain}"
+    f"paired {paired(validation['ep4'], validation['m8'])}"
 )
 fig2 = HERE.parent / "fig2_fetch30starts"
 test = {"m8": successes(fig2), "ep4": successes(HERE / "ep4_test"), "mppi_long": successes(fig2, "mppi_long")}

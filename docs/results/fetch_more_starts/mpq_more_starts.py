@@ -35,6 +35,8 @@ def evaluate() -> None:
 
 
 def summary() -> None:
+    from sb3_mpq.evaluation import paired_gain
+
     passes = [json.loads(line) for line in (HERE / "mpq.jsonl").read_text().splitlines()]
     mpq = np.array([p["test_episode_successes"] for p in passes], dtype=float)
     mppi = np.array([json.loads(path.read_text())["test_episode_successes"]
@@ -46,9 +48,9 @@ def summary() -> None:
     print("MPPI H = 64 wins per seed, starts 2000-2009:", [int(sum(r["test_episode_successes"])) for r in shared],
           "2010-2039:", mppi.sum(1).astype(int).tolist())  # fmt: skip
     won_by_start = mpq[:, NEW].mean(0)
-    gain = won_by_start - mppi.mean(0)
+    gain, error, _ = paired_gain(won_by_start, mppi.mean(0))
     print(f"starts 2010-2039: MPQ {won_by_start.mean():.2f}, MPPI H = 64 {mppi.mean():.2f}, paired by start "
-          f"{gain.mean():+.2f} +- {gain.std(ddof=1) / np.sqrt(len(gain)):.2f}")  # fmt: skip
+          f"{gain:+.2f} +- {error:.2f}")  # fmt: skip
     mixed = ((won_by_start > 0) & (won_by_start < 1)).sum()
     print(f"starts MPQ wins in some passes, not all: {mixed} of {len(won_by_start)}")
 

@@ -10,6 +10,8 @@ from pathlib import Path
 
 import numpy as np
 
+from sb3_mpq.evaluation import paired_gain
+
 RUNS = json.loads((Path(__file__).parent / "results.json").read_text())["runs"]
 
 
@@ -20,8 +22,8 @@ def successes(agent: str, horizon: int) -> np.ndarray:
 
 
 def paired(a: np.ndarray, b: np.ndarray) -> str:
-    gain = (a - b).ravel()
-    return f"{gain.mean():+.2f} +- {gain.std(ddof=1) / np.sqrt(gain.size):.2f} ({gain.size} episodes)"
+    gain, error, n = paired_gain(a, b)
+    return f"{gain:+.2f} +- {error:.2f} ({n} episodes)"
 
 
 mpq, mppi_long = successes("mpq", 10), successes("mppi_long", 64)
