@@ -76,3 +76,30 @@ def test_loaded_model_keeps_learning(tmp_path):
     loaded = MPQ.load(tmp_path / "model", env=gym.make(PENDULUM))
     loaded.learn(100, reset_num_timesteps=False)
     assert loaded.num_timesteps == 200
+
+
+@pytest.mark.parametrize("buffer_size", [1_000_000, 60])  # mostly empty, and full after wrapping around
+def test_a_saved_replay_buffer_is_the_size_of_its_transitions_and_loads_whole(tmp_path, buffer_size):
+    """At SB3's default capacity this 100-step buffer pickled whole is 72 MB (BallInCup's, 388 MB); saved, it is the
+    rows it holds, and loaded it is the buffer that was saved, capacity and unwritten zeros included."""
+    model = MPQ("MlpPolicy", PENDULUM, seed=0, **dict(SMALL, buffer_size=buffer_size)).learn(100)
+    path = tmp_path / "buffer.pkl"
+    model.save_replay_buffer(path)
+    assert path.stat().st_size < 100_000
+    loaded = MPQ("MlpPolicy", PENDULUM, seed=0, **dict(SMALL, buffer_size=buffer_size))
+    loaded.load_replay_buffer(path)
+    saved, restored = model.replay_buffer, loaded.replay_buffer
+    assert (restored.buffer_size, restored.pos, restored.full) == (saved.buffer_size, saved.pos, saved.full)
+    assert restored.full == (buffer_size == 60)
+    for name in ("actions", "rewards", "dones", "timeouts"):
+        np.testing.assert_array_equal(getattr(restored, name), getattr(saved, name))
+    for name in ("observations", "next_observations"):
+        for key, array in getattr(saved, name).items():
+            np.testing.assert_array_equal(getattr(restored, name)[key], array)
+    drawn = []
+    for buffer in (saved, restored):  # the same seed draws the same minibatch from both
+        np.random.seed(3)
+        drawn.append(buffer.sample(16))
+    np.testing.assert_array_equal(drawn[1].rewards.numpy(), drawn[0].rewards.numpy())
+    for key, value in drawn[0].observations.items():
+        np.testing.assert_array_equal(drawn[1].observations[key].numpy(), value.numpy())

@@ -20,11 +20,13 @@ from stable_baselines3.common.buffers import DictReplayBuffer, ReplayBuffer
 from stable_baselines3.common.noise import ActionNoise
 from stable_baselines3.common.off_policy_algorithm import OffPolicyAlgorithm
 from stable_baselines3.common.policies import BasePolicy
+from stable_baselines3.common.save_util import save_to_pkl
 from stable_baselines3.common.type_aliases import GymEnv, MaybeCallback, Schedule
 from stable_baselines3.common.utils import polyak_update
 from stable_baselines3.common.vec_env import VecEnv, VecNormalize
 from torch.nn import functional as F
 
+from sb3_mpq.buffers import restore_capacity, written_rows
 from sb3_mpq.calibration import ModelCalibration, Windows, check_calibratable
 from sb3_mpq.defaults import default_noise_cov, task_settings
 from sb3_mpq.mpq.policies import MlpPolicy, MPQPolicy, PlanningPolicy, count_nonfinite
@@ -437,8 +439,22 @@ class MPQ(OffPolicyAlgorithm):
             super().save(path, exclude, include)
 
     def save_replay_buffer(self, path: str | pathlib.Path | io.BufferedIOBase) -> None:
+        """Save the replay buffer as a pickle file, only the rows written so far (:func:`sb3_mpq.buffers.written_rows`).
+
+        :param path: the file (created with its folders if a path) or a writable binary stream
+        """
+        assert self.replay_buffer is not None, "The replay buffer is not defined"
         with _ctrl_c_after_writing():
-            super().save_replay_buffer(path)
+            save_to_pkl(path, written_rows(self.replay_buffer), self.verbose)
+
+    def load_replay_buffer(self, path: str | pathlib.Path | io.BufferedIOBase, truncate_last_traj: bool = True) -> None:
+        """Load a replay buffer saved by :meth:`save_replay_buffer` (or by SB3), at its full capacity.
+
+        :param path: the pickle file or a readable binary stream
+        :param truncate_last_traj: as in SB3 (``HerReplayBuffer`` only)
+        """
+        super().load_replay_buffer(path, truncate_last_traj)
+        restore_capacity(self.replay_buffer)
 
     def _get_torch_save_params(self) -> tuple[list[str], list[str]]:
         # The Adam moments are saved too: a resumed run continues the same optimization.
