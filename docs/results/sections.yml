@@ -23,10 +23,11 @@ sections:
     table: demo
   - title: "PendulumSwingup: MPPI iterations per step, on the demo's seeds and held out"
     text: >-
-      The demo at 1 MPPI iteration per step (the paper's, the default) and at 2, on its seeds and on seeds and starts
-      never used to choose. 2 does better held out, worse on the demo's seeds: the default stays 1. Held out, MPQ misses
-      the aim of 1.10 times MPPI-H32-true's cost, but not in the cost both planners minimize, discounted at gamma = 0.9.
-    machine: "the Xeon box (seeds 500-502) and an EPYC box (0-2), one core per run, 2026-12-18"
+      The demo at 1 MPPI iteration per step (the paper's default) and at 2, on its seeds and on seeds and starts never
+      used to choose: 2 is better held out, worse on the demo's seeds: 1 stays. Also worse there (rule set first):
+      `n_epochs` 2 and 4 (303.8, 431.8; [runs](results/pendulum_epochs/run.log)). Held out, MPQ misses the aim of 1.10
+      times MPPI-H32-true's cost, not in the discounted cost the planners minimize (gamma = 0.9).
+    machine: "the Xeon box (seeds 500-502) and EPYC boxes (0-2), one core per run, 2026-12-18/25"
     commands:
       - ".venv/bin/python examples/pendulum_demo.py --timesteps 4000 --seeds 0 1 2 --config '{}' '{\"n_iters\": 2}' --eval-episodes 10 --out runs/pendulum_niters"
       - ".venv/bin/python examples/pendulum_demo.py --timesteps 4000 --seeds 500 501 502 --config '{}' '{\"n_iters\": 2}' --eval-episodes 10 --test-seed 5000 --eval-freq 800 --validation-episodes 5 --out runs/pendulum_heldout"
@@ -126,9 +127,9 @@ sections:
   - title: "FetchPushBlock: a cheaper planner model (`model_substeps`, `model_contacts`)"
     text: >-
       MPPI at H = 10 on the true parameters, 10 validation starts, the model at 20, 10 and 5 physics steps per 0.04 s
-      env step (the env: 20), the robot colliding with table and block only (`model_contacts="task"`, the default; base
-      and torso meshes cost most). Each wins the same starts but one, swapped at 5. With every contact (`"all"`;
-      docs/results/fetch_substeps): as well, 5 to 10 % slower.
+      env step (the env: 20), colliding with table and block only (`model_contacts="task"`, the default). Each wins the
+      same starts but one, swapped at 5. With every contact (`"all"`; docs/results/fetch_substeps): as well, 5 to 10 %
+      slower.
     machine: "the Xeon box, 2026-12-18, one core beside a training run"
     files: ["fetch_contacts/s20_task", "fetch_contacts/s10_task", "fetch_contacts/s5_task"]
     file_labels:
@@ -181,12 +182,12 @@ sections:
     table: log
   - title: "Stock Gymnasium MuJoCo envs: the generic defaults"
     text: >-
-      `MPQ/GymMujoco-v0` with a stock v5 env gets the generic settings (sb3_mpq/defaults.py). Their noise std (a
-      sixteenth of each action's range) beat a quarter and an eighth on validation starts (docs/results/generic_noise).
-      Tested: MPQ at H = 10 on the true model against MPPI at the same H and SAC at the same env steps (10 episodes of
-      up to 1,000 steps; Pusher: 50 of 100). MPQ ends below MPPI on every test start (InvertedPendulum: the pole up all
-      1,000 steps). On Pusher, MPQ brings the fingertip to the object but does not push it to the goal: it moves it in 2
-      of 15 tests, 4 cm at most ([traces](results/pusher_noise/pusher_traces.log)).
+      `MPQ/GymMujoco-v0` with a stock v5 env gets the generic settings (sb3_mpq/defaults.py). Their noise std (1/16 of
+      each action's range) beat 1/4 and 1/8 on validation starts (docs/results/generic_noise). Tested: MPQ at H = 10 on
+      the true model against MPPI at the same H and SAC at the same env steps (10 episodes of up to 1,000 steps; Pusher:
+      50 of 100). MPQ ends below MPPI on every test start (InvertedPendulum: the pole up all 1,000 steps). On Pusher,
+      MPQ brings the fingertip to the object but does not push it to the goal: it moves it in 2 of 15 tests, 4 cm at
+      most ([traces](results/pusher_noise/pusher_traces.log)).
     machine: "an EPYC box, one core per run, 2026-12-22/23/24"
     files: ["inverted_pendulum_generic", "pusher_noise"]
     file_labels: {"inverted_pendulum_generic": "InvertedPendulum-v5", "pusher_noise": "Pusher-v5"}
