@@ -16,14 +16,15 @@ and plots leave it out for a task that reports none, PendulumSwingup) and mean e
 
 Agents of fig2: ``mpq`` (the paper's H for the task), ``mppi`` (same H), ``mppi_long`` (H = ``--long-horizon``),
 ``mppi_long_true`` (H = ``--long-horizon``, true dynamics), ``softq`` (H = 1, target network), ``sac`` (SB3, observing
-the Q-features), and, only where ``--agents`` names it, ``mppi_true`` (the task's H, true dynamics); of table2:
-``mpq`` and ``mpq_dr``; of fig3: ``mpq`` and ``mppi``; of calibration (at the task's H): ``mpq``, ``mpq_cal`` (MPQ
-calibrating its model after every episode, ``--calibration-kwargs``; its result file keeps every update's ranges and
-the test of MPPI at the same H on its final calibrated model), ``mppi`` and ``mppi_true`` (MPPI on the biased and on
-the true model); its ``results.json`` also scores each calibrating run's ranges after 10 episodes on
-``--calibration-validation-episodes`` fresh real episodes (:func:`validate_calibration`). ``--agents`` runs only some of
-them, e.g. two commands side by side that write into one ``--out``; a last command without it gathers them, and
-``--gather`` makes the table and plot of the runs finished so far without training the others.
+the Q-features), and, only where ``--agents`` names them, ``mppi_true`` (the task's H, true dynamics) and ``zero``
+(the zero action every step: the starts a task gives away); of table2: ``mpq`` and ``mpq_dr``; of fig3: ``mpq`` and
+``mppi``; of calibration (at the task's H): ``mpq``, ``mpq_cal`` (MPQ calibrating its model after every episode,
+``--calibration-kwargs``; its result file keeps every update's ranges and the test of MPPI at the same H on its final
+calibrated model), ``mppi`` and ``mppi_true`` (MPPI on the biased and on the true model); its ``results.json`` also
+scores each calibrating run's ranges after 10 episodes on ``--calibration-validation-episodes`` fresh real episodes
+(:func:`validate_calibration`). ``--agents`` runs only some of them, e.g. two commands side by side that write into
+one ``--out``; a last command without it gathers them, and ``--gather`` makes the table and plot of the runs finished
+so far without training the others.
 
 ``--env-kwargs`` (a JSON dict) goes to the real system's env, for training and tests, e.g. FrankaDrawerOpen's
 ``start_noise``; the planner's model is the task's own (``--model-env-kwargs``), except for what names the env: a
@@ -83,6 +84,16 @@ from sb3_mpq.evaluation import EpisodeRecords, evaluate_records  # noqa: E402
 
 EVAL_SEED, TEST_SEED = 1000, 2000
 LEARNER_CLASSES = {"sac": SAC, "mpq": MPQ, "mpq_dr": MPQ, "mpq_cal": MPQ, "softq": SoftQ}
+
+
+class ZeroAction:
+    """The agent ``zero``: the zero action every step (clipped into the action space), what a start wins unaided."""
+
+    def __init__(self, action_space: gym.spaces.Box):
+        self.action = np.clip(np.zeros(action_space.shape, action_space.dtype), action_space.low, action_space.high)
+
+    def predict(self, obs: Any, state: Any = None, episode_start: Any = None, deterministic: bool = True):
+        return self.action.copy(), None
 
 
 def features_only(env: gym.Env) -> gym.Env:
@@ -215,6 +226,8 @@ class Run:
             return MPQ("MlpPolicy", self.training_env(), model_env=args.env, **learner_kwargs)
         if self.agent == "softq":
             return SoftQ("MlpPolicy", self.training_env(), **learner_kwargs)
+        if self.agent == "zero":
+            return ZeroAction(self.true_env.action_space)
         # The real system's env (its control step checked against the model's), the task's model env.
         return MPPI("MlpPolicy", self.true_env, model_env=args.env, seed=self.seed, **self.planner_kwargs())
 
@@ -277,7 +290,7 @@ class Run:
         if self.result_path.is_file():
             result = json.loads(self.result_path.read_text())
             trained = len(result["train_success"])
-            if self.agent.startswith("mppi") or trained >= self.args.episodes:
+            if self.agent not in LEARNER_CLASSES or trained >= self.args.episodes:
                 return result
             if self.checkpoints().latest() is None:
                 raise SystemExit(
@@ -286,7 +299,7 @@ class Run:
                 )
         print(f"{self.name}", flush=True)
         result = {"agent": self.agent, "seed": self.seed, "dt": getattr(self.true_env.unwrapped, "dt", None)}
-        if self.agent.startswith("mppi"):  # nothing learned: one evaluation
+        if self.agent not in LEARNER_CLASSES:  # nothing learned: one evaluation
             start = time.perf_counter()
             model = self.build()
             records = self.evaluate(model, self.test_seeds)
@@ -307,7 +320,7 @@ class Run:
             "gradient_steps": getattr(model, "_n_updates", 0),
             "wall_s": wall_s,
         }
-        if not self.agent.startswith("mppi") and self.test_seeds:
+        if self.agent in LEARNER_CLASSES and self.test_seeds:
             result["best_validation"] = self.test_best(protocol)
         if self.agent == "mpq_cal":
             result["calibration"] = self.test_calibrated(model)
@@ -345,12 +358,12 @@ def catch_report(episodes: dict[str, list], dt: float, prefix: str = "", late_s:
 
 
 EXPERIMENT_AGENTS = {
-    "fig2": ("mpq", "mppi", "mppi_long", "mppi_long_true", "softq", "sac", "mppi_true"),
+    "fig2": ("mpq", "mppi", "mppi_long", "mppi_long_true", "softq", "sac", "mppi_true", "zero"),
     "table2": ("mpq", "mpq_dr"),
     "fig3": ("mpq", "mppi"),
     "calibration": ("mpq", "mpq_cal", "mppi", "mppi_true"),
 }
-OPTIONAL_AGENTS = {"fig2": ("mppi_true",)}  # run only when --agents names them: the paper's Fig. 2 has six
+OPTIONAL_AGENTS = {"fig2": ("mppi_true", "zero")}  # run only when --agents names them: the paper's Fig. 2 has six
 
 
 def runs_of(args: argparse.Namespace) -> list[tuple[str, int | None]]:

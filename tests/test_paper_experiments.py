@@ -150,6 +150,25 @@ def test_fig2_runs_mppi_on_the_true_model_at_the_tasks_h_only_when_asked():
     assert runs_of(asked) == [("mppi_true", None), ("mppi_long_true", 64)]  # None: the task's H
 
 
+def test_the_zero_agent_wins_exactly_the_starts_the_task_gives_away(paper_experiments, tmp_path):
+    """``--agents zero`` plays the zero action on the test starts: its per-start record is the env's own unaided
+    episodes (on BallInCupSparse, the balls that start in the cup or fall in), beside the agents' rows, nothing trained."""
+    import gymnasium as gym
+
+    paper_experiments("fig2", *tiny_with(test_episodes="30"), "--agents", "zero", "--out", str(tmp_path))
+    (run,) = json.loads((tmp_path / "results.json").read_text())["runs"]
+    env, unaided = gym.make("MPQ/BallInCupSparse-v0"), []
+    for seed in range(2000, 2030):
+        env.reset(seed=seed)
+        done = False
+        while not done:
+            _, _, terminated, truncated, info = env.step(np.zeros(2, dtype=np.float32))
+            done = terminated or truncated
+        unaided.append(info["is_success"])
+    assert run["test_episode_successes"] == unaided and 0 < sum(unaided) < 30
+    assert run["agent"] == "zero" and run["curve"] == [] and run["gradient_steps"] == 0 and "best_validation" not in run
+
+
 def test_fig3_of_mppi_alone_writes_its_table_and_plot(paper_experiments, tmp_path):
     paper_experiments("fig3", *TINY, "--agents", "mppi", "--seeds", "0", "1", "--test-episodes", "2", "--out", str(tmp_path))
     results = json.loads((tmp_path / "results.json").read_text())
