@@ -37,6 +37,7 @@ AGENT_NAMES = {
     "mppi_long_true": "MPPI, long H, true model",
     "softq": "soft Q",
     "sac": "SAC",
+    "zero": "the zero action",
 }
 
 
@@ -346,7 +347,7 @@ def bench_table(section: Section) -> list[str]:
 
 def log_tail(section: Section) -> list[str]:
     text = (RESULTS / section.files[0]).read_text().strip().splitlines()
-    return ["```", *text[-5:], "```"]
+    return ["```", *text[-3:], "```"]  # the summary: the per-seed lines above it say the same
 
 
 CALIBRATION_COLUMNS = (  # (the agent's summary label before " H=", the column)

@@ -74,7 +74,9 @@ class BallInCupLayout(TaskLayout):
         return states[..., self.cup] + self.target_offset
 
     def below_rim(self, states: np.ndarray) -> np.ndarray:
-        """The ball's centre lies below the cup's rim: it can only be caught after a swing up, (...,) bool."""
+        """The ball's centre lies below the cup's rim, (...,) bool: outside the cup it can only be caught after a swing
+        up. The Control Suite's starts put a few balls inside it (4 of the 100 test starts, seeds 2000-2099), won at once:
+        docs/results/bic_zero, the zero action's episodes."""
         return self.ball_position(states)[..., 1] < states[..., self.cup[1]] + self.cup_height
 
     def in_cup(self, states: np.ndarray) -> np.ndarray:
@@ -130,7 +132,8 @@ class BallInCupSparseEnv(MujocoTaskEnv):
 
     Observations: ``"observation"`` the paper's 12 features, ``"state"`` MuJoCo's full physics state.
     ``info["is_success"]``: the ball is in the cup (read at the last step of an episode: success at its end).
-    ``info["ball_below_rim"]`` at reset: the ball starts below the cup's rim, so a catch needs a swing up.
+    ``info["ball_below_rim"]`` at reset: the ball starts below the cup's rim, so a catch needs a swing up (unless it
+    starts inside the cup: :meth:`BallInCupLayout.below_rim`).
     Episodes end (truncated) after 4 s, ``episode_steps`` env steps.
 
     :param control_step: seconds per env step, a multiple of the 0.01 s physics step (default 0.05: 80 steps)

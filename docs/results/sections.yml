@@ -48,12 +48,13 @@ sections:
       MPQ at H = 4 at the task's defaults, the paper's 350 episodes, final model tested on 100 starts a seed; MPPI at
       the same H and biased model. Half of MPQ's wins are swing-up catches; MPPI swings none up. MPQ-DR (parameters
       redrawn every step) learns it too, 0.06 below MPQ-REAL (2.98 s.e., short of our 3), losing more starts below the
-      rim. MPQ at H = 1 nudges falling balls in (above our 0.15 aim) and swings almost none up. In the figure (40
-      validation starts every 25 episodes; bands: seed range) MPQ learns by episode 100 and keeps it to 350 on every
-      seed.
+      rim. MPQ at H = 1 nudges falling balls in (above our 0.15 aim); below the rim it wins what the zero action does
+      (in the cup by step 2). In the figure (40 validation starts every 25 episodes; bands: seed range) MPQ learns by
+      episode 100 and keeps it to 350 on every seed.
     machine: "the Xeon box and, for MPQ-DR seed 2, an EPYC box; one core per run; 2026-12-18"
-    files: ["t2_bic", "t2_bic_h1", "t2_bic_mppi"]
-    file_labels: {"t2_bic": "trained 350 episodes", "t2_bic_h1": "trained 350 episodes", "t2_bic_mppi": "nothing learned"}
+    files: ["t2_bic", "t2_bic_h1", "t2_bic_mppi", "bic_zero"]
+    file_labels: {"t2_bic": "trained 350 episodes", "t2_bic_h1": "trained 350 episodes", "t2_bic_mppi": "nothing learned",
+                  "bic_zero": "nothing done"}
     paper: {"mpq H=4": "0.85 (MPQ-REAL, 350 episodes)", "mpq_dr H=4": "0.41 (MPQ-DR, 350 episodes)",
             "mpq H=1": "0.09 (MPQ-REAL, 350 episodes)"}
     figure: ballincup_t2.png
@@ -109,11 +110,10 @@ sections:
     text: >-
       MPQ at H = 10, 30 episodes at the paper's budget (64-state minibatches, 3 MPPI iterations a target, 8 an episode),
       the model at 5 substeps (below); MPPI at H = 10 and 64, biased and true model; the same test starts every seed (4
-      of 30, 1 of 10, begin at the goal). MPPI at H = 10 idles (results/fig2_fetch3). Chosen on 60 validation starts by
-      a rule set before seeds 3-4 ran, its 30-start test row known ([probe](results/fetch_minibatches_probe/run.log)): 4
-      passes over them (`n_epochs = 4`), 146/300 against one pass's 123/300 (+2.2 s.e. paired). With it MPQ ties MPPI at
-      H = 64 on 10 starts, wins more of 30 (+1.3 s.e. paired); one pass, fewer (30: -1.2 s.e.; [30
-      others](results/fetch_more_starts/run.log)).
+      of 30, 1 of 10, begin at the goal). Chosen on 60 validation starts by a rule set before seeds 3-4 ran, its
+      30-start test row known ([probe](results/fetch_minibatches_probe/run.log)): 4 passes over them (`n_epochs = 4`),
+      146/300 against one pass's 123/300 (+2.2 s.e. paired). With it MPQ ties MPPI at H = 64 on 10 starts, wins more of
+      30 (+1.3 s.e. paired); one pass, fewer (30: -1.2 s.e.; [30 others](results/fetch_more_starts/run.log)).
     machine: "EPYC boxes, one core a run, 2026-12-18/21/22 (seeds 0/1/2); 30 starts, n_epochs = 4: CPU family 26, 2026-12-24"
     files: ["fig2_fetch_paper", "fetch_minibatches_probe/ep4_10starts", "fig2_fetch30starts", "fetch_minibatches_probe/ep4_test"]
     file_labels:
@@ -142,8 +142,8 @@ sections:
       MPQ-REAL and MPQ-DR at H = 10 after the paper's 200 episodes against MPPI at H = 10 on the same model, 50 test
       starts a seed; Table 2 at H = 1 (caption convention, 100 episodes). MPQ-DR is below MPQ-REAL, as in the paper, by
       1.1 s.e.; MPPI at H = 10 wins more starts than MPQ: this drawer is easier than the paper's for a greedy planner.
-      Success is judged at the last step: at H = 10 every agent nearly always reaches the target opening; MPQ then moves
-      the drawer a centimetre or two about it more often ([traces](results/t2_franka200/drawer_traces.log); [its Q
+      Success is at the last step: at H = 10 every agent nearly always reaches the target opening; MPQ then moves the
+      drawer a centimetre or two about it more often ([traces](results/t2_franka200/drawer_traces.log); [its Q
       there](results/t2_franka200/q_near_target.log) is off by about a centimetre's worth).
     machine: "H = 10: EPYC boxes, one core per run, 2026-12-22 (MPPI seed 0: 2026-12-21); H = 1: {amd}, 2026-12-13/14"
     files: ["t2_franka200", "franka_mppi_h10", "t2_franka_h1"]
