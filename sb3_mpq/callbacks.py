@@ -34,6 +34,7 @@ from stable_baselines3.common.base_class import BaseAlgorithm
 from stable_baselines3.common.callbacks import BaseCallback, CheckpointCallback
 
 from sb3_mpq.evaluation import EpisodeRecords, evaluate_records
+from sb3_mpq.saving import restore_capacity, save_replay_buffer
 
 VALIDATION_SEED = 1000  # the first validation start: a run that chooses by its evaluations never sees the test starts
 
@@ -153,7 +154,8 @@ class ResumableCheckpoint(CheckpointCallback):
     """SB3's ``CheckpointCallback`` for a run that stops and resumes with nothing lost: every ``save_freq`` env steps
     of the model's ``num_timesteps`` it saves the model, its replay buffer, and the state of ``callbacks`` (those with
     ``state_dict`` / ``load_state_dict`` / ``state_files``, e.g. :class:`FixedStartEvalCallback`'s evaluations and
-    best model), and removes the checkpoint before. :meth:`resume` loads the newest.
+    best model), and removes the checkpoint before. :meth:`resume` loads the newest. The replay buffer of any
+    off-policy model (SAC's too) is saved at the size of the transitions it holds (:mod:`sb3_mpq.saving`).
 
     It saves when the next rollout starts, not at the step that reaches ``save_freq``: after the gradient steps that
     step triggers, so a resumed run takes as many gradient steps as one run straight through (SB3 trains after each
@@ -176,8 +178,9 @@ class ResumableCheckpoint(CheckpointCallback):
     ):
         if isinstance(save_freq, bool) or not isinstance(save_freq, int) or save_freq < 1:
             raise ValueError(f"save_freq (env steps between checkpoints) must be an integer >= 1, got {save_freq!r}")
-        # SB3's own saving runs on every call of its _on_step, which this class calls only when a checkpoint is due.
-        super().__init__(1, str(save_path), name_prefix, save_replay_buffer=True, verbose=verbose)
+        # SB3's own saving runs on every call of its _on_step, which this class calls only when a checkpoint is due; the
+        # replay buffer is left to save(), which writes the rows held only.
+        super().__init__(1, str(save_path), name_prefix, save_replay_buffer=False, verbose=verbose)
         self.every, self.stateful = save_freq, list(callbacks)
         self.saved_at = -1
 
@@ -198,6 +201,8 @@ class ResumableCheckpoint(CheckpointCallback):
         """Checkpoint now; returns the state file's path."""
         older = self._files()
         super()._on_step()
+        if getattr(self.model, "replay_buffer", None) is not None:
+            save_replay_buffer(self.model, self._path("replay_buffer_", self.num_timesteps, "pkl"))
         state_path = self._path("state_", self.num_timesteps, "json")
         files_dir = state_path.with_suffix("")
         files_dir.mkdir(parents=True, exist_ok=True)
@@ -251,6 +256,7 @@ class ResumableCheckpoint(CheckpointCallback):
         buffer = self._path("replay_buffer_", steps, "pkl")
         if buffer.is_file():
             model.load_replay_buffer(buffer)
+            restore_capacity(model.replay_buffer)  # SB3's algorithms load it as saved
         for callback, kept in zip(self.stateful, saved["callbacks"], strict=True):
             callback.load_state_dict(kept["state"])
             for copy, original in kept["files"]:

@@ -103,3 +103,23 @@ def test_a_saved_replay_buffer_is_the_size_of_its_transitions_and_loads_whole(tm
     np.testing.assert_array_equal(drawn[1].rewards.numpy(), drawn[0].rewards.numpy())
     for key, value in drawn[0].observations.items():
         np.testing.assert_array_equal(drawn[1].observations[key].numpy(), value.numpy())
+
+
+def test_a_checkpoint_keeps_any_off_policy_models_buffer_at_its_size_and_resumes_it_whole(tmp_path):
+    """ResumableCheckpoint writes SAC's buffer (SB3's class, whose own save pickles the whole capacity) at the size
+    of its transitions too; the resumed model has the buffer it had."""
+    from stable_baselines3 import SAC
+
+    from sb3_mpq.callbacks import ResumableCheckpoint
+
+    checkpoint = ResumableCheckpoint(100, tmp_path)
+    model = SAC("MultiInputPolicy", PENDULUM, learning_starts=50, seed=0).learn(100, callback=checkpoint)
+    (saved,) = tmp_path.glob("*replay_buffer*.pkl")
+    assert saved.stat().st_size < 100_000
+    resumed = ResumableCheckpoint(100, tmp_path).resume(SAC, gym.make(PENDULUM))
+    before, after = model.replay_buffer, resumed.replay_buffer
+    assert (after.buffer_size, after.pos, after.full) == (before.buffer_size, before.pos, False)
+    for name in ("observations", "next_observations"):
+        for key, array in getattr(before, name).items():
+            np.testing.assert_array_equal(getattr(after, name)[key], array)
+    np.testing.assert_array_equal(after.actions, before.actions)

@@ -1,13 +1,10 @@
 from __future__ import annotations
 
-import contextlib
 import dataclasses
 import io
 import pathlib
-import signal
-import threading
 import warnings
-from collections.abc import Iterable, Iterator
+from collections.abc import Iterable
 from typing import Any, ClassVar, TypeVar
 
 import gymnasium as gym
@@ -20,17 +17,16 @@ from stable_baselines3.common.buffers import DictReplayBuffer, ReplayBuffer
 from stable_baselines3.common.noise import ActionNoise
 from stable_baselines3.common.off_policy_algorithm import OffPolicyAlgorithm
 from stable_baselines3.common.policies import BasePolicy
-from stable_baselines3.common.save_util import save_to_pkl
 from stable_baselines3.common.type_aliases import GymEnv, MaybeCallback, Schedule
 from stable_baselines3.common.utils import polyak_update
 from stable_baselines3.common.vec_env import VecEnv, VecNormalize
 from torch.nn import functional as F
 
-from sb3_mpq.buffers import restore_capacity, written_rows
 from sb3_mpq.calibration import ModelCalibration, Windows, check_calibratable
 from sb3_mpq.defaults import default_noise_cov, task_settings
 from sb3_mpq.mpq.policies import MlpPolicy, MPQPolicy, PlanningPolicy, count_nonfinite
 from sb3_mpq.planner import PLANNER_OPTIONS, MPPIPlanner, check_count
+from sb3_mpq.saving import ctrl_c_after_writing, restore_capacity, save_replay_buffer
 
 SelfMPQ = TypeVar("SelfMPQ", bound="MPQ")
 
@@ -83,26 +79,6 @@ def _check_action_bounds(action_space: spaces.Space | None, name: str) -> None:
             f"{name} clips planned actions to the action bounds, which must be finite: low={action_space.low}, "
             f"high={action_space.high}. Give the env's action space the actuator limits."
         )
-
-
-@contextlib.contextmanager
-def _ctrl_c_after_writing() -> Iterator[None]:
-    """Ctrl-C while a file is written takes effect once the file is whole. A KeyboardInterrupt inside torch's zip
-    writer leaves a truncated file and comes out as a RuntimeError, which rl-zoo3's ``except KeyboardInterrupt``
-    (its save on Ctrl-C) does not catch. Only where Python's own handler is installed, in the main thread."""
-    if threading.current_thread() is not threading.main_thread() or (
-        signal.getsignal(signal.SIGINT) is not signal.default_int_handler
-    ):
-        yield
-        return
-    interrupted: list[int] = []
-    previous = signal.signal(signal.SIGINT, lambda signum, frame: interrupted.append(signum))
-    try:
-        yield
-    finally:
-        signal.signal(signal.SIGINT, previous)
-    if interrupted:
-        raise KeyboardInterrupt
 
 
 class MPQ(OffPolicyAlgorithm):
@@ -435,17 +411,15 @@ class MPQ(OffPolicyAlgorithm):
         exclude: Iterable[str] | None = None,
         include: Iterable[str] | None = None,
     ) -> None:
-        with _ctrl_c_after_writing():
+        with ctrl_c_after_writing():
             super().save(path, exclude, include)
 
     def save_replay_buffer(self, path: str | pathlib.Path | io.BufferedIOBase) -> None:
-        """Save the replay buffer as a pickle file, only the rows written so far (:func:`sb3_mpq.buffers.written_rows`).
+        """Save the replay buffer as a pickle file, only the rows written so far (:mod:`sb3_mpq.saving`).
 
         :param path: the file (created with its folders if a path) or a writable binary stream
         """
-        assert self.replay_buffer is not None, "The replay buffer is not defined"
-        with _ctrl_c_after_writing():
-            save_to_pkl(path, written_rows(self.replay_buffer), self.verbose)
+        save_replay_buffer(self, path)
 
     def load_replay_buffer(self, path: str | pathlib.Path | io.BufferedIOBase, truncate_last_traj: bool = True) -> None:
         """Load a replay buffer saved by :meth:`save_replay_buffer` (or by SB3), at its full capacity.

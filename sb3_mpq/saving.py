@@ -1,0 +1,93 @@
+"""Files written whole, and replay buffers saved at the size of what they hold.
+
+A Ctrl-C inside a write is held until the file is whole (:func:`ctrl_c_after_writing`). SB3 preallocates a replay
+buffer at its capacity (1,000,000 transitions by default) and pickles all of it, so a checkpoint of a 100-step run is
+hundreds of MB. The rows never written are zeros (``np.zeros`` at construction): a saved buffer keeps only the
+written rows (:func:`save_replay_buffer`), and loading puts the zeros back (:func:`restore_capacity`), giving the
+buffer that was saved.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import copy
+import io
+import pathlib
+import signal
+import threading
+from collections.abc import Iterator
+from typing import Any
+
+import numpy as np
+from stable_baselines3.common.buffers import DictReplayBuffer, ReplayBuffer
+from stable_baselines3.common.off_policy_algorithm import OffPolicyAlgorithm
+from stable_baselines3.common.save_util import save_to_pkl
+
+# Only SB3's own buffers, whose every per-row array starts as zeros; any other class is saved whole, as SB3 does.
+_TRIMMABLE = (ReplayBuffer, DictReplayBuffer)
+_ROW_ARRAYS = ("observations", "next_observations", "actions", "rewards", "dones", "timeouts")
+
+
+@contextlib.contextmanager
+def ctrl_c_after_writing() -> Iterator[None]:
+    """Ctrl-C while a file is written takes effect once the file is whole. A KeyboardInterrupt inside torch's zip
+    writer leaves a truncated file and comes out as a RuntimeError, which rl-zoo3's ``except KeyboardInterrupt``
+    (its save on Ctrl-C) does not catch. Only where Python's own handler is installed, in the main thread."""
+    if threading.current_thread() is not threading.main_thread() or (
+        signal.getsignal(signal.SIGINT) is not signal.default_int_handler
+    ):
+        yield
+        return
+    interrupted: list[int] = []
+    previous = signal.signal(signal.SIGINT, lambda signum, frame: interrupted.append(signum))
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, previous)
+    if interrupted:
+        raise KeyboardInterrupt
+
+
+def save_replay_buffer(model: OffPolicyAlgorithm, path: str | pathlib.Path | io.BufferedIOBase) -> None:
+    """``model``'s replay buffer pickled to ``path`` as SB3 does, its written rows only, the file written whole."""
+    assert model.replay_buffer is not None, "The replay buffer is not defined"
+    with ctrl_c_after_writing():
+        save_to_pkl(path, written_rows(model.replay_buffer), model.verbose)
+
+
+def written_rows(buffer: ReplayBuffer) -> ReplayBuffer:
+    """A shallow copy of ``buffer`` holding only its written rows (``buffer`` itself when full or of another class)."""
+    if type(buffer) not in _TRIMMABLE or buffer.full:
+        return buffer
+    # One row past pos: with optimize_memory_usage the newest next observation is stored there.
+    rows = min(buffer.pos + 1, buffer.buffer_size)
+    trimmed = copy.copy(buffer)
+    for name in _ROW_ARRAYS:
+        setattr(trimmed, name, _map_arrays(getattr(buffer, name, None), lambda array: array[:rows]))
+    return trimmed
+
+
+def restore_capacity(buffer: ReplayBuffer) -> None:
+    """Give a buffer saved by :func:`written_rows` its capacity back, unwritten rows zero; others are left as they are."""
+    if type(buffer) not in _TRIMMABLE:
+        return
+
+    def padded(array: np.ndarray) -> np.ndarray:
+        if len(array) == buffer.buffer_size:
+            return array
+        whole = np.zeros((buffer.buffer_size, *array.shape[1:]), dtype=array.dtype)
+        whole[: len(array)] = array
+        return whole
+
+    for name in _ROW_ARRAYS:
+        if hasattr(buffer, name):
+            setattr(buffer, name, _map_arrays(getattr(buffer, name), padded))
+
+
+def _map_arrays(value: Any, function) -> Any:
+    """``function`` applied to an array, or to each array of a dict of them (DictReplayBuffer); None stays None."""
+    if value is None:
+        return None
+    if isinstance(value, dict):
+        return {key: function(array) for key, array in value.items()}
+    return function(value)
