@@ -1,4 +1,4 @@
-"""The docs users read: README at most 8 KB and RESULTS.md at most 30 KB, both what the committed result files give
+"""The docs users read: README at most 8 KB and RESULTS.md at most 29 KB, both what the committed result files give
 (docs/make_results.py), and the README's first example runs as written."""
 
 from __future__ import annotations
@@ -15,7 +15,7 @@ ROOT = Path(__file__).resolve().parents[1]
 
 def test_readme_and_results_are_short_and_generated_from_the_result_files():
     assert (ROOT / "README.md").stat().st_size <= 8 * 1024
-    assert (ROOT / "docs" / "RESULTS.md").stat().st_size <= 30 * 1024
+    assert (ROOT / "docs" / "RESULTS.md").stat().st_size <= 29 * 1024
     checked = subprocess.run(
         [sys.executable, str(ROOT / "docs" / "make_results.py"), "--check"], capture_output=True, text=True
     )

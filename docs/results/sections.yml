@@ -45,15 +45,14 @@ sections:
     figure: pendulum_fig2.png
   - title: "BallInCupSparse: Table 2 at the defaults, MPQ-REAL, MPQ-DR, H = 1 and MPPI"
     text: >-
-      MPQ at H = 4 at the task's defaults, the paper's 350 episodes, final model tested on 100 starts a seed; MPPI at
-      the same H and biased model. Half of MPQ's wins are swing-up catches; MPPI swings none up. MPQ-DR (parameters
-      redrawn every step) learns it too, 0.06 below MPQ-REAL (2.98 s.e., short of our 3), losing more starts below the
-      rim. MPQ at H = 1 nudges falling balls in (above our 0.15 aim); below the rim it wins what the zero action does
-      (in the cup by step 2). In the figure (40 validation starts every 25 episodes; bands: seed range) MPQ learns by
-      episode 100 and keeps it to 350 on every seed.
+      MPQ at H = 4 at the task's defaults, the paper's 350 episodes, final model, 100 test starts a seed; MPPI at the
+      same H and model. MPQ-DR (parameters redrawn every step) learns it too, 0.06 below MPQ-REAL (2.98 s.e., short of
+      our 3), losing more below the rim. MPQ at H = 1 nudges falling balls in (over our 0.15 aim); below the rim it wins
+      what the zero action does (in the cup by step 2). In the figure (40 validation starts every 25 episodes; bands:
+      seed range) MPQ learns by episode 100 and keeps it to 350 on every seed.
     machine: "the Xeon box and, for MPQ-DR seed 2, an EPYC box; one core per run; 2026-12-18"
     files: ["t2_bic", "t2_bic_h1", "t2_bic_mppi", "bic_zero"]
-    file_labels: {"t2_bic": "trained 350 episodes", "t2_bic_h1": "trained 350 episodes", "t2_bic_mppi": "nothing learned",
+    file_labels: {"t2_bic": "350 episodes", "t2_bic_h1": "350 episodes", "t2_bic_mppi": "nothing learned",
                   "bic_zero": "nothing done"}
     paper: {"mpq H=4": "0.85 (MPQ-REAL, 350 episodes)", "mpq_dr H=4": "0.41 (MPQ-DR, 350 episodes)",
             "mpq H=1": "0.09 (MPQ-REAL, 350 episodes)"}
@@ -77,9 +76,9 @@ sections:
     files: ["bic_timescale/dt0.02", "bic_timescale/dt0.04", "bic_timescale/dt0.05"]
     leave_out: ["mppi H=1"]
     file_labels:
-      "bic_timescale/dt0.02": "0.02 s a step"
-      "bic_timescale/dt0.04": "0.04 s a step"
-      "bic_timescale/dt0.05": "0.05 s a step"
+      "bic_timescale/dt0.02": "0.02 s"
+      "bic_timescale/dt0.04": "0.04 s"
+      "bic_timescale/dt0.05": "0.05 s"
     then: {"*": *clipped}
   - title: "BallInCupSparse: the authors' MPPI details"
     text: >-
@@ -117,9 +116,9 @@ sections:
     machine: "EPYC boxes, one core a run, 2026-12-18/21/22 (seeds 0/1/2); 30 starts, n_epochs = 4: CPU family 26, 2026-12-24"
     files: ["fig2_fetch_paper", "fetch_minibatches_probe/ep4_10starts", "fig2_fetch30starts", "fetch_minibatches_probe/ep4_test"]
     file_labels:
-      "fig2_fetch_paper": "10 test starts"
+      "fig2_fetch_paper": "10 starts"
       "fetch_minibatches_probe/ep4_10starts": "10, n_epochs = 4"
-      "fig2_fetch30starts": "30 test starts"
+      "fig2_fetch30starts": "30 starts"
       "fetch_minibatches_probe/ep4_test": "30, n_epochs = 4"
     paper: {"mpq H=10": "above MPPI at H = 64"}
     wall_clock: true
@@ -161,9 +160,9 @@ sections:
     machine: "{xeon}, 2026-12-18"
     files: ["franka_timescale/dt0.04", "franka_timescale/dt0.02", "franka_timescale/dt0.008"]
     file_labels:
-      "franka_timescale/dt0.04": "0.04 s a step"
-      "franka_timescale/dt0.02": "0.02 s a step"
-      "franka_timescale/dt0.008": "0.008 s a step"
+      "franka_timescale/dt0.04": "0.04 s"
+      "franka_timescale/dt0.02": "0.02 s"
+      "franka_timescale/dt0.008": "0.008 s"
   - title: "Planner speed on MuJoCo: the planner against raw `mujoco.rollout`"
     text: >-
       `make bench`: the planner's physics steps per second against `mujoco.rollout` alone on the same batch.
