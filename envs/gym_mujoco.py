@@ -42,6 +42,7 @@ from mpq_envs.mujoco_model import (
     MujocoWarnings,
     add_sensors,
     default_thread_count,
+    ended_before,
     get_state,
     sensor_slices,
     set_state,
@@ -125,7 +126,7 @@ class EnvStepModel:
     def seed(self, seed: int | None = None) -> None:
         self.rng = np.random.default_rng(seed)
 
-    def _rollout_chunk(self, env: MujocoEnv, scratch, states, actions, values, costs, features) -> None:
+    def _rollout_chunk(self, env: MujocoEnv, scratch, states, actions, values, costs, features, ended) -> None:
         horizon = actions.shape[1]
         for i in range(len(states)):
             if values is not None:  # this rollout's parameter draw
@@ -133,6 +134,7 @@ class EnvStepModel:
             set_state(env.model, env.data, states[i])
             features[i] = env._get_obs()
             costs[i] = 0.0
+            ended[i] = False
             divergences = divergence_count(env.data)
             for t in range(horizon):
                 observation, reward, terminated, _, _ = env.step(actions[i, t])
@@ -145,11 +147,14 @@ class EnvStepModel:
                 if terminated or t < horizon - 1:
                     features[i] = observation  # ends as the observation of s_{H-1}, or of the terminal state
                 if terminated:
+                    ended[i, t] = True
                     break
 
-    def rollout(self, states: np.ndarray, actions: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """states (B, state_dim), actions (B, H, A) -> costs (B, H), features of s_{H-1} (B, feature_dim)."""
+    def rollout(self, states: np.ndarray, actions: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """states (B, state_dim), actions (B, H, A) -> costs (B, H), features of s_{H-1} (B, feature_dim), and
+        terminated (B, H): the env step that ended the episode, the env's own ``terminated``."""
         costs = np.empty(actions.shape[:2])
+        terminated = np.empty(actions.shape[:2], dtype=bool)
         features = np.empty((len(states), self.feature_dim))
         values = None
         if self.dynamics == "biased":  # drawn here, in one stream, so that a seed gives the same draws on any thread count
@@ -162,11 +167,11 @@ class EnvStepModel:
             k, idx = job
             chunk_costs = np.empty((len(idx), actions.shape[1]))
             chunk_features = np.empty((len(idx), self.feature_dim))
+            chunk_ended = np.empty((len(idx), actions.shape[1]), dtype=bool)
             chunk_values = None if values is None else values[idx].tolist()
-            self._rollout_chunk(
-                self.envs[k], self._scratch[k], states[idx], actions[idx], chunk_values, chunk_costs, chunk_features
-            )
-            costs[idx], features[idx] = chunk_costs, chunk_features
+            outputs = (chunk_costs, chunk_features, chunk_ended)
+            self._rollout_chunk(self.envs[k], self._scratch[k], states[idx], actions[idx], chunk_values, *outputs)
+            costs[idx], features[idx], terminated[idx] = chunk_costs, chunk_features, chunk_ended
 
         warnings_before = MujocoWarnings.count
         if self._executor is None:
@@ -175,7 +180,7 @@ class EnvStepModel:
         else:
             list(self._executor.map(run, jobs))
         self.n_warnings += MujocoWarnings.count - warnings_before
-        return costs, features
+        return costs, features, terminated
 
     def close(self) -> None:
         """Stop the rollout threads and close the env copies."""
@@ -221,8 +226,8 @@ class GymMujocoModel(MujocoModel):
             model, env.frame_skip, env.action_space, feature_dim, n_threads, seed, parameters=parameters, dynamics=dynamics
         )
 
-    def rollout(self, states: np.ndarray, actions: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """states (B, state_dim), actions (B, H, A) -> costs (B, H), features (B, feature_dim)."""
+    def rollout(self, states: np.ndarray, actions: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """states (B, state_dim), actions (B, H, A) -> costs (B, H), features (B, feature_dim), terminated (B, H)."""
         states = np.asarray(states, dtype=np.float64)
         horizon = actions.shape[1]
         models = self.models_for(len(states))  # one draw per rollout, for its steps and its start's sensors
@@ -242,8 +247,8 @@ class GymMujocoModel(MujocoModel):
         rewards, terminated = self.terms.reward(
             qpos[:, :-1], qpos[:, 1:], qvel[:, 1:], actions, None if sensors is None else sensors[:, 1:]
         )
-        ended_before = (np.cumsum(terminated, axis=1) - terminated) > 0  # steps after the episode's end
-        costs = np.where(ended_before, 0.0, -rewards)
+        after_end = ended_before(terminated)
+        costs = np.where(after_end, 0.0, -rewards)
         first_end = np.where(terminated.any(axis=1), terminated.argmax(axis=1), horizon)
         feature_step = np.where(first_end < horizon, first_end + 1, horizon - 1)  # into path: s_{H-1} or the end
         rows = np.arange(len(states))
@@ -251,9 +256,9 @@ class GymMujocoModel(MujocoModel):
         features = self.terms.observation(qpos[rows, feature_step], qvel[rows, feature_step], at_feature)
         features = features.astype(np.float64)
         diverged = self.diverged_steps(states, next_states)
-        costs[diverged & ~ended_before] = np.nan
+        costs[diverged & ~after_end] = np.nan
         features[(feature_step > 0) & diverged[rows, np.maximum(feature_step - 1, 0)]] = np.nan
-        return costs, features
+        return costs, features, terminated & ~after_end
 
     def step_costs(self, next_states, next_sensordata, actions):
         raise NotImplementedError("GymMujocoModel computes its costs in rollout (they need the state before each step)")

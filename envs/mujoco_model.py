@@ -126,6 +126,11 @@ class TaskLayout:
         return qpos_index(self._model, joints), qvel_index(self._model, joints)
 
 
+def ended_before(terminated: np.ndarray) -> np.ndarray:
+    """The env steps (B, H) that come after an episode's end, from per-step ``terminated`` flags (B, H)."""
+    return (np.cumsum(terminated, axis=1) - terminated) > 0
+
+
 def default_thread_count() -> int:
     """Rollout threads by default: the cores this process may run on (its affinity where the OS has one, e.g. after
     ``taskset``), so that runs pinned side by side do not oversubscribe."""
@@ -218,6 +223,11 @@ class MujocoModel:
     def features(self, states: np.ndarray, sensordata: np.ndarray | None) -> np.ndarray:
         """Q-features (B, feature_dim) of full physics states (B, state_dim) with their sensors (B, nsensordata)."""
         raise NotImplementedError
+
+    def step_terminations(self, next_states: np.ndarray, next_sensordata: np.ndarray | None) -> np.ndarray | None:
+        """Whether each env step (B, H) that reaches ``next_states`` (B, H, state_dim) ends the episode, the env's own
+        ``terminated``; None (the default, the paper's tasks): the task never ends before its time limit."""
+        return None
 
     def controls(self, actions: np.ndarray) -> np.ndarray:
         """MuJoCo controls (B, H, nu) for env actions (B, H, A)."""
@@ -340,8 +350,9 @@ class MujocoModel:
         assert sensordata is not None, "sensors_at needs a model with sensors"
         return sensordata[:, 0].copy()
 
-    def rollout(self, states: np.ndarray, actions: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """states (B, state_dim), actions (B, H, A) -> costs (B, H), features of s_{H-1} (B, feature_dim)."""
+    def rollout(self, states: np.ndarray, actions: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """states (B, state_dim), actions (B, H, A) -> costs (B, H), features of s_{H-1} (B, feature_dim), and
+        terminated (B, H) from :meth:`step_terminations`: the costs after a terminating step are 0."""
         n_rollouts, horizon = actions.shape[:2]
         states = np.asarray(states, dtype=np.float64)
         physics_states = states[:, : self.physics_dim]
@@ -352,6 +363,12 @@ class MujocoModel:
         else:
             next_states = next_physics
         costs = np.asarray(self.step_costs(next_states, next_sensordata, actions), dtype=np.float64)  # (B, H)
+        terminated = self.step_terminations(next_states, next_sensordata)
+        if terminated is None:
+            terminated = np.zeros(costs.shape, dtype=bool)
+        else:
+            terminated = np.asarray(terminated, dtype=bool)
+            costs[ended_before(terminated)] = 0.0  # nothing more is paid after the episode's end
 
         diverged = self.diverged_steps(states, next_states)
         costs[diverged] = np.nan
@@ -366,7 +383,7 @@ class MujocoModel:
             last_diverged = diverged[:, horizon - 2]
         features = np.asarray(self.features(last_states, last_sensordata), dtype=np.float64)  # (B, F)
         features[last_diverged] = np.nan
-        return costs, features
+        return costs, features, terminated
 
     def diverged_steps(self, states: np.ndarray, next_states: np.ndarray) -> np.ndarray:
         """Which env steps (B, H) of rollouts from ``states`` (B, .) to ``next_states`` (B, H, .) come at or after a

@@ -129,11 +129,12 @@ class PendulumModel:
         pendulum_trajectory(thetas, theta_dots, torques, pendulum_coefficients(m, l))
         return np.stack([thetas[1:], theta_dots[1:]], axis=-1).transpose(1, 0, 2).reshape(n_draws, n_windows, k, 2)
 
-    def rollout(self, states: np.ndarray, actions: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    def rollout(self, states: np.ndarray, actions: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Roll ``states`` (B, 2) through ``actions`` (B, H, 1).
 
-        :return: ``costs`` (B, H) with ``costs[:, t] = c(s_t, a_t)``, and the Q-features (B, 3) of ``s_{H-1}``,
-            the state in which the last action is taken.
+        :return: ``costs`` (B, H) with ``costs[:, t] = c(s_t, a_t)``, the Q-features (B, 3) of ``s_{H-1}``,
+            the state in which the last action is taken, and ``terminated`` (B, H), all False: the swing-up never
+            ends before its time limit.
         """
         n_rollouts, horizon = actions.shape[:2]
         params = _sample_params(self.dynamics, self.rng, n_rollouts, self.ranges)
@@ -143,7 +144,7 @@ class PendulumModel:
         thetas[0], theta_dots[0] = states[:, 0], states[:, 1]
         pendulum_trajectory(thetas, theta_dots, torques[: horizon - 1], coefficients)
         costs = pendulum_cost(thetas, theta_dots).T  # (B, H), all steps in one call
-        return costs, pendulum_features(thetas[-1], theta_dots[-1])
+        return costs, pendulum_features(thetas[-1], theta_dots[-1]), np.zeros(costs.shape, dtype=bool)
 
 
 class PendulumSwingupEnv(gym.Env):

@@ -179,7 +179,7 @@ def model_matches_env(env_id: str = ENV_ID, n_steps: int = 50, seed: int = 0) ->
         costs.append(-reward)
     model = env.make_model(seed=seed)
     model_states, _ = model.env_step_trajectory(start[None], actions)  # (1, T, state_dim)
-    model_costs, _ = model.rollout(start[None], actions)  # (1, T)
+    model_costs, _, _ = model.rollout(start[None], actions)  # (1, T)
     model.close()
     return float(max(np.abs(model_states[0] - states).max(), np.abs(model_costs[0] - costs).max()))
 

@@ -31,9 +31,10 @@ class BatchedModel(Protocol):
     state_dim: int
     feature_dim: int
 
-    def rollout(self, states: np.ndarray, actions: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """states (B, state_dim), actions (B, H, A) -> costs (B, H) with costs[:, t] = c(s_t, a_t),
-        and the Q-features (B, feature_dim) of s_{H-1}."""
+    def rollout(self, states: np.ndarray, actions: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """states (B, state_dim), actions (B, H, A) -> costs (B, H) with costs[:, t] = c(s_t, a_t), the Q-features
+        (B, feature_dim) of s_{H-1}, and terminated (B, H): whether env step t ended the episode (the env's own
+        ``terminated``; the costs after it are 0). A model whose episodes never end may return (costs, features)."""
         ...
 
     def seed(self, seed: int | None = None) -> None: ...
@@ -47,6 +48,23 @@ class PlanResult:
     # (E,) bool: every sample of the last iteration was inf or NaN, or the free energy overflowed; it is then the
     # stand-in NONFINITE_COST, junk for a target
     invalid_free_energy: np.ndarray
+    # the last iteration's samples, with what their free energy needs besides Q (plan(..., keep_samples=True))
+    samples: Samples | None = None
+
+
+class Samples(NamedTuple):
+    """N sampled sequences from each of E states: what their sample costs S_n need besides the terminal Q, so that
+    the free energy can be recomputed later with another Q-function and no physics (:meth:`MPPIPlanner.softmin_of`)."""
+
+    path_costs: np.ndarray  # (E, N): sum_{t=0}^{H-2} gamma^t c(s_t, a_t), the costs before the terminal value
+    control_costs: np.ndarray  # (E, N): lambda * sum_t 1/2 u_t^T Sigma^-1 (u_t + 2 eps_t), the importance weight
+    features: np.ndarray  # (E, N, F): the Q-features of s_{H-1}
+    last_actions: np.ndarray  # (E, N, A): a_{H-1}, the terminal Q's action
+    terminated: np.ndarray  # (E, N) bool: the episode ended before s_{H-1}, so there is no terminal value
+
+    def take(self, index: np.ndarray) -> Samples:
+        """The samples of the states ``index`` selects (an index array or a boolean mask over E)."""
+        return Samples(*(field[index] for field in self))
 
 
 class Softmin(NamedTuple):
@@ -81,6 +99,17 @@ def softmin(sample_costs: np.ndarray, temperature: float) -> Softmin:
         free_energy = best[:, 0] - temperature * (np.log(total[:, 0]) - np.log(sample_costs.shape[1]))  # (E,)
     invalid = every_sample[:, 0] | ~np.isfinite(free_energy)
     return Softmin(unnormalized / total, np.where(invalid, NONFINITE_COST, free_energy), nonfinite, invalid)
+
+
+def rollout_of(model: BatchedModel, states: np.ndarray, actions: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``model.rollout``'s (costs, features, terminated), with terminated all False for a model that returns only
+    (costs, features): one whose episodes never end."""
+    out = model.rollout(states, actions)
+    if len(out) == 2:
+        costs, features = out
+        return costs, features, np.zeros(np.shape(costs), dtype=bool)
+    costs, features, terminated = out
+    return costs, features, np.asarray(terminated, dtype=bool)
 
 
 def check_count(value: object, name: str, meaning: str, minimum: int = 1) -> int:
@@ -235,25 +264,53 @@ class MPPIPlanner:
                 noise[:, :, t] = b0 * noise[:, :, t] + b1 * noise[:, :, t - 1] + b2 * noise[:, :, t - 2]
         return noise * self.noise_std
 
-    def sample_costs(
-        self, flat_states: np.ndarray, mean: np.ndarray, terminal_cost: TerminalCost | None
-    ) -> tuple[np.ndarray, np.ndarray]:
+    def draw_samples(self, flat_states: np.ndarray, mean: np.ndarray) -> tuple[Samples, np.ndarray, np.ndarray]:
         """Sample N sequences around ``mean`` (E, H, A) from ``flat_states`` (E * N, state_dim), each start state
-        repeated N times, and return (S (E, N), applied noise eps (E, N, H, A))."""
+        repeated N times, and roll them out: (their :class:`Samples`, each one's last-step cost c(s_{H-1}, a_{H-1})
+        (E, N), the applied noise eps (E, N, H, A))."""
         n_states, horizon, action_dim = mean.shape
         noise = self.sample_noise((n_states, self.n_samples, horizon, action_dim))
         actions = np.clip(mean[:, None] + noise, self.low, self.high)  # (E, N, H, A): what the actuators apply
         eps = actions - mean[:, None] if self.clip_samples else noise  # (E, N, H, A)
         flat_actions = actions.reshape(n_states * self.n_samples, horizon, action_dim)
-        costs, features = self.model.rollout(flat_states, flat_actions)  # (E * N, H), (E * N, F)
+        costs, features, step_terminated = rollout_of(self.model, flat_states, flat_actions)  # (E*N, H), (E*N, F), (E*N, H)
+        shape = (n_states, self.n_samples)
         with np.errstate(invalid="ignore", over="ignore"):  # inf / NaN costs are expected faults: softmin handles them
+            path_costs = costs[:, :-1] @ self.discounts[:-1]
+            control_costs = 0.5 * np.einsum("ehd,enhd->en", mean * self.weighted_inv_cov, mean[:, None] + 2 * eps)
+        samples = Samples(
+            path_costs.reshape(shape),
+            self.temperature * control_costs,
+            features.reshape(*shape, -1),
+            actions[:, :, -1],
+            step_terminated[:, :-1].any(axis=1).reshape(shape),
+        )
+        return samples, costs[:, -1].reshape(shape), eps
+
+    def sample_costs(
+        self, samples: Samples, terminal_cost: TerminalCost | None, last_costs: np.ndarray | None = None
+    ) -> np.ndarray:
+        """S (E, N) of ``samples``: their path and control costs, and the discounted terminal value Q(s_{H-1}, a_{H-1})
+        (zero where the episode ended before s_{H-1}), or without a terminal cost the discounted ``last_costs``."""
+        with np.errstate(invalid="ignore", over="ignore"):
             if terminal_cost is None:
-                path_cost = costs @ self.discounts
+                assert last_costs is not None, "without a terminal cost the last step's cost is part of S"
+                end = self.discounts[-1] * last_costs
             else:
-                terminal = np.asarray(terminal_cost(features, flat_actions[:, -1]), dtype=np.float64).reshape(-1)
-                path_cost = costs[:, :-1] @ self.discounts[:-1] + self.discounts[-1] * terminal
-            control_cost = 0.5 * np.einsum("ehd,enhd->en", mean * self.weighted_inv_cov, mean[:, None] + 2 * eps)  # (E, N)
-            return path_cost.reshape(n_states, self.n_samples) + self.temperature * control_cost, eps
+                n_states, n_samples, feature_dim = samples.features.shape
+                q = terminal_cost(
+                    samples.features.reshape(n_states * n_samples, feature_dim),
+                    samples.last_actions.reshape(n_states * n_samples, -1),
+                )
+                q = np.asarray(q, dtype=np.float64).reshape(n_states, n_samples)
+                end = np.where(samples.terminated, 0.0, self.discounts[-1] * q)
+            return samples.path_costs + end + samples.control_costs
+
+    def softmin_of(self, samples: Samples, terminal_cost: TerminalCost) -> Softmin:
+        """The weights and free energy of stored ``samples`` under ``terminal_cost``: no physics, one Q evaluation of
+        E * N terminal states. The control costs make it an importance-sampled estimate of the same free energy
+        whatever mean the samples were drawn around (MPQ's replayed Q targets)."""
+        return softmin(self.sample_costs(samples, terminal_cost), self.temperature)
 
     def plan(
         self,
@@ -262,9 +319,11 @@ class MPPIPlanner:
         terminal_cost: TerminalCost | None = None,
         n_iters: int = 1,
         for_value: bool = False,
+        keep_samples: bool = False,
     ) -> PlanResult:
         """Run ``n_iters`` MPPI updates from ``states`` (E, state_dim), starting at ``mean`` (E, H, A; None: cold).
-        ``for_value``: the free energy is wanted (Q targets), so ``fresh_free_energy`` samples anew for it."""
+        ``for_value``: the free energy is wanted (Q targets), so ``fresh_free_energy`` samples anew for it;
+        ``keep_samples``: return the samples the free energy came from (:class:`Samples`)."""
         n_iters = check_count(n_iters, "n_iters", "MPPI iterations")
         states = np.asarray(states, dtype=np.float64)
         if states.ndim != 2:
@@ -277,15 +336,18 @@ class MPPIPlanner:
         flat_states = np.repeat(states, self.n_samples, axis=0)  # (E * N, state_dim)
         n_nonfinite = np.zeros(len(states), dtype=np.int64)
         for _ in range(n_iters):
-            sample_costs, eps = self.sample_costs(flat_states, mean, terminal_cost)
-            soft = softmin(sample_costs, self.temperature)
+            samples, last_costs, eps = self.draw_samples(flat_states, mean)
+            soft = softmin(self.sample_costs(samples, terminal_cost, last_costs), self.temperature)
             n_nonfinite += soft.nonfinite.sum(axis=1)
             with np.errstate(over="ignore"):  # a step that overflows ends at the bound it heads for
                 mean = np.clip(mean + self.step_size * np.einsum("en,enhd->ehd", soft.weights, eps), self.low, self.high)
         if self.fresh_free_energy and for_value:
-            soft = softmin(self.sample_costs(flat_states, mean, terminal_cost)[0], self.temperature)
+            samples, last_costs, _ = self.draw_samples(flat_states, mean)
+            soft = softmin(self.sample_costs(samples, terminal_cost, last_costs), self.temperature)
             n_nonfinite += soft.nonfinite.sum(axis=1)
-        return PlanResult(mean, soft.free_energy, n_nonfinite, invalid_free_energy=soft.invalid)
+        return PlanResult(
+            mean, soft.free_energy, n_nonfinite, invalid_free_energy=soft.invalid, samples=samples if keep_samples else None
+        )
 
     def free_energy(self, states: np.ndarray, terminal_cost: TerminalCost | None = None, n_iters: int = 1) -> np.ndarray:
         """F(s) (E,) after ``n_iters`` cold-started iterations: the soft value used in MPQ's Q targets."""

@@ -36,7 +36,7 @@ def test_model_reproduces_the_env(dynamics):
     env = gym.make(ENV_ID, dynamics=dynamics)
     actions = np.random.default_rng(0).uniform(-1, 1, size=(8, 60, 2))  # (B, H, A), 1.2 s
     starts, costs, features = env_rollouts(env, range(8), actions)
-    model_costs, model_features = BallInCupModel(dynamics, n_threads=2).rollout(starts, actions)
+    model_costs, model_features, _ = BallInCupModel(dynamics, n_threads=2).rollout(starts, actions)
     np.testing.assert_array_equal(model_costs, costs)
     np.testing.assert_array_equal(model_features, features)
     assert (costs == 0).any() and (costs == 1).any()  # some steps with the ball in the cup, some without
@@ -63,7 +63,7 @@ def test_episodes_last_4_s_at_any_control_step_and_the_model_steps_as_the_env(co
     assert model.frame_skip == round(control_step / 0.01) and model.dt == pytest.approx(control_step)
     actions = np.random.default_rng(1).uniform(-1, 1, size=(3, 10, 2))
     starts, costs, features = env_rollouts(gym.make(ENV_ID, control_step=control_step), range(3), actions)
-    model_costs, model_features = BallInCupModel("true", control_step, n_threads=1).rollout(starts, actions)
+    model_costs, model_features, _ = BallInCupModel("true", control_step, n_threads=1).rollout(starts, actions)
     np.testing.assert_array_equal(model_costs, costs)
     np.testing.assert_array_equal(model_features, features)
 

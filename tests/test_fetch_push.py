@@ -36,7 +36,7 @@ def test_model_reproduces_gymnasium_robotics_pushes(n_threads):
     env = gym.make(ENV_ID)
     runs = [scripted_push(env, seed, 40) for seed in range(3)]
     starts, actions, costs, features = (np.array(x) for x in zip(*runs, strict=True))
-    model_costs, model_features = FetchPushModel("true", n_threads=n_threads).rollout(starts, actions)
+    model_costs, model_features, _ = FetchPushModel("true", n_threads=n_threads).rollout(starts, actions)
 
     assert (np.abs(costs[:, -1] - costs[:, 0]) > 0.05).all()  # every block was pushed: contact is exercised
     # Before the gripper touches the block the model is the env to rounding; in contact the two agree to the
@@ -136,7 +136,7 @@ def test_block_parameters_change_the_push(parameter):
     start, actions, _, _ = scripted_push(env, 1, 30)
     block_costs = []
     for value in (0.05, 0.8 * next(p.true for p in PARAMETERS if p.name == parameter)):
-        costs, _ = FetchPushModel({parameter: value}, n_threads=1).rollout(start[None], actions[None])
+        costs, _, _ = FetchPushModel({parameter: value}, n_threads=1).rollout(start[None], actions[None])
         block_costs.append(costs[0])
     assert np.abs(block_costs[0] - block_costs[1]).max() > 1e-3
 
@@ -191,7 +191,7 @@ def test_a_coarser_model_keeps_the_env_step_and_its_features():
     coarse, fine = env.make_model(), FetchPushBlockEnv().make_model()
     assert coarse.dt == fine.dt == pytest.approx(0.04) and coarse.frame_skip == 5
     actions = np.full((1, 3, 3), 0.5)
-    (coarse_costs, coarse_features), (fine_costs, fine_features) = (
+    (coarse_costs, coarse_features, _), (fine_costs, fine_features, _) = (
         m.rollout(obs["state"][None], actions) for m in (coarse, fine)
     )
     np.testing.assert_allclose(coarse_features, fine_features, atol=2e-2)

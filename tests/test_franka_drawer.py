@@ -44,7 +44,9 @@ def test_model_reproduces_the_env_through_grasp_and_pull(n_threads):
     runs = [scripted_pull(env, seed, 50) for seed in range(3)]
     starts, actions, costs, features, finals = zip(*runs, strict=True)
     assert all(final["state"][10] > 0.05 for final in finals)  # every drawer was pulled open: contact exercised
-    model_costs, model_features = FrankaDrawerModel("true", n_threads=n_threads).rollout(np.array(starts), np.array(actions))
+    model_costs, model_features, _ = FrankaDrawerModel("true", n_threads=n_threads).rollout(
+        np.array(starts), np.array(actions)
+    )
     np.testing.assert_allclose(model_costs, np.array(costs), rtol=0, atol=1e-12)
     np.testing.assert_allclose(model_features, np.array(features), rtol=0, atol=1e-12)
 
@@ -60,7 +62,7 @@ def test_episodes_last_4_s_at_any_control_step_and_the_model_steps_as_the_env(co
     start, actions, costs, features, _ = scripted_pull(env, 0, 20)
     model = env.unwrapped.make_model()
     assert model.dt == pytest.approx(control_step)
-    model_costs, model_features = FrankaDrawerModel("true", control_step=control_step).rollout(start[None], actions[None])
+    model_costs, model_features, _ = FrankaDrawerModel("true", control_step=control_step).rollout(start[None], actions[None])
     np.testing.assert_allclose(model_costs[0], costs, rtol=0, atol=1e-12)
     np.testing.assert_allclose(model_features[0], features, rtol=0, atol=1e-12)
     with pytest.raises(ValueError, match="control_step must be a positive multiple of the physics step 0.004"):

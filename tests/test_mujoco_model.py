@@ -53,7 +53,7 @@ def test_batched_rollout_reproduces_the_env(n_threads):
         rewards, observations = env_trajectory(env, actions[i])
         expected_costs.append(-rewards)
         expected_features.append(observations[-1])  # s_{H-1}
-    costs, features = model.rollout(np.array(starts), actions)
+    costs, features, _ = model.rollout(np.array(starts), actions)
     np.testing.assert_array_equal(costs, np.array(expected_costs))
     np.testing.assert_allclose(features, np.array(expected_features), rtol=0, atol=1e-12)
     assert (costs == -1).any() and (costs == 0).any()  # some rollouts fall within 5 steps, some do not
@@ -97,7 +97,7 @@ def diverging_and_resting_states(model):
 def test_diverged_rollouts_get_nan_costs_and_features():
     model = DivergingBoxModel()
     states = diverging_and_resting_states(model)
-    costs, features = model.rollout(states, np.zeros((2, 20, 1)))  # 20 env steps of 1 s: diverges at 14.4 s
+    costs, features, _ = model.rollout(states, np.zeros((2, 20, 1)))  # 20 env steps of 1 s: diverges at 14.4 s
     assert np.isnan(costs[0, -1]) and np.isnan(features[0]).all()  # diverged: NaN from the divergence on
     assert np.isfinite(costs[0, :14]).all()  # finite before it
     assert np.isfinite(costs[1]).all() and np.isfinite(features[1]).all()  # the resting box never diverges
@@ -138,9 +138,11 @@ def test_clone_and_step_model_is_the_env():
         expected_features.append(features)
         terminations.append(terminated)
     assert any(terminations) and not all(terminations)
-    costs, features = model.rollout(np.array(starts), actions)
+    costs, features, terminated = model.rollout(np.array(starts), actions)
     np.testing.assert_array_equal(costs, np.array(expected_costs))
     np.testing.assert_array_equal(features, np.array(expected_features))
+    np.testing.assert_array_equal(terminated.any(axis=1), terminations)
+    assert (terminated.sum(axis=1) <= 1).all()  # the step that ended the episode, once
 
 
 def test_any_gym_mujoco_env_trains_mpq(tmp_path):

@@ -29,7 +29,7 @@ def test_model_reproduces_the_env_exactly(dynamics):
     for episode in range(5):
         obs, _ = env.reset(seed=episode)
         actions = rng.uniform(-3, 3, size=(40, 1))  # beyond the torque limit too: both clip
-        costs, features = model.rollout(obs["state"][None], actions[None])
+        costs, features, _ = model.rollout(obs["state"][None], actions[None])
         rewards, observations = step_env(env, actions)
         np.testing.assert_array_equal(costs[0], -rewards)
         # features are those of s_{H-1}: the state after H-1 steps
@@ -41,10 +41,10 @@ def test_batched_rollout_matches_one_at_a_time():
     rng = np.random.default_rng(1)
     states = rng.uniform(-3, 3, size=(16, 2))
     actions = rng.uniform(-2, 2, size=(16, 12, 1))
-    costs, features = model.rollout(states, actions)
+    costs, features, _ = model.rollout(states, actions)
     assert costs.shape == (16, 12) and features.shape == (16, 3)
     for i in range(16):
-        single_costs, single_features = model.rollout(states[i : i + 1], actions[i : i + 1])
+        single_costs, single_features, _ = model.rollout(states[i : i + 1], actions[i : i + 1])
         np.testing.assert_array_equal(single_costs[0], costs[i])
         np.testing.assert_array_equal(single_features[0], features[i])
 
@@ -53,11 +53,11 @@ def test_biased_model_draws_new_parameters_per_rollout():
     model = PendulumModel("biased", seed=0)
     states = np.tile([[0.5, 0.0]], (64, 1))
     actions = np.zeros((64, 10, 1))
-    costs, _ = model.rollout(states, actions)
+    costs, _, _ = model.rollout(states, actions)
     assert len(np.unique(costs[:, -1])) == 64  # every rollout has its own m, l
-    true_costs, _ = PendulumModel("true").rollout(states[:1], actions[:1])
+    true_costs, _, _ = PendulumModel("true").rollout(states[:1], actions[:1])
     assert not np.allclose(costs[:, -1], true_costs[0, -1])
-    again, _ = model.rollout(states, actions)
+    again, _, _ = model.rollout(states, actions)
     assert not np.array_equal(costs, again)  # fresh draws at every call
 
 

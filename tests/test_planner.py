@@ -196,7 +196,8 @@ def test_a_discounted_control_cost_weighs_later_steps_less():
     for discount in (False, True):
         planner = make_planner(model, horizon=3, gamma=0.5, n_samples=4, discount_control_cost=discount)
         planner.seed(0)
-        costs[discount], eps = planner.sample_costs(np.zeros((4, 1)), mean, None)
+        samples, last_costs, eps = planner.draw_samples(np.zeros((4, 1)), mean)
+        costs[discount] = planner.sample_costs(samples, None, last_costs)
     per_step = 0.5 * (1.0 + 2 * eps[0, :, :, 0])  # lambda = 1, Sigma = 1: 1/2 u (u + 2 eps) per step, (N, H)
     np.testing.assert_allclose(costs[True] - costs[False], (per_step * ([1, 0.5, 0.25] - np.ones(3))).sum(axis=1)[None])
 

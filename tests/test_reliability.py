@@ -265,7 +265,7 @@ class FaultyPendulumModel(PendulumModel):
     fail in every rollout (all samples equally bad)."""
 
     def rollout(self, states, actions):
-        costs, features = super().rollout(states, actions)
+        costs, features, _ = super().rollout(states, actions)
         costs[::5] = np.nan
         features[::7] = np.nan
         failing = states[:, 0] > 2.5
@@ -393,7 +393,7 @@ SMALL_FAULTS = dict(horizon=3, n_samples=8, learning_starts=10, batch_size=8, bu
 
 class AllTargetsDroppedModel(mpq_envs.pendulum.PendulumModel):
     def rollout(self, states, actions):
-        costs, features = super().rollout(states, actions)
+        costs, features, _ = super().rollout(states, actions)
         return np.full_like(costs, np.nan), features
 
 
@@ -422,7 +422,7 @@ def test_the_clone_and_step_model_sees_mujocos_silent_resets_and_counts_warnings
     diverging = obs["state"].copy()
     diverging[3:] = 1e200  # velocities MuJoCo finds unstable: it resets the state and warns
     before = MujocoWarnings.count
-    costs, features = model.rollout(np.stack([diverging, obs["state"]]), np.zeros((2, 3, 1)))
+    costs, features, _ = model.rollout(np.stack([diverging, obs["state"]]), np.zeros((2, 3, 1)))
     assert np.isnan(costs[0]).all() and np.isnan(features[0]).all()  # reset, so not this rollout's: zero weight
     assert np.isfinite(costs[1]).all() and np.isfinite(features[1]).all()
     assert model.n_warnings >= 1 and MujocoWarnings.count > before

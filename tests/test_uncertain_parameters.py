@@ -130,7 +130,7 @@ def test_the_biased_model_draws_per_rollout_and_explicit_values_reproduce_the_en
     model = planner_model(model_class, env.get_wrapper_attr("parameters"), "biased", seed=0)
     starts, actions = np.repeat(obs["state"][None], 6, axis=0), np.full((6, 5, 1), 0.5)
     model.seed(0)
-    _, features = model.rollout(starts, actions)
+    _, features, _ = model.rollout(starts, actions)
     assert len(np.unique(features[:, 1])) == 6  # the same start and actions, a pole of another mass each
     model.seed(0)
     np.testing.assert_array_equal(model.rollout(starts, actions)[1], features)  # the seed gives the same draws
@@ -139,7 +139,7 @@ def test_the_biased_model_draws_per_rollout_and_explicit_values_reproduce_the_en
     obs, _ = real.reset(seed=3)
     gentle = np.full((1, 5, 1), 0.1)  # the pole stays up: no termination within the 5 steps
     explicit = planner_model(model_class, real.get_wrapper_attr("parameters"), values)
-    costs, features = explicit.rollout(obs["state"][None], gentle)
+    costs, features, _ = explicit.rollout(obs["state"][None], gentle)
     rewards = []
     for t in range(5):
         if t == 4:
@@ -159,8 +159,8 @@ def test_mpq_trains_on_a_stock_env_with_two_named_uncertain_parameters_and_calib
     env = gym.make("MPQ/GymMujoco-v0", env_id=GYM_ENV, uncertain=UNCERTAIN)
     model = MPQ("MlpPolicy", env, seed=0, calibrate_model=True, calibration_kwargs={"population": 16}, **TINY)
     assert env.get_wrapper_attr("dynamics") == "true" and model.planner.model.dynamics == "biased"
-    model.learn(30)  # the pole falls within a few steps of these tiny plans: several real episodes
-    assert model.num_timesteps == 30 and model._n_updates == 30 - TINY["learning_starts"]
+    model.learn(60)  # the pole falls within tens of steps of these tiny plans: several real episodes
+    assert model.num_timesteps == 60 and model._n_updates == 60 - TINY["learning_starts"]
     assert len(model.calibration.history) >= 2 and model.calibrated_ranges != model.calibration.prior
     model.save(tmp_path / "mpq")
     loaded = MPQ.load(tmp_path / "mpq")
