@@ -23,6 +23,7 @@ GENERIC_SETTINGS: dict[str, Any] = dict(
     gamma=0.99,
     n_iters=1,
     n_target_iters=3,
+    q_targets="replan",
     planner_kwargs={},
     train_freq=1,
     gradient_steps=1,

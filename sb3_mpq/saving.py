@@ -23,8 +23,11 @@ from stable_baselines3.common.buffers import DictReplayBuffer, ReplayBuffer
 from stable_baselines3.common.off_policy_algorithm import OffPolicyAlgorithm
 from stable_baselines3.common.save_util import save_to_pkl
 
-# Only SB3's own buffers, whose every per-row array starts as zeros; any other class is saved whole, as SB3 does.
-_TRIMMABLE = (ReplayBuffer, DictReplayBuffer)
+from sb3_mpq.buffers import PlannedReplayBuffer
+
+# Only SB3's own buffers and ours, whose every per-row array starts as zeros; any other class is saved whole, as SB3
+# does. PlannedReplayBuffer's plan arrays (plan_arrays) grow with the rows written and are trimmed, never padded.
+_TRIMMABLE = (ReplayBuffer, DictReplayBuffer, PlannedReplayBuffer)
 _ROW_ARRAYS = ("observations", "next_observations", "actions", "rewards", "dones", "timeouts")
 
 
@@ -62,8 +65,9 @@ def written_rows(buffer: ReplayBuffer) -> ReplayBuffer:
     # One row past pos: with optimize_memory_usage the newest next observation is stored there.
     rows = min(buffer.pos + 1, buffer.buffer_size)
     trimmed = copy.copy(buffer)
-    for name in _ROW_ARRAYS:
-        setattr(trimmed, name, _map_arrays(getattr(buffer, name, None), lambda array: array[:rows]))
+    for name in (*_ROW_ARRAYS, "plan_arrays"):
+        if hasattr(buffer, name):
+            setattr(trimmed, name, _map_arrays(getattr(buffer, name), lambda array: array[:rows]))
     return trimmed
 
 

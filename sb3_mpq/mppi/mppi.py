@@ -61,6 +61,7 @@ class MPPI(MPQ):
             learning_starts=0,
             train_freq=1,  # learn(n) then takes exactly n steps (an episode-based schedule would finish the episode)
             gradient_steps=0,
+            q_targets="replan",  # no targets: the acting plans need not be kept
             **kwargs,
         )
 

@@ -3,6 +3,7 @@ from __future__ import annotations
 import dataclasses
 import io
 import pathlib
+import time
 import warnings
 from collections.abc import Iterable
 from typing import Any, ClassVar, TypeVar
@@ -22,13 +23,21 @@ from stable_baselines3.common.utils import polyak_update
 from stable_baselines3.common.vec_env import VecEnv, VecNormalize
 from torch.nn import functional as F
 
+from sb3_mpq.buffers import PlannedReplayBuffer
 from sb3_mpq.calibration import ModelCalibration, Windows, check_calibratable
 from sb3_mpq.defaults import default_noise_cov, task_settings
 from sb3_mpq.mpq.policies import MlpPolicy, MPQPolicy, PlanningPolicy, count_nonfinite
-from sb3_mpq.planner import PLANNER_OPTIONS, MPPIPlanner, check_count
+from sb3_mpq.planner import PLANNER_OPTIONS, MPPIPlanner, check_count, softmin
 from sb3_mpq.saving import ctrl_c_after_writing, restore_capacity, save_replay_buffer
 
 SelfMPQ = TypeVar("SelfMPQ", bound="MPQ")
+
+# How a Q target's free energy F(s') is estimated (the ``q_targets`` argument).
+Q_TARGETS = {
+    "replan": "n_target_iters MPPI iterations cold-started at s' (the paper's)",
+    "warm": "one MPPI iteration at s' warm-started from the mean planned there when acting",
+    "replay": "the samples planned at s' when acting, their free energy recomputed with the current Q (no physics)",
+}
 
 
 def find_env_spec(env: GymEnv | str | None) -> EnvSpec | None:
@@ -60,6 +69,9 @@ def _check_arguments(arguments: dict[str, Any]) -> None:
     for name, meaning in counts.items():
         if arguments[name] is not None:
             check_count(arguments[name], name, meaning)
+    if arguments["q_targets"] is not None and arguments["q_targets"] not in Q_TARGETS:
+        choices = "; ".join(f"{name!r}: {meaning}" for name, meaning in Q_TARGETS.items())
+        raise ValueError(f"q_targets must be one of {list(Q_TARGETS)} ({choices}), got {arguments['q_targets']!r}")
     check_count(arguments["learning_starts"], "learning_starts", "env steps before the first gradient step", minimum=0)
     if arguments["gradient_steps"] not in (None, -1):
         meaning = "gradient steps after each rollout; or -1: as many as the env steps collected"
@@ -114,7 +126,15 @@ class MPQ(OffPolicyAlgorithm):
         :class:`~sb3_mpq.planner.MPPIPlanner`), added to the task's own (BallInCupSparse: ``clip_samples=False``);
         None: the task's, the paper's equations for the others
     :param n_iters: MPPI iterations per env step (warm-started; None: the task's, 1 for the paper's tasks)
-    :param n_target_iters: MPPI iterations per Q target (cold-started from ``s'``)
+    :param n_target_iters: MPPI iterations per Q target planned cold from ``s'`` (``q_targets="replan"``, and the rows
+        without samples under the other schemes)
+    :param q_targets: how the free energy F(s') of a target is estimated: ``"replan"``, the paper's, runs
+        ``n_target_iters`` cold-started MPPI iterations at s' (a full planner run per target); ``"warm"`` runs one
+        iteration at s' warm-started from the mean planned there when the agent acted; ``"replay"`` recomputes the
+        free energy of the samples planned at s' when acting with the current Q, no physics (their control costs make
+        it an importance-sampled estimate of the same free energy). The last two keep the acting plans with each
+        transition (:class:`~sb3_mpq.buffers.PlannedReplayBuffer`, its bytes per transition in docs/mpq.md); None: the
+        task's
     :param learning_rate: Adam learning rate of the Q-network, constant or a schedule of the remaining progress
     :param buffer_size: replay buffer size
     :param learning_starts: env steps to collect before the first gradient step (actions are planned from the start)
@@ -130,7 +150,8 @@ class MPQ(OffPolicyAlgorithm):
         cost
     :param use_target_network: compute targets with a Polyak-averaged Q-network; MPQ does not (the paper), SoftQ does
     :param action_noise: optional extra exploration noise on the planned (scaled) actions
-    :param replay_buffer_class: replay buffer class (None: ``DictReplayBuffer``)
+    :param replay_buffer_class: replay buffer class (None: :class:`~sb3_mpq.buffers.PlannedReplayBuffer` where the
+        targets replay acting plans, else ``DictReplayBuffer``)
     :param replay_buffer_kwargs: keyword arguments of the replay buffer
     :param policy_kwargs: keyword arguments of the policy (``net_arch``, ``activation_fn``, ...)
     :param calibrate_model: after every real episode, refit the planner model's biased parameter ranges to k-step
@@ -167,6 +188,7 @@ class MPQ(OffPolicyAlgorithm):
         gamma: float | None = None,
         n_iters: int | None = None,
         n_target_iters: int | None = None,
+        q_targets: str | None = None,
         noise_smoothing: float = 0.0,
         planner_kwargs: dict[str, Any] | None = None,
         learning_rate: float | Schedule = 1e-3,
@@ -201,6 +223,19 @@ class MPQ(OffPolicyAlgorithm):
         defaults = task_settings(model_env if model_env is not None else real_spec)  # what the model's task declares
         env = maybe_make_env(env, verbose)  # SB3 would make it too; made here to check the bounds before SB3 asserts
         _check_action_bounds(getattr(env, "action_space", None), type(self).__name__)
+        q_targets = defaults["q_targets"] if q_targets is None else q_targets
+        horizon = defaults["horizon"] if horizon is None else horizon
+        n_samples = defaults["n_samples"] if n_samples is None else n_samples
+        if q_targets != "replan":  # the targets read the acting plans that the buffer keeps
+            if replay_buffer_class is None:
+                replay_buffer_class = PlannedReplayBuffer
+            elif not issubclass(replay_buffer_class, PlannedReplayBuffer):
+                raise ValueError(
+                    f"q_targets={q_targets!r} reads the plans made when acting, which only a PlannedReplayBuffer "
+                    f"(sb3_mpq.buffers) keeps; got replay_buffer_class={replay_buffer_class.__name__}. Subclass "
+                    "PlannedReplayBuffer, or use q_targets='replan'."
+                )
+            replay_buffer_kwargs = {**(replay_buffer_kwargs or {}), "n_samples": n_samples, "horizon": horizon}
         super().__init__(
             # A class, not the alias: SB3 rejects the name "MlpPolicy" with Dict observations.
             self._get_policy_from_name(policy) if isinstance(policy, str) else policy,
@@ -232,8 +267,9 @@ class MPQ(OffPolicyAlgorithm):
         self.model_env_spec = (
             dataclasses.replace(real_spec, additional_wrappers=()) if model_env is None and real_spec is not None else None
         )
-        self.horizon = defaults["horizon"] if horizon is None else horizon
-        self.n_samples = defaults["n_samples"] if n_samples is None else n_samples
+        self.horizon = horizon
+        self.n_samples = n_samples
+        self.q_targets = q_targets
         self.noise_cov = defaults["noise_cov"] if noise_cov is None else noise_cov
         self.temperature = defaults["temperature"] if temperature is None else temperature
         self.step_size = defaults["step_size"] if step_size is None else step_size
@@ -255,6 +291,9 @@ class MPQ(OffPolicyAlgorithm):
         # Planner samples whose cost or Q value was inf / NaN (given zero weight), while acting and in the targets
         self.n_nonfinite_samples = {"rollout": 0, "train": 0}
         self.n_dropped_targets = 0
+        # Which buffer row (per env) holds the transition whose next state the agent acts from next; -1: none
+        self._plan_rows: np.ndarray | None = None
+        self._timers = StepTimers()
         self.calibration = ModelCalibration(**(calibration_kwargs or {})) if calibrate_model else None
         self.calibrated_ranges: dict[str, tuple[float, float]] | None = None  # the model's ranges after the last refit
 
@@ -403,7 +442,7 @@ class MPQ(OffPolicyAlgorithm):
             self._seed_planner(seed)
 
     def _excluded_save_params(self) -> list[str]:
-        return [*super()._excluded_save_params(), "planner", "_model_env", "_rollout_mean"]
+        return [*super()._excluded_save_params(), "planner", "_model_env", "_rollout_mean", "_plan_rows"]
 
     def save(
         self,
@@ -439,7 +478,16 @@ class MPQ(OffPolicyAlgorithm):
     ) -> tuple[np.ndarray, np.ndarray]:
         # The planner explores from the first step (Algorithm 1): no random warm-up actions. Rollouts keep their own
         # warm start, so predict() calls in callbacks (EvalCallback) do not disturb it.
-        action, self._rollout_mean = self.policy.plan(self.policy.states_of(self._last_obs), self._rollout_mean)
+        started = time.perf_counter()
+        buffer = self.replay_buffer if isinstance(self.replay_buffer, PlannedReplayBuffer) else None
+        action, self._rollout_mean, result = self.policy.plan(
+            self.policy.states_of(self._last_obs), self._rollout_mean, keep_samples=buffer is not None
+        )
+        if buffer is not None and self._plan_rows is not None:  # the plans at the next states of the last transitions
+            envs = np.flatnonzero(self._plan_rows >= 0)
+            assert result.samples is not None
+            buffer.add_plans(self._plan_rows[envs], envs, result.samples.take(envs), result.mean[envs])
+        self._timers.add("acting", time.perf_counter() - started)
         self.logger.record("rollout/n_nonfinite_samples", self.n_nonfinite_samples["rollout"])
         if hasattr(self.planner.model, "n_warnings"):  # MuJoCo models: simulations that diverged, acting and training
             self.logger.record("rollout/n_model_warnings", self.planner.model.n_warnings)
@@ -451,10 +499,30 @@ class MPQ(OffPolicyAlgorithm):
 
     def _store_transition(self, replay_buffer, buffer_action, new_obs, reward, dones, infos) -> None:
         super()._store_transition(replay_buffer, buffer_action, new_obs, reward, dones, infos)
+        dones = np.asarray(dones, dtype=bool)
+        if isinstance(replay_buffer, PlannedReplayBuffer):  # the next plan is from these transitions' s', unless done
+            row = (replay_buffer.pos - 1) % replay_buffer.buffer_size
+            self._plan_rows = np.where(dones, -1, row)
+            self._plan_truncated(replay_buffer, row, dones, infos)
         if self._rollout_mean is not None:
-            self._rollout_mean[np.asarray(dones, dtype=bool)] = 0.0  # a new episode starts from the cold mean
+            self._rollout_mean[dones] = 0.0  # a new episode starts from the cold mean
         if self.calibration is not None and np.any(dones):  # after each real episode, before its gradient steps
+            started = time.perf_counter()
             self._calibrate()
+            self._timers.add("update", time.perf_counter() - started)
+
+    def _plan_truncated(self, buffer: PlannedReplayBuffer, row: int, dones: np.ndarray, infos: list[dict]) -> None:
+        """Plan from the last state of each episode cut by its time limit, as the agent would have acted there, and
+        keep the plan with its transition: the agent never acts from that s', and its target still needs F(s')."""
+        envs = [i for i in np.flatnonzero(dones) if infos[i].get("TimeLimit.truncated", False)]
+        if not envs or self._rollout_mean is None:
+            return
+        started = time.perf_counter()
+        states = self.policy.states_of({"state": np.stack([infos[i]["terminal_observation"]["state"] for i in envs])})
+        _, _, result = self.policy.plan(states, self._rollout_mean[envs], keep_samples=True)
+        assert result.samples is not None
+        buffer.add_plans(np.full(len(envs), row), np.array(envs), result.samples, result.mean)
+        self._timers.add("acting", time.perf_counter() - started)
 
     def _calibrate(self) -> None:
         """Refit the planner model's parameter ranges to windows of the replay buffer and log them."""
@@ -497,7 +565,15 @@ class MPQ(OffPolicyAlgorithm):
 
     def _setup_learn(self, *args, **kwargs):
         self._rollout_mean = None
+        self._plan_rows = None  # the env may be reset: the next plan need not be from the last transition's s'
+        self._timers = StepTimers()
         return super()._setup_learn(*args, **kwargs)
+
+    def _on_step(self) -> None:
+        super()._on_step()
+        self._timers.steps += self.n_envs
+        for name in self._timers.seconds:
+            self.logger.record(f"time/{name}_ms_per_step", self._timers.ms_per_step(name))
 
     def train(self, gradient_steps: int, batch_size: int = 64) -> None:
         assert self.planner is not None and self.replay_buffer is not None
@@ -521,26 +597,25 @@ class MPQ(OffPolicyAlgorithm):
             q_losses.append(loss.item())
             q_means.append(float(q_values.detach().mean()))
 
+        started = time.perf_counter()
         for _ in range(gradient_steps):
             data = self.replay_buffer.sample(batch_size, env=self._vec_normalize_env)
-            next_states = data.next_observations["state"].cpu().numpy()  # (K, state_dim)
-            # All K next states in one batched planner call: K * N rollouts per iteration.
-            result = self.planner.plan(next_states, None, target_cost, self.n_target_iters, for_value=True)
-            count_nonfinite(self.n_nonfinite_samples, result, "train")
-            free_energy_th = th.as_tensor(result.free_energy, dtype=th.float32, device=self.device).unsqueeze(1)
+            free_energy, invalid = self._target_free_energies(data, target_cost)
+            free_energy_th = th.as_tensor(free_energy, dtype=th.float32, device=self.device).unsqueeze(1)
             target = -data.rewards + (1 - data.dones) * self.gamma * free_energy_th  # (K, 1), cost units
             # A target is dropped when all samples at s' failed (its free energy is the stand-in) or it overflowed.
-            valid = th.isfinite(target) & ~th.as_tensor(result.invalid_free_energy, device=self.device).unsqueeze(1)
+            valid = th.isfinite(target) & ~th.as_tensor(invalid, device=self.device).unsqueeze(1)
             self.n_dropped_targets += int((~valid).sum())
             if not valid.any():
                 continue
             fitted.append((data.observations["observation"].float(), data.actions.float(), target, valid))
             fit(*fitted[-1])
             target_means.append(float(target[valid].mean()))
-            free_energies.append(float(result.free_energy[~result.invalid_free_energy].mean()))
+            free_energies.append(float(free_energy[~invalid].mean()))
         for _ in range(self.n_epochs - 1):  # the same minibatches and targets again, in the same order
             for batch in fitted:
                 fit(*batch)
+        self._timers.add("update", time.perf_counter() - started)
         self.logger.record("train/n_updates", self._n_updates, exclude="tensorboard")
         if q_losses:
             self.logger.record("train/q_loss", np.mean(q_losses))
@@ -550,6 +625,35 @@ class MPQ(OffPolicyAlgorithm):
             self.logger.record("train/grad_norm", np.mean(grad_norms))
         self.logger.record("train/n_nonfinite_samples", self.n_nonfinite_samples["train"])
         self.logger.record("train/n_dropped_targets", self.n_dropped_targets)
+
+    def _target_free_energies(self, data, target_cost) -> tuple[np.ndarray, np.ndarray]:
+        """F(s') of a minibatch's next states by the ``q_targets`` scheme, and which are invalid (K,) each. Under
+        "warm" and "replay", a row without acting samples is planned as under "replan", and a terminated one, whose
+        target is its cost alone, not at all."""
+        assert self.planner is not None
+        next_states = data.next_observations["state"].cpu().numpy()  # (K, state_dim)
+        if self.q_targets == "replan":  # all K next states in one batched planner call: K * N rollouts per iteration
+            result = self.planner.plan(next_states, None, target_cost, self.n_target_iters, for_value=True)
+            count_nonfinite(self.n_nonfinite_samples, result.n_nonfinite.sum(), "train")
+            return result.free_energy, result.invalid_free_energy
+        free_energy, invalid = np.zeros(len(next_states)), np.zeros(len(next_states), dtype=bool)
+        needed = data.dones.cpu().numpy()[:, 0] == 0
+        replayed, planned = needed & data.has_plan, needed & ~data.has_plan
+        if replayed.any():
+            plans = data.plans.take(replayed)
+            if self.q_targets == "replay":
+                soft = softmin(self.planner.sample_costs(plans, target_cost), self.planner.temperature)
+                free_energy[replayed], invalid[replayed] = soft.free_energy, soft.invalid
+                count_nonfinite(self.n_nonfinite_samples, soft.nonfinite.sum(), "train")
+            else:
+                result = self.planner.plan(next_states[replayed], data.means[replayed], target_cost, 1, for_value=True)
+                free_energy[replayed], invalid[replayed] = result.free_energy, result.invalid_free_energy
+                count_nonfinite(self.n_nonfinite_samples, result.n_nonfinite.sum(), "train")
+        if planned.any():
+            result = self.planner.plan(next_states[planned], None, target_cost, self.n_target_iters, for_value=True)
+            free_energy[planned], invalid[planned] = result.free_energy, result.invalid_free_energy
+            count_nonfinite(self.n_nonfinite_samples, result.n_nonfinite.sum(), "train")
+        return free_energy, invalid
 
     def close(self) -> None:
         """Stop the planner's model (its rollout threads) and close the model env (planning again restarts them)."""
@@ -575,3 +679,19 @@ class MPQ(OffPolicyAlgorithm):
             reset_num_timesteps=reset_num_timesteps,
             progress_bar=progress_bar,
         )
+
+
+class StepTimers:
+    """Wall-clock seconds spent acting (planning each real step) and updating (Q targets, gradient steps,
+    calibration) since ``learn()`` started, and the real steps taken: logged as ``time/acting_ms_per_step`` and
+    ``time/update_ms_per_step``."""
+
+    def __init__(self) -> None:
+        self.seconds = {"acting": 0.0, "update": 0.0}
+        self.steps = 0
+
+    def add(self, name: str, seconds: float) -> None:
+        self.seconds[name] += seconds
+
+    def ms_per_step(self, name: str) -> float:
+        return 1000.0 * self.seconds[name] / max(self.steps, 1)

@@ -15,10 +15,10 @@ from torch import nn
 from sb3_mpq.planner import MPPIPlanner, PlanResult, TerminalCost
 
 
-def count_nonfinite(counts: dict[str, int], result: PlanResult, where: str) -> None:
-    """Add the planner samples of ``result`` whose cost or Q-value was inf / NaN (they got zero weight) to
+def count_nonfinite(counts: dict[str, int], n_nonfinite: int, where: str) -> None:
+    """Add ``n_nonfinite`` planner samples whose cost or Q-value was inf / NaN (they got zero weight) to
     ``counts[where]`` ("rollout": acting, "train": targets), warning at the first of all."""
-    n_nonfinite = int(result.n_nonfinite.sum())
+    n_nonfinite = int(n_nonfinite)
     if n_nonfinite:
         if sum(counts.values()) == 0:
             warnings.warn(
@@ -126,18 +126,23 @@ class PlanningPolicy(BasePolicy):
         return self.planner
 
     def plan(
-        self, states: np.ndarray, mean: np.ndarray | None, episode_start: np.ndarray | None = None
-    ) -> tuple[np.ndarray, np.ndarray]:
+        self,
+        states: np.ndarray,
+        mean: np.ndarray | None,
+        episode_start: np.ndarray | None = None,
+        keep_samples: bool = False,
+    ) -> tuple[np.ndarray, np.ndarray, PlanResult]:
         """First actions (n_envs, A) from ``n_iters`` iterations warm-started at ``mean`` (None, or another number
-        of envs: cold), and the means shifted for the next step."""
+        of envs: cold), the means shifted for the next step, and the planner's result (with its last iteration's
+        samples where ``keep_samples``: MPQ keeps them for its replayed targets)."""
         planner = self._attached_planner()
         if mean is None or mean.shape[0] != len(states):
             mean = planner.initial_mean(len(states))
         if episode_start is not None:
             mean = np.where(np.asarray(episode_start, dtype=bool).reshape(-1, 1, 1), 0.0, mean)
-        result = planner.plan(states, mean, self.terminal_cost(), self.n_iters)
-        count_nonfinite(self.nonfinite_counts, result, "rollout")
-        return result.mean[:, 0].astype(self.action_space.dtype), planner.shift(result.mean)
+        result = planner.plan(states, mean, self.terminal_cost(), self.n_iters, keep_samples=keep_samples)
+        count_nonfinite(self.nonfinite_counts, result.n_nonfinite.sum(), "rollout")
+        return result.mean[:, 0].astype(self.action_space.dtype), planner.shift(result.mean), result
 
     def predict(
         self,
@@ -155,7 +160,7 @@ class PlanningPolicy(BasePolicy):
             episode_start = np.asarray(episode_start)
             if episode_start.size != len(states):
                 raise ValueError(f"episode_start must have one flag per env ({len(states)}), got shape {episode_start.shape}")
-        actions, next_mean = self.plan(states, mean, episode_start)
+        actions, next_mean, _ = self.plan(states, mean, episode_start)
         if state is None:
             self._means = next_mean
         return (actions[0] if single else actions), (next_mean,)
