@@ -611,7 +611,9 @@ class MPQ(OffPolicyAlgorithm):
             fitted.append((data.observations["observation"].float(), data.actions.float(), target, valid))
             fit(*fitted[-1])
             target_means.append(float(target[valid].mean()))
-            free_energies.append(float(free_energy[~invalid].mean()))
+            needed = ~invalid & (data.dones.cpu().numpy()[:, 0] == 0)  # a terminated row's F is not computed
+            if needed.any():
+                free_energies.append(float(free_energy[needed].mean()))
         for _ in range(self.n_epochs - 1):  # the same minibatches and targets again, in the same order
             for batch in fitted:
                 fit(*batch)
@@ -619,7 +621,7 @@ class MPQ(OffPolicyAlgorithm):
         self.logger.record("train/n_updates", self._n_updates, exclude="tensorboard")
         if q_losses:
             self.logger.record("train/q_loss", np.mean(q_losses))
-            self.logger.record("train/free_energy", np.mean(free_energies))
+            self.logger.record("train/free_energy", np.mean(free_energies) if free_energies else np.nan)
             self.logger.record("train/q_value", np.mean(q_means))
             self.logger.record("train/q_target", np.mean(target_means))
             self.logger.record("train/grad_norm", np.mean(grad_norms))
