@@ -34,7 +34,7 @@ from stable_baselines3.common.base_class import BaseAlgorithm
 from stable_baselines3.common.callbacks import BaseCallback, CheckpointCallback
 
 from sb3_mpq.evaluation import EpisodeRecords, evaluate_records
-from sb3_mpq.saving import restore_capacity, save_replay_buffer
+from sb3_mpq.saving import save_replay_buffer
 
 VALIDATION_SEED = 1000  # the first validation start: a run that chooses by its evaluations never sees the test starts
 
@@ -256,7 +256,6 @@ class ResumableCheckpoint(CheckpointCallback):
         buffer = self._path("replay_buffer_", steps, "pkl")
         if buffer.is_file():
             model.load_replay_buffer(buffer)
-            restore_capacity(model.replay_buffer)  # SB3's algorithms load it as saved
         for callback, kept in zip(self.stateful, saved["callbacks"], strict=True):
             callback.load_state_dict(kept["state"])
             for copy, original in kept["files"]:

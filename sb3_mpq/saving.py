@@ -3,14 +3,13 @@
 A Ctrl-C inside a write is held until the file is whole (:func:`ctrl_c_after_writing`). SB3 preallocates a replay
 buffer at its capacity (1,000,000 transitions by default) and pickles all of it, so a checkpoint of a 100-step run is
 hundreds of MB. The rows never written are zeros (``np.zeros`` at construction): a saved buffer keeps only the
-written rows (:func:`save_replay_buffer`), and loading puts the zeros back (:func:`restore_capacity`), giving the
-buffer that was saved.
+written rows (:func:`save_replay_buffer`), and unpickling it puts the zeros back (:func:`padded_buffer`), so that any
+loader, plain SB3's ``load_replay_buffer`` too, gets the buffer that was saved, at its capacity.
 """
 
 from __future__ import annotations
 
 import contextlib
-import copy
 import io
 import pathlib
 import signal
@@ -58,21 +57,41 @@ def save_replay_buffer(model: OffPolicyAlgorithm, path: str | pathlib.Path | io.
         save_to_pkl(path, written_rows(model.replay_buffer), model.verbose)
 
 
-def written_rows(buffer: ReplayBuffer) -> ReplayBuffer:
-    """A shallow copy of ``buffer`` holding only its written rows (``buffer`` itself when full or of another class)."""
+def written_rows(buffer: ReplayBuffer) -> ReplayBuffer | _TrimmedBuffer:
+    """What to pickle for ``buffer``: its written rows only, unpickled at full capacity (``buffer`` itself when it is
+    full or of another class)."""
     if type(buffer) not in _TRIMMABLE or buffer.full:
         return buffer
     # One row past pos: with optimize_memory_usage the newest next observation is stored there.
     rows = min(buffer.pos + 1, buffer.buffer_size)
-    trimmed = copy.copy(buffer)
+    state = dict(vars(buffer))
     for name in (*_ROW_ARRAYS, "plan_arrays"):
-        if hasattr(buffer, name):
-            setattr(trimmed, name, _map_arrays(getattr(buffer, name), lambda array: array[:rows]))
-    return trimmed
+        if name in state:
+            state[name] = _map_arrays(state[name], lambda array: array[:rows])
+    return _TrimmedBuffer(type(buffer), state)
+
+
+class _TrimmedBuffer:
+    """A buffer's class and its state with the written rows only; it unpickles as that class, padded back."""
+
+    def __init__(self, buffer_class: type[ReplayBuffer], state: dict[str, Any]):
+        self.buffer_class, self.state = buffer_class, state
+
+    def __reduce__(self):
+        return padded_buffer, (self.buffer_class, self.state)
+
+
+def padded_buffer(buffer_class: type[ReplayBuffer], state: dict[str, Any]) -> ReplayBuffer:
+    """The buffer of a file written by :func:`save_replay_buffer`: its rows as saved, then zeros up to its capacity."""
+    buffer = buffer_class.__new__(buffer_class)
+    buffer.__dict__.update(state)
+    restore_capacity(buffer)
+    return buffer
 
 
 def restore_capacity(buffer: ReplayBuffer) -> None:
-    """Give a buffer saved by :func:`written_rows` its capacity back, unwritten rows zero; others are left as they are."""
+    """Give a buffer whose row arrays are shorter than its capacity the unwritten rows back, as zeros; a
+    PlannedReplayBuffer's plan arrays grow on their own. Others are left as they are."""
     if type(buffer) not in _TRIMMABLE:
         return
 
@@ -84,7 +103,7 @@ def restore_capacity(buffer: ReplayBuffer) -> None:
         return whole
 
     for name in _ROW_ARRAYS:
-        if hasattr(buffer, name):
+        if getattr(buffer, name, None) is not None:
             setattr(buffer, name, _map_arrays(getattr(buffer, name), padded))
 
 

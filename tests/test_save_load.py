@@ -123,3 +123,25 @@ def test_a_checkpoint_keeps_any_off_policy_models_buffer_at_its_size_and_resumes
         for key, array in getattr(before, name).items():
             np.testing.assert_array_equal(getattr(after, name)[key], array)
     np.testing.assert_array_equal(after.actions, before.actions)
+
+
+@pytest.mark.parametrize("optimize_memory_usage", [False, True])
+def test_a_buffer_file_written_here_trains_on_in_plain_sb3(tmp_path, optimize_memory_usage):
+    """The trimmed file unpickles at full capacity, so plain SB3 (SAC.load_replay_buffer, not ours) gets the buffer
+    that was saved and trains on past the rows written: once an IndexError at the next write."""
+    from stable_baselines3 import SAC
+
+    from sb3_mpq.saving import save_replay_buffer
+
+    kwargs = dict(learning_starts=50, seed=0, buffer_size=1000, optimize_memory_usage=optimize_memory_usage)
+    if optimize_memory_usage:  # SB3 refuses the two together
+        kwargs["replay_buffer_kwargs"] = {"handle_timeout_termination": False}
+    model = SAC("MlpPolicy", "Pendulum-v1", **kwargs).learn(211)
+    save_replay_buffer(model, tmp_path / "buffer.pkl")
+    assert (tmp_path / "buffer.pkl").stat().st_size < 100_000
+    plain = SAC("MlpPolicy", "Pendulum-v1", **kwargs)
+    plain.load_replay_buffer(tmp_path / "buffer.pkl")
+    assert type(plain.replay_buffer) is type(model.replay_buffer) and len(plain.replay_buffer.actions) == 1000
+    np.testing.assert_array_equal(plain.replay_buffer.observations, model.replay_buffer.observations)
+    plain.learn(100, reset_num_timesteps=False)
+    assert plain.replay_buffer.pos == 311

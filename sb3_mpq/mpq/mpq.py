@@ -28,7 +28,7 @@ from sb3_mpq.calibration import ModelCalibration, Windows, check_calibratable
 from sb3_mpq.defaults import default_noise_cov, task_settings
 from sb3_mpq.mpq.policies import MlpPolicy, MPQPolicy, PlanningPolicy, count_nonfinite
 from sb3_mpq.planner import PLANNER_OPTIONS, MPPIPlanner, check_count, softmin
-from sb3_mpq.saving import ctrl_c_after_writing, restore_capacity, save_replay_buffer
+from sb3_mpq.saving import ctrl_c_after_writing, save_replay_buffer
 
 SelfMPQ = TypeVar("SelfMPQ", bound="MPQ")
 
@@ -459,15 +459,6 @@ class MPQ(OffPolicyAlgorithm):
         :param path: the file (created with its folders if a path) or a writable binary stream
         """
         save_replay_buffer(self, path)
-
-    def load_replay_buffer(self, path: str | pathlib.Path | io.BufferedIOBase, truncate_last_traj: bool = True) -> None:
-        """Load a replay buffer saved by :meth:`save_replay_buffer` (or by SB3), at its full capacity.
-
-        :param path: the pickle file or a readable binary stream
-        :param truncate_last_traj: as in SB3 (``HerReplayBuffer`` only)
-        """
-        super().load_replay_buffer(path, truncate_last_traj)
-        restore_capacity(self.replay_buffer)
 
     def _get_torch_save_params(self) -> tuple[list[str], list[str]]:
         # The Adam moments are saved too: a resumed run continues the same optimization.
