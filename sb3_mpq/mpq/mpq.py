@@ -291,6 +291,7 @@ class MPQ(OffPolicyAlgorithm):
         # Planner samples whose cost or Q value was inf / NaN (given zero weight), while acting and in the targets
         self.n_nonfinite_samples = {"rollout": 0, "train": 0}
         self.n_dropped_targets = 0
+        self.n_nonfinite_steps = 0  # real env steps that returned an inf or NaN observation or reward
         # Which buffer row (per env) holds the transition whose next state the agent acts from next; -1: none
         self._plan_rows: np.ndarray | None = None
         self._timers = StepTimers()
@@ -490,6 +491,7 @@ class MPQ(OffPolicyAlgorithm):
 
     def _store_transition(self, replay_buffer, buffer_action, new_obs, reward, dones, infos) -> None:
         super()._store_transition(replay_buffer, buffer_action, new_obs, reward, dones, infos)
+        self._count_nonfinite_steps(replay_buffer)
         dones = np.asarray(dones, dtype=bool)
         if isinstance(replay_buffer, PlannedReplayBuffer):  # the next plan is from these transitions' s', unless done
             row = (replay_buffer.pos - 1) % replay_buffer.buffer_size
@@ -501,6 +503,28 @@ class MPQ(OffPolicyAlgorithm):
             started = time.perf_counter()
             self._calibrate()
             self._timers.add("update", time.perf_counter() - started)
+
+    def _count_nonfinite_steps(self, buffer: DictReplayBuffer) -> None:
+        """Count the real env steps just stored whose observation or reward has an inf or NaN entry, warning at the
+        first with what it was. train() leaves out every transition that has one, as its s' or as its s."""
+        row = (buffer.pos - 1) % buffer.buffer_size
+        parts = {f"observation[{key!r}]": array[row] for key, array in buffer.next_observations.items()}
+        parts["reward"] = buffer.rewards[row][:, None]
+        bad = {name: ~np.isfinite(value.reshape(buffer.n_envs, -1)).all(axis=1) for name, value in parts.items()}
+        faulty = np.logical_or.reduce(list(bad.values()))
+        if not faulty.any():
+            return
+        if self.n_nonfinite_steps == 0:
+            env = int(np.argmax(faulty))
+            what = " and ".join(name for name, flags in bad.items() if flags[env])
+            warnings.warn(
+                f"The real env's step {self.num_timesteps} (env {env}) returned inf or NaN in its {what}: the "
+                "transitions with it are kept in the replay buffer but never trained on. Further such steps are counted "
+                "in train/n_nonfinite_steps. Check the real system's sensors and rewards if this persists.",
+                RuntimeWarning,
+                stacklevel=2,
+            )
+        self.n_nonfinite_steps += int(faulty.sum())
 
     def _plan_truncated(self, buffer: PlannedReplayBuffer, row: int, dones: np.ndarray, infos: list[dict]) -> None:
         """Plan from the last state of each episode cut by its time limit, as the agent would have acted there, and
@@ -575,8 +599,11 @@ class MPQ(OffPolicyAlgorithm):
         fitted: list[tuple[th.Tensor, th.Tensor, th.Tensor, th.Tensor]] = []  # observations, actions, targets, valid
 
         def fit(observations: th.Tensor, actions: th.Tensor, target: th.Tensor, valid: th.Tensor) -> None:
-            q_values = self.policy.q_net(observations, actions)[valid]
-            loss = F.mse_loss(q_values, target[valid])
+            # Only the valid rows go through the network: a NaN input times its zero gradient is still NaN in the
+            # weights' gradient.
+            rows = valid[:, 0]
+            q_values = self.policy.q_net(observations[rows], actions[rows])
+            loss = F.mse_loss(q_values, target[rows])
             self.policy.optimizer.zero_grad()
             loss.backward()
             # The norm before the step (inf: no clipping), logged to tell a diverging fit from a moving target.
@@ -594,9 +621,12 @@ class MPQ(OffPolicyAlgorithm):
             free_energy, invalid = self._target_free_energies(data, target_cost)
             free_energy_th = th.as_tensor(free_energy, dtype=th.float32, device=self.device).unsqueeze(1)
             target = -data.rewards + (1 - data.dones) * self.gamma * free_energy_th  # (K, 1), cost units
-            # A target is dropped when all samples at s' failed (its free energy is the stand-in) or it overflowed.
+            # A target is dropped when all samples at s' failed (its free energy is the stand-in) or it overflowed; a
+            # transition with a non-finite observation or reward is never trained on (counted when it was stored).
+            finite = finite_rows(data.observations, data.next_observations, data.rewards)
             valid = th.isfinite(target) & ~th.as_tensor(invalid, device=self.device).unsqueeze(1)
-            self.n_dropped_targets += int((~valid).sum())
+            self.n_dropped_targets += int((~valid & finite).sum())
+            valid &= finite
             if not valid.any():
                 continue
             fitted.append((data.observations["observation"].float(), data.actions.float(), target, valid))
@@ -618,6 +648,7 @@ class MPQ(OffPolicyAlgorithm):
             self.logger.record("train/grad_norm", np.mean(grad_norms))
         self.logger.record("train/n_nonfinite_samples", self.n_nonfinite_samples["train"])
         self.logger.record("train/n_dropped_targets", self.n_dropped_targets)
+        self.logger.record("train/n_nonfinite_steps", self.n_nonfinite_steps)
 
     def _target_free_energies(self, data, target_cost) -> tuple[np.ndarray, np.ndarray]:
         """F(s') of a minibatch's next states by the ``q_targets`` scheme, and which are invalid (K,) each. Under
@@ -672,6 +703,12 @@ class MPQ(OffPolicyAlgorithm):
             reset_num_timesteps=reset_num_timesteps,
             progress_bar=progress_bar,
         )
+
+
+def finite_rows(observations: dict[str, th.Tensor], next_observations: dict[str, th.Tensor], rewards: th.Tensor) -> th.Tensor:
+    """(K, 1) bool: the minibatch rows whose observations, next observations and reward are all finite."""
+    parts = [*observations.values(), *next_observations.values(), rewards]
+    return th.stack([th.isfinite(part.reshape(len(rewards), -1)).all(dim=1) for part in parts]).all(dim=0).unsqueeze(1)
 
 
 class StepTimers:
