@@ -62,6 +62,16 @@ class Windows:
     actions: np.ndarray
     next_states: np.ndarray
 
+    def finite(self) -> tuple[Windows, int]:
+        """The windows whose states, actions and next states are all finite, and how many others were dropped: one
+        NaN in a real state would make every draw's error NaN."""
+        keep = (
+            np.isfinite(self.states).all(axis=1)
+            & np.isfinite(self.actions).all(axis=(1, 2))
+            & np.isfinite(self.next_states).all(axis=(1, 2))
+        )
+        return Windows(self.states[keep], self.actions[keep], self.next_states[keep]), int((~keep).sum())
+
     @classmethod
     def of_episodes(cls, episodes: list[tuple[np.ndarray, np.ndarray]], k: int, n: int, rng: np.random.Generator) -> Windows:
         """``n`` of the windows of ``k`` steps inside logged episodes, each ``(states (T + 1, state_dim), actions
@@ -117,6 +127,7 @@ class ModelCalibration:
         self.rng = np.random.default_rng(seed)
         self.prior: dict[str, tuple[float, float]] | None = None  # the model's ranges before the first update
         self.history: list[dict[str, float]] = []  # what each update returned, in order
+        self.n_dropped_windows = 0  # windows with an inf or NaN entry, left out of the updates
 
     def draw(self, ranges: dict[str, tuple[float, float]], n: int, floors: dict[str, float]) -> dict[str, np.ndarray]:
         """n values of each parameter, uniform in its range, as the physics takes them (one below its floor is it)."""
@@ -160,10 +171,20 @@ class ModelCalibration:
         first = self.prior is None
         if first:
             self.prior = dict(previous)
-        checked = {}
+        windows, dropped = windows.finite()
+        self.n_dropped_windows += dropped
+        checked: dict[str, float] = {}
         if heldout is not None:
+            heldout, dropped = heldout.finite()
+            self.n_dropped_windows += dropped
+        if heldout is not None and len(heldout.states):
             checked["heldout_error"] = self.prediction_error(model, previous, heldout)
             checked["prior_heldout_error"] = self.prediction_error(model, self.prior, heldout)
+        checked["n_dropped_windows"] = self.n_dropped_windows
+        if not len(windows.states):  # nothing finite to fit: the ranges stay
+            stats = {"prediction_error": math.nan, **checked, **self.range_stats(previous)}
+            self.history.append(stats)
+            return stats
         ranges, elite_error = dict(self.prior), math.inf
         for _ in range(self.n_iters):
             values = self.draw(ranges, self.population, physical_floors(model))
@@ -178,10 +199,16 @@ class ModelCalibration:
         if not first:  # the first estimate replaces the prior, which it was searched from
             ranges = {name: self.blend(name, previous[name], ranges[name]) for name in ranges}
         model.set_parameter_ranges(ranges)
-        stats = {"prediction_error": elite_error, **checked}
+        stats = {"prediction_error": elite_error, **checked, **self.range_stats(ranges)}
+        self.history.append(stats)
+        return stats
+
+    @staticmethod
+    def range_stats(ranges: dict[str, tuple[float, float]]) -> dict[str, float]:
+        """Each parameter's mean and standard deviation under uniform ``ranges``."""
+        stats = {}
         for name, (low, high) in ranges.items():
             stats[f"{name}_mean"], stats[f"{name}_std"] = (low + high) / 2, (high - low) / math.sqrt(12)
-        self.history.append(stats)
         return stats
 
     def informative(self, population: np.ndarray, elite_values: np.ndarray) -> bool:
