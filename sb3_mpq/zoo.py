@@ -9,14 +9,19 @@ The first word is rl-zoo3's script (train or enjoy), whose flags are rl-zoo3's o
 or ``plot`` (:mod:`sb3_mpq.zoo_plot`: success and cost curves from the log folder, matplotlib only). Two defaults
 differ from plain rl-zoo3, only when the flag is not given: ``-conf`` is this project's
 ``zoo_hyperparams/<algo>.yml`` (when that file exists; a wheel installs them as ``sb3_mpq.hyperparams``), and
-``--gym-packages`` is ``mpq_envs`` (when installed), so that the ``MPQ/...`` ids are registered.
+``--gym-packages`` is ``mpq_envs`` (when installed), so that the ``MPQ/...`` ids are registered. Both are filled in
+after rl-zoo3's own parser has read the command line, so every spelling it accepts (``--conf-file=my.yml``,
+``--conf my.yml``, ``--algo=mpq``, ...) means what it means to rl-zoo3.
 """
 
 from __future__ import annotations
 
+import argparse
+import contextlib
 import importlib.resources
 import importlib.util
 import sys
+from collections.abc import Iterator
 from pathlib import Path
 
 from sb3_mpq import MPPI, MPQ, SoftQ
@@ -51,21 +56,39 @@ def main(argv: list[str] | None = None) -> None:
     if not argv or argv[0] not in ZOO_SCRIPTS:
         raise SystemExit(f"usage: python -m sb3_mpq.zoo {{{','.join(ZOO_SCRIPTS)},plot}} [flags]\n{__doc__}")
     script, flags = argv[0], argv[1:]
-    if "--gym-packages" not in flags and importlib.util.find_spec(DEFAULT_GYM_PACKAGE):
-        flags += ["--gym-packages", DEFAULT_GYM_PACKAGE]
-    if script == "train" and not {"-conf", "--conf-file"} & set(flags):
-        algo = flags[flags.index("--algo") + 1] if "--algo" in flags[:-1] else None
-        if algo is not None and (HYPERPARAMS_FOLDER / f"{algo}.yml").is_file():
-            flags += ["--conf-file", str(HYPERPARAMS_FOLDER / f"{algo}.yml")]
     register_algorithms()
     # Imported one by one, not through rl_zoo3.cli: its plot scripts need pandas and seaborn, which train does not.
     run = getattr(importlib.import_module(ZOO_SCRIPTS[script]), script)
     # rl-zoo3's scripts parse sys.argv; restored so that a caller in this process (a test, a notebook) keeps its own.
     argv_before, sys.argv = sys.argv, [f"rl_zoo3 {script}", *flags]
     try:
-        run()
+        with our_defaults_after_parsing(script):
+            run()
     finally:
         sys.argv = argv_before
+
+
+@contextlib.contextmanager
+def our_defaults_after_parsing(script: str) -> Iterator[None]:
+    """The first command line rl-zoo3's script parses gets this project's defaults where it left a flag unset: its
+    own parser has read every spelling, so none is overridden or missed."""
+    original = argparse.ArgumentParser.parse_args
+
+    def parse_args(parser, args=None, namespace=None):
+        argparse.ArgumentParser.parse_args = original  # rl-zoo3's own command line only, not a later parser's
+        parsed = original(parser, args, namespace)
+        if getattr(parsed, "gym_packages", None) == [] and importlib.util.find_spec(DEFAULT_GYM_PACKAGE):
+            parsed.gym_packages = [DEFAULT_GYM_PACKAGE]
+        conf = HYPERPARAMS_FOLDER / f"{getattr(parsed, 'algo', None)}.yml"
+        if script == "train" and getattr(parsed, "conf_file", "") is None and conf.is_file():
+            parsed.conf_file = str(conf)
+        return parsed
+
+    argparse.ArgumentParser.parse_args = parse_args
+    try:
+        yield
+    finally:
+        argparse.ArgumentParser.parse_args = original
 
 
 if __name__ == "__main__":

@@ -257,3 +257,40 @@ def test_the_fixed_start_evaluation_runs_from_a_zoo_hyperparameters_file(tmp_pat
     )
     zoo.main(["train", "--algo", "mpq", "--env", ENV_ID, "-f", str(tmp_path / "logs"), "--seed", "0", "-conf", str(config)])
     assert np.load(tmp_path / "fixed" / "evaluations.npz")["timesteps"].tolist() == [0, 100, 200]
+
+
+@pytest.mark.parametrize(
+    "spelling",
+    [
+        ["--conf-file=MY"],
+        ["--conf", "MY"],  # argparse's abbreviation of --conf-file
+        ["-conf=MY"],
+        ["--algo=mpq", "--conf-file", "MY"],
+        ["--algo=mpq"],  # no file given: this project's zoo_hyperparams/mpq.yml, not rl-zoo3's (it has no mpq.yml)
+        ["--gym-packages=mpq_envs.pendulum"],
+    ],
+)
+def test_every_spelling_rl_zoo3_accepts_means_what_it_means_there(tmp_path, spelling):
+    """The zoo's own defaults (its yml, mpq_envs) apply only where rl-zoo3's parser left the flag unset; once only
+    the exact tokens -conf, --conf-file, --gym-packages and --algo followed by a value were seen."""
+    import yaml
+
+    from sb3_mpq import zoo
+
+    mine = tmp_path / "my.yml"
+    settings = "n_timesteps: 30\n  policy: MlpPolicy\n  horizon: 3\n  n_samples: 4\n  learning_starts: 10"
+    mine.write_text(f"{ENV_ID}:\n  {settings}\n")
+    flags = [flag.replace("MY", str(mine)) for flag in spelling]
+    if not any(flag.startswith("--algo") for flag in flags):
+        flags += ["--algo", "mpq"]
+    small = [] if any(str(mine) in flag for flag in flags) else ["-n", "30", "-params", "horizon:3", "n_samples:4"]
+    zoo.main(["train", *flags, "--env", ENV_ID, "-f", str(tmp_path / "logs"), "--seed", "0", *small])
+    run = tmp_path / "logs" / "mpq" / RUN_FOLDER / ENV_ID.replace("/", "-")
+    args = yaml.load((run / "args.yml").read_text(), Loader=yaml.UnsafeLoader)
+    args = dict(args)
+    expected_conf = str(mine) if small == [] else str(zoo.HYPERPARAMS_FOLDER / "mpq.yml")
+    assert args["conf_file"] == expected_conf
+    expected_packages = ["mpq_envs.pendulum"] if "--gym-packages=mpq_envs.pendulum" in flags else ["mpq_envs"]
+    assert args["gym_packages"] == expected_packages
+    config = dict(yaml.load((run / "config.yml").read_text(), Loader=yaml.UnsafeLoader))
+    assert config["horizon"] == 3
