@@ -30,6 +30,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from sb3_mpq.planner import check_count, check_real
+
 CALIBRATABLE = ("parameter_ranges", "set_parameter_ranges", "dynamics_state", "predict_states")
 
 
@@ -112,6 +114,10 @@ class ModelCalibration:
         smoothing: float = 0.5,
         seed: int | None = None,
     ):
+        for name, value in (("population", population), ("n_iters", n_iters), ("k_steps", k_steps), ("n_windows", n_windows)):
+            check_count(value, name, "a count of ModelCalibration")
+        for name, value in (("elite_fraction", elite_fraction), ("breadth_floor", breadth_floor), ("smoothing", smoothing)):
+            check_real(value, name, "a share of ModelCalibration")
         if population < 8 or not 0 < elite_fraction < 1 or n_iters < 1 or k_steps < 1 or n_windows < 1:
             raise ValueError(
                 "ModelCalibration needs population >= 8, elite_fraction in (0, 1), n_iters, k_steps and n_windows "

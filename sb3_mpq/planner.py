@@ -112,6 +112,22 @@ def rollout_of(model: BatchedModel, states: np.ndarray, actions: np.ndarray) -> 
     return costs, features, np.asarray(terminated, dtype=bool)
 
 
+def check_real(value: object, name: str, meaning: str) -> float:
+    """``value`` as a float if it is a real number (Python's or numpy's; not a bool, not a string), else an error
+    naming the argument ``name`` and what it means; its range is checked by the caller."""
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, float, np.integer, np.floating)):
+        raise TypeError(f"{name} ({meaning}) must be a number, got {value!r}")
+    return float(value)
+
+
+def check_flag(value: object, name: str, meaning: str) -> bool:
+    """``value`` if it is a bool (Python's or numpy's), else an error naming ``name``: a string such as "no" is not
+    taken as True."""
+    if not isinstance(value, (bool, np.bool_)):
+        raise TypeError(f"{name} ({meaning}) must be True or False, got {value!r}")
+    return bool(value)
+
+
 def check_count(value: object, name: str, meaning: str, minimum: int = 1) -> int:
     """``value`` as an int if it is an integer (Python's or numpy's, not a bool) >= ``minimum``, else an error naming
     the argument ``name`` and what it means: the one rule for every count of the planner and the algorithms."""
@@ -181,6 +197,13 @@ class MPPIPlanner:
                 raise ValueError(f"noise_filter must be three finite coefficients (b0, b1, b2), got {noise_filter}")
             if noise_smoothing:
                 raise ValueError("noise_filter and noise_smoothing both shape the noise in time: give one of them")
+        noise_smoothing = check_real(noise_smoothing, "noise_smoothing", "the AR(1) coefficient of the noise")
+        temperature = check_real(temperature, "temperature", "lambda")
+        step_size = check_real(step_size, "step_size", "alpha")
+        gamma = check_real(gamma, "gamma", "the discount factor")
+        clip_samples = check_flag(clip_samples, "clip_samples", "samples clipped to the bounds")
+        discount_control_cost = check_flag(discount_control_cost, "discount_control_cost", "gamma^t on the control cost")
+        fresh_free_energy = check_flag(fresh_free_energy, "fresh_free_energy", "fresh samples for the free energy")
         if not 0 <= noise_smoothing < 1:
             raise ValueError(f"noise_smoothing (the AR(1) coefficient of the noise) must be in [0, 1), got {noise_smoothing}")
         horizon = check_count(horizon, "horizon", "actions per planned sequence; 1 is soft Q-learning")

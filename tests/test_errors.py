@@ -200,3 +200,28 @@ def test_zero_damping_and_friction_are_physical():
 def test_mppi_refuses_the_training_arguments_it_has_no_use_for():
     with pytest.raises(TypeError, match=r"MPPI learns nothing: it takes no \['batch_size', 'learning_rate'\]"):
         MPPI("MlpPolicy", ENV_ID, learning_rate=1e-3, batch_size=32)
+
+
+# Round three: arguments accepted at construction that failed later, or were silently converted (issue 48)
+
+ROUND_THREE = [
+    (dict(train_freq=0), ValueError, r"train_freq must be an integer >= 1"),
+    (dict(train_freq=-2), ValueError, r"train_freq must be an integer >= 1"),
+    (dict(train_freq=(0, "step")), ValueError, r"train_freq must be an integer >= 1"),
+    (dict(train_freq=(1, "epoch")), ValueError, r"train_freq must be a count of steps or \(count, 'step' \| 'episode'\)"),
+    (dict(action_noise=5), TypeError, r"action_noise must be an SB3 ActionNoise"),
+    (dict(policy_kwargs={"q_scale": float("inf")}), ValueError, r"q_scale must be finite and > 0"),
+    (dict(planner_kwargs={"clip_samples": "no"}), TypeError, r"clip_samples .* must be True or False, got 'no'"),
+    (dict(use_target_network="no"), TypeError, r"use_target_network .* must be True or False, got 'no'"),
+    (dict(calibrate_model=True, calibration_kwargs={"k_steps": 2.5}), ValueError, r"k_steps must be an integer >= 1"),
+    (dict(calibrate_model=True, calibration_kwargs={"population": float("nan")}), ValueError, r"population must be an"),
+    (dict(temperature="0.1"), TypeError, r"temperature \(lambda\) must be a number, got '0.1'"),
+    (dict(gamma="0.9"), TypeError, r"gamma \(the discount factor\) must be a number, got '0.9'"),
+    (dict(seed=1.5), TypeError, r"seed must be an integer or None, got 1.5"),
+]
+
+
+@pytest.mark.parametrize("kwargs, error, message", ROUND_THREE)
+def test_arguments_once_accepted_or_converted_are_refused_by_name(kwargs, error, message):
+    with pytest.raises(error, match=message):
+        MPQ("MlpPolicy", ENV_ID, **SMALL_FAULTS, **kwargs)

@@ -27,7 +27,7 @@ from sb3_mpq.buffers import PlannedReplayBuffer
 from sb3_mpq.calibration import ModelCalibration, Windows, check_calibratable
 from sb3_mpq.defaults import default_noise_cov, task_settings
 from sb3_mpq.mpq.policies import MlpPolicy, MPQPolicy, PlanningPolicy, count_nonfinite
-from sb3_mpq.planner import PLANNER_OPTIONS, MPPIPlanner, check_count, softmin
+from sb3_mpq.planner import PLANNER_OPTIONS, MPPIPlanner, check_count, check_flag, softmin
 from sb3_mpq.saving import ctrl_c_after_writing, save_replay_buffer
 
 SelfMPQ = TypeVar("SelfMPQ", bound="MPQ")
@@ -69,6 +69,25 @@ def _check_arguments(arguments: dict[str, Any]) -> None:
     for name, meaning in counts.items():
         if arguments[name] is not None:
             check_count(arguments[name], name, meaning)
+    train_freq = arguments["train_freq"]
+    if train_freq is not None:
+        frequency, unit = (
+            (train_freq, "step") if not isinstance(train_freq, (tuple, list)) else (tuple(train_freq) + ("",))[:2]
+        )
+        if unit not in ("step", "episode") or (isinstance(train_freq, (tuple, list)) and len(train_freq) != 2):
+            raise ValueError(f"train_freq must be a count of steps or (count, 'step' | 'episode'), got {train_freq!r}")
+        check_count(frequency, "train_freq", "update the model every so many steps or episodes")
+    if arguments["action_noise"] is not None and not isinstance(arguments["action_noise"], ActionNoise):
+        raise TypeError(
+            f"action_noise must be an SB3 ActionNoise (e.g. NormalActionNoise(mean, sigma)) or None, got "
+            f"{arguments['action_noise']!r}"
+        )
+    check_flag(arguments["use_target_network"], "use_target_network", "targets from a Polyak-averaged Q-network")
+    check_flag(arguments["calibrate_model"], "calibrate_model", "refit the model's parameter ranges every episode")
+    if arguments["seed"] is not None and (
+        isinstance(arguments["seed"], bool) or not isinstance(arguments["seed"], (int, np.integer))
+    ):
+        raise TypeError(f"seed must be an integer or None, got {arguments['seed']!r}")
     if arguments["q_targets"] is not None and arguments["q_targets"] not in Q_TARGETS:
         choices = "; ".join(f"{name!r}: {meaning}" for name, meaning in Q_TARGETS.items())
         raise ValueError(f"q_targets must be one of {list(Q_TARGETS)} ({choices}), got {arguments['q_targets']!r}")

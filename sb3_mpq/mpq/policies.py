@@ -12,7 +12,7 @@ from stable_baselines3.common.torch_layers import create_mlp
 from stable_baselines3.common.type_aliases import PyTorchObs, Schedule
 from torch import nn
 
-from sb3_mpq.planner import MPPIPlanner, PlanResult, TerminalCost
+from sb3_mpq.planner import MPPIPlanner, PlanResult, TerminalCost, check_real
 
 
 def count_nonfinite(counts: dict[str, int], n_nonfinite: int, where: str) -> None:
@@ -235,8 +235,8 @@ class MPQPolicy(PlanningPolicy):
         self.net_arch = [100, 100] if net_arch is None else list(net_arch)
         self.activation_fn = activation_fn
         self.use_target_network = use_target_network
-        if not q_scale > 0:
-            raise ValueError(f"q_scale must be > 0, got {q_scale}")
+        if not 0 < check_real(q_scale, "q_scale", "the Q-network's output scale") < np.inf:
+            raise ValueError(f"q_scale must be finite and > 0, got {q_scale}")
         self.normalize_features = normalize_features
         self.q_scale = float(q_scale)
         self.zero_init_output = zero_init_output
