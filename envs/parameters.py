@@ -251,6 +251,8 @@ def uncertain_parameter(model: mujoco.MjModel, name: str, entry: dict) -> Parame
     if not names or any(element not in known for element in names):
         named = [element for element in known if element]
         raise ValueError(f"{where}: no {kind} named {sorted(set(names) - set(known)) or names}; this model's are {named}")
+    if kind == "body" and "world" in names:
+        raise ValueError(f"{where}: the world body has no mass or inertia to be unsure of; name a moving body")
     element = (kind, names[0] if len(names) == 1 else names)
     scale = entry.get("scale", False)
     if not isinstance(scale, bool):
@@ -259,7 +261,10 @@ def uncertain_parameter(model: mujoco.MjModel, name: str, entry: dict) -> Parame
     column = entry.get("column")
     if column is not None and (isinstance(column, bool) or not isinstance(column, int) or not 0 <= column < width):
         raise ValueError(f"{where}: 'column' of {field} must be an int from 0 to {width - 1}, got {column!r}")
-    floor = float(entry.get("floor", default_floor(field)))
+    floor = entry.get("floor", default_floor(field))
+    if isinstance(floor, bool) or not isinstance(floor, (int, float, np.integer, np.floating)) or math.isnan(floor):
+        raise ValueError(f"{where}: 'floor' must be a number (the physical floor of its values), got {floor!r}")
+    floor = float(floor)
     low, high = check_range(where, entry["range"], floor)
     probe = Parameter(name, 1.0, (low, high), floor, field, element, column)
     nominal = np.array(getattr(model, field)[probe.index(model)], dtype=np.float64).ravel()
@@ -275,9 +280,13 @@ def uncertain_parameter(model: mujoco.MjModel, name: str, entry: dict) -> Parame
 
 
 def check_range(where: str, bounds: object, floor: float) -> tuple[float, float]:
-    try:
-        low, high = (float(bound) for bound in bounds)  # type: ignore[union-attr]
-    except (TypeError, ValueError):
+    numbers = isinstance(bounds, (list, tuple, np.ndarray)) and all(
+        isinstance(bound, (int, float, np.integer, np.floating)) and not isinstance(bound, (bool, np.bool_))
+        for bound in bounds
+    )
+    try:  # a string such as "12" is refused, not read as [1, 2]
+        low, high = (float(bound) for bound in bounds) if numbers else (math.nan, math.nan)  # type: ignore[union-attr]
+    except ValueError:
         low = high = math.nan
     if not (math.isfinite(low) and math.isfinite(high) and floor <= low <= high):
         above = f", at or above {floor:g} (its physical floor)" if math.isfinite(floor) else ""
@@ -306,7 +315,16 @@ def uncertain_parameters(model: mujoco.MjModel, spec: dict[str, dict]) -> tuple[
             "uncertain must be a non-empty dict {name: {'field': ..., 'name': ..., 'range': [low, high]}}, e.g. "
             f"{{'pole_mass': {{'field': 'body_mass', 'name': 'pole', 'range': [0.5, 2.0], 'scale': True}}}}; got {spec!r}"
         )
-    return tuple(uncertain_parameter(model, str(name), entry) for name, entry in spec.items())
+    parameters = tuple(uncertain_parameter(model, str(name), entry) for name, entry in spec.items())
+    for i, p in enumerate(parameters):  # two writing the same entries: the first would be inert, yet calibrated
+        for q in parameters[:i]:
+            same_rows = set(np.atleast_1d(p.row(model)).tolist()) & set(np.atleast_1d(q.row(model)).tolist())
+            if p.field == q.field and same_rows and (p.column is None or q.column is None or p.column == q.column):
+                raise ValueError(
+                    f"uncertain parameters {q.name!r} and {p.name!r} both set {p.field} of the same element: the later "
+                    "write would replace the other's values. Name each entry once (or give each its own 'column')."
+                )
+    return parameters
 
 
 def sample_parameters(

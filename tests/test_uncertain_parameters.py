@@ -73,11 +73,26 @@ def test_a_dof_field_covers_every_degree_of_freedom_of_its_joints():
         ({"field": "body_mass", "name": "pole", "rang": [1, 2]}, ValueError, r"unknown keys \['rang'\], missing"),
         ({"field": "body_mass", "name": "pole", "range": [1, 2], "scale": "yes"}, TypeError, "true or false"),
         ("pole", TypeError, "must be a dict with keys"),
+        ({"field": "body_mass", "name": "pole", "range": "12"}, ValueError, r"'range' must be \[low, high\].*got '12'"),
+        ({"field": "body_mass", "name": "pole", "range": [1, 2], "floor": float("nan")}, ValueError, "'floor' must be"),
+        ({"field": "body_mass", "name": "pole", "range": [1, 2], "floor": "abc"}, ValueError, r"'x': 'floor' must be"),
+        ({"field": "body_mass", "name": "world", "range": [1, 2]}, ValueError, "the world body has no mass"),
     ],
 )
 def test_a_bad_spec_is_refused_with_what_is_valid(entry, error, match):
     with pytest.raises(error, match=match):
         uncertain_parameters(stock_model(), {"x": entry})
+
+
+def test_two_parameters_on_the_same_entries_are_refused_and_on_other_columns_allowed():
+    mass = {"field": "body_mass", "name": "pole", "range": [0.5, 2], "scale": True}
+    with pytest.raises(ValueError, match="'a' and 'b' both set body_mass of the same element"):
+        uncertain_parameters(stock_model(), {"a": mass, "b": {**mass, "name": ["cart", "pole"]}})
+    friction = {"field": "geom_friction", "name": "cpole", "range": [0.5, 1.0]}
+    sliding, torsional = uncertain_parameters(stock_model(), {"a": {**friction, "column": 0}, "b": {**friction, "column": 1}})
+    assert (sliding.column, torsional.column) == (0, 1)
+    with pytest.raises(ValueError, match="both set geom_friction"):
+        uncertain_parameters(stock_model(), {"a": {**friction, "column": 0}, "b": {**friction, "scale": True}})
 
 
 def test_an_explicit_value_below_the_floor_is_refused_with_its_name():
