@@ -225,3 +225,29 @@ ROUND_THREE = [
 def test_arguments_once_accepted_or_converted_are_refused_by_name(kwargs, error, message):
     with pytest.raises(error, match=message):
         MPQ("MlpPolicy", ENV_ID, **SMALL_FAULTS, **kwargs)
+
+
+def test_predict_refuses_a_non_finite_state_naming_its_entries(pendulum):
+    model, obs = pendulum
+    for value in (np.nan, np.inf, -np.inf):
+        state = obs["state"].copy()
+        state[1] = value
+        with pytest.raises(ValueError, match=r"observation\['state'\] has inf or NaN entries \(at \[1\]\)"):
+            model.predict({**obs, "state": state})
+
+
+def test_a_wrapped_stock_env_is_told_which_model_env_to_plan_on():
+    from mpq_envs.gym_mujoco import MujocoStateObservation
+
+    told = r"plan on its MPQ wrapper, model_env='MPQ/GymMujoco-v0', .*'env_id': 'HalfCheetah-v5'"
+    with pytest.raises(TypeError, match=told):
+        MPQ("MlpPolicy", MujocoStateObservation(gym.make("HalfCheetah-v5")))
+    model = MPQ(  # and what it says works
+        "MlpPolicy",
+        MujocoStateObservation(gym.make("HalfCheetah-v5")),
+        model_env="MPQ/GymMujoco-v0",
+        model_env_kwargs={"env_id": "HalfCheetah-v5", "dynamics": "true"},
+        horizon=2,
+        n_samples=4,
+    )
+    assert model.planner.model.state_dim == model.observation_space["state"].shape[0]

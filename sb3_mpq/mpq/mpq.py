@@ -12,6 +12,7 @@ import gymnasium as gym
 import numpy as np
 import torch as th
 from gymnasium import spaces
+from gymnasium.envs.mujoco import MujocoEnv
 from gymnasium.envs.registration import EnvSpec, load_env_creator
 from stable_baselines3.common.base_class import maybe_make_env
 from stable_baselines3.common.buffers import DictReplayBuffer, ReplayBuffer
@@ -382,11 +383,20 @@ class MPQ(OffPolicyAlgorithm):
                 f"Unknown model env id {self.model_env!r} ({error}). Register it first, e.g. `import mpq_envs` "
                 "for the MPQ/... envs, or pass model_env='<registered env id>'."
             ) from error
+        entry_point = spec.entry_point if callable(spec.entry_point) else load_env_creator(spec.entry_point)
+        stock = isinstance(entry_point, type) and issubclass(entry_point, MujocoEnv)
         no_model = TypeError(
             f"The model env {self.model_env!r} has no batched model: its unwrapped env must define "
-            "make_model(seed) returning a model with rollout(states, actions) -> (costs, features)."
+            "make_model(seed) returning a model with rollout(states, actions) -> (costs, features, terminated)."
+            + (
+                f" {self.model_env!r} is a Gymnasium MuJoCo env: plan on its MPQ wrapper, model_env='MPQ/GymMujoco-v0', "
+                f"model_env_kwargs={{'env_id': {self.model_env!r}, 'dynamics': 'biased', 'uncertain': {{...}}}} (or "
+                f"'dynamics': 'true' without uncertain), or make the real env as gym.make('MPQ/GymMujoco-v0', "
+                f"env_id={self.model_env!r}, uncertain=...), whose id the model then takes"
+                if stock
+                else ""
+            )
         )
-        entry_point = spec.entry_point if callable(spec.entry_point) else load_env_creator(spec.entry_point)
         if isinstance(entry_point, type) and not hasattr(entry_point, "make_model"):
             raise no_model  # before making it: such an env would fail on the model's kwargs (dynamics=...) instead
         self._model_env = gym.make(spec, disable_env_checker=True, **self.model_env_kwargs)

@@ -154,6 +154,12 @@ class PlanningPolicy(BasePolicy):
         """Plan from ``observation["state"]`` and return the first action of each env's updated mean, and the
         means as ``state`` (``evaluate_policy`` and rl-zoo3 pass it back)."""
         states = self.states_of(observation)
+        if not np.all(np.isfinite(states)):  # the planner would return its warm start, as if it had planned
+            bad = sorted({int(i) for i in np.argwhere(~np.isfinite(states))[:, 1]})
+            raise ValueError(
+                f"observation['state'] has inf or NaN entries (at {bad}): the planner cannot reset its model to it. "
+                "Pass the state the env returned; a real system whose sensors fail needs a fallback of its own."
+            )
         single = np.asarray(observation["state"]).ndim == 1  # type: ignore[index]
         mean = self._means if state is None else self._warm_start(state, len(states))
         if episode_start is not None:
