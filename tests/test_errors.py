@@ -251,3 +251,15 @@ def test_a_wrapped_stock_env_is_told_which_model_env_to_plan_on():
         n_samples=4,
     )
     assert model.planner.model.state_dim == model.observation_space["state"].shape[0]
+
+
+def test_load_time_overrides_are_checked_as_at_construction_and_another_algorithms_file_refused(tmp_path):
+    model = MPQ("MlpPolicy", ENV_ID, seed=0, **SMALL_FAULTS)
+    model.save(tmp_path / "mpq")
+    with pytest.raises(ValueError, match=r"n_target_iters must be an integer >= 1"):
+        MPQ.load(tmp_path / "mpq", n_target_iters=0)
+    with pytest.raises(ValueError, match=r"batch_size must be an integer >= 1"):
+        MPQ.load(tmp_path / "mpq", batch_size=0)
+    with pytest.raises(TypeError, match=r"was saved by MPQ: load it with MPQ.load, not SoftQ.load"):
+        SoftQ.load(tmp_path / "mpq")
+    assert MPQ.load(tmp_path / "mpq", batch_size=4).batch_size == 4

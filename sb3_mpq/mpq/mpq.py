@@ -1,6 +1,7 @@
 from __future__ import annotations
 
 import dataclasses
+import inspect
 import io
 import pathlib
 import time
@@ -311,6 +312,7 @@ class MPQ(OffPolicyAlgorithm):
         # Planner samples whose cost or Q value was inf / NaN (given zero weight), while acting and in the targets
         self.n_nonfinite_samples = {"rollout": 0, "train": 0}
         self.n_dropped_targets = 0
+        self.algorithm_name = type(self).__name__  # saved: load() refuses a file of another of these algorithms
         self.n_nonfinite_steps = 0  # real env steps that returned an inf or NaN observation or reward
         # Which buffer row (per env) holds the transition whose next state the agent acts from next; -1: none
         self._plan_rows: np.ndarray | None = None
@@ -489,6 +491,27 @@ class MPQ(OffPolicyAlgorithm):
         :param path: the file (created with its folders if a path) or a writable binary stream
         """
         save_replay_buffer(self, path)
+
+    @classmethod
+    def load(
+        cls: type[SelfMPQ],
+        path: str | pathlib.Path | io.BufferedIOBase,
+        env: GymEnv | None = None,
+        device: th.device | str = "auto",
+        custom_objects: dict[str, Any] | None = None,
+        print_system_info: bool = False,
+        force_reset: bool = True,
+        **kwargs: Any,
+    ) -> SelfMPQ:
+        """SB3's load, with the overrides in ``kwargs`` checked as the constructor checks its arguments, and a file
+        of another of this project's algorithms refused (a SoftQ file loaded as MPQ would lose its target network)."""
+        defaults = {name: parameter.default for name, parameter in inspect.signature(MPQ.__init__).parameters.items()}
+        _check_arguments({**defaults, **kwargs})
+        model = super().load(path, env, device, custom_objects, print_system_info, force_reset, **kwargs)
+        saved_as = model.__dict__.get("algorithm_name")
+        if saved_as is not None and saved_as != cls.__name__:
+            raise TypeError(f"{path} was saved by {saved_as}: load it with {saved_as}.load, not {cls.__name__}.load")
+        return model
 
     def _get_torch_save_params(self) -> tuple[list[str], list[str]]:
         # The Adam moments are saved too: a resumed run continues the same optimization.
