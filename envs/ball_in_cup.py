@@ -31,7 +31,7 @@ import mujoco
 import numpy as np
 from gymnasium import spaces
 
-from mpq_envs.mujoco_model import PER_EPISODE_SCHEDULE, MujocoModel, TaskLayout, get_state, reset_data
+from mpq_envs.mujoco_model import PER_EPISODE_SCHEDULE, MujocoModel, TaskLayout, divergence_count, get_state, reset_data
 from mpq_envs.mujoco_task import MujocoTaskEnv, frame_skip_of
 from mpq_envs.parameters import Parameter
 
@@ -189,9 +189,11 @@ class BallInCupSparseEnv(MujocoTaskEnv):
 
     def step(self, action):
         self.parameters.before_step(self.np_random)
+        diverged = divergence_count(self.data)
         self.data.ctrl[:] = np.asarray(action, dtype=np.float64)
         mujoco.mj_step(self.model, self.data, nstep=self.frame_skip)
         truncated = self.count_step()
         obs = self._obs()
         in_cup = bool(self.layout.in_cup(obs["state"]))
-        return obs, -float(not in_cup), False, truncated, {"is_success": in_cup}
+        info = {"is_success": in_cup, "mujoco_diverged": divergence_count(self.data) > diverged}
+        return obs, -float(not in_cup), False, truncated, info

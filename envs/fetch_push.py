@@ -22,7 +22,15 @@ from gymnasium import spaces
 from gymnasium_robotics.envs.fetch.push import MODEL_XML_PATH, MujocoFetchPushEnv
 from gymnasium_robotics.utils import mujoco_utils, rotations
 
-from mpq_envs.mujoco_model import PER_EPISODE_SCHEDULE, MujocoModel, TaskLayout, add_sensors, get_state, set_state
+from mpq_envs.mujoco_model import (
+    PER_EPISODE_SCHEDULE,
+    MujocoModel,
+    TaskLayout,
+    add_sensors,
+    divergence_count,
+    get_state,
+    set_state,
+)
 from mpq_envs.mujoco_task import MujocoTaskEnv
 from mpq_envs.parameters import Parameter, with_convention
 
@@ -290,9 +298,11 @@ class FetchPushBlockEnv(MujocoTaskEnv):
 
     def step(self, action):
         self.parameters.before_step(self.np_random)
+        diverged = divergence_count(self.data)
         self.fetch.step(np.append(np.asarray(action, dtype=np.float64), 0.0))  # the blocked gripper's action
         obs = self._obs()
-        return obs, -float(self.layout.distance(obs["state"])), False, False, self._info(obs["state"])
+        info = {**self._info(obs["state"]), "mujoco_diverged": divergence_count(self.data) > diverged}
+        return obs, -float(self.layout.distance(obs["state"])), False, False, info
 
     def render(self) -> np.ndarray | None:
         return self.fetch.render() if self.render_mode == "rgb_array" else None

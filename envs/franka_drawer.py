@@ -25,7 +25,15 @@ import mujoco
 import numpy as np
 from gymnasium import spaces
 
-from mpq_envs.mujoco_model import PER_EPISODE_SCHEDULE, MujocoModel, TaskLayout, add_sensors, get_state, set_state
+from mpq_envs.mujoco_model import (
+    PER_EPISODE_SCHEDULE,
+    MujocoModel,
+    TaskLayout,
+    add_sensors,
+    divergence_count,
+    get_state,
+    set_state,
+)
 from mpq_envs.mujoco_task import MujocoTaskEnv, frame_skip_of
 from mpq_envs.parameters import Parameter, with_convention, write_parameters
 
@@ -286,12 +294,14 @@ class FrankaDrawerOpenEnv(MujocoTaskEnv):
 
     def step(self, action):
         self.parameters.before_step(self.np_random)
+        diverged = divergence_count(self.data)
         self.data.ctrl[:] = joint_controls(np.asarray(action, dtype=np.float64))
         mujoco.mj_step(self.model, self.data, nstep=self.frame_skip)
         mujoco.mj_forward(self.model, self.data)  # the sensors of the state reached
         obs = self._obs()
         cost = float(self.layout.costs(obs["state"], self.data.sensordata))
-        return obs, -cost, False, self.count_step(), self._info(obs["state"])
+        info = {**self._info(obs["state"]), "mujoco_diverged": divergence_count(self.data) > diverged}
+        return obs, -cost, False, self.count_step(), info
 
     def scene_option(self) -> mujoco.MjvOption:
         option = mujoco.MjvOption()

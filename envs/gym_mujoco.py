@@ -42,6 +42,7 @@ from mpq_envs.mujoco_model import (
     MujocoWarnings,
     add_sensors,
     default_thread_count,
+    divergence_count,
     ended_before,
     get_state,
     sensor_slices,
@@ -55,18 +56,6 @@ from mpq_envs.parameters import (
     sample_parameters,
     uncertain_parameters,
 )
-
-# MuJoCo's warnings for a state it resets because the simulation diverged (mj_checkPos / Vel / Acc).
-DIVERGENCE_WARNINGS = (
-    mujoco.mjtWarning.mjWARN_BADQPOS,
-    mujoco.mjtWarning.mjWARN_BADQVEL,
-    mujoco.mjtWarning.mjWARN_BADQACC,
-)
-
-
-def divergence_count(data: mujoco.MjData) -> int:
-    """How often MuJoCo has reset ``data`` because its simulation diverged (the counters survive the reset)."""
-    return sum(data.warning[kind].number for kind in DIVERGENCE_WARNINGS)
 
 
 def mujoco_env_of(env: gym.Env, env_id: str) -> MujocoEnv:
@@ -342,7 +331,10 @@ class MujocoStateObservation(gym.ObservationWrapper):
 
     def step(self, action):
         self._dynamics.before_step(self._draws)  # domain randomization: a draw every step
-        return super().step(action)
+        diverged = divergence_count(self._mujoco_env.data)
+        observation, reward, terminated, truncated, info = super().step(action)
+        info["mujoco_diverged"] = divergence_count(self._mujoco_env.data) > diverged
+        return observation, reward, terminated, truncated, info
 
     def observation(self, observation: np.ndarray) -> dict[str, np.ndarray]:
         return {"observation": observation, "state": get_state(self._mujoco_env.model, self._mujoco_env.data)}

@@ -56,6 +56,20 @@ class MujocoWarnings:
             )
 
 
+# MuJoCo's warnings for a state it resets because the simulation diverged (mj_checkPos / Vel / Acc).
+DIVERGENCE_WARNINGS = (
+    mujoco.mjtWarning.mjWARN_BADQPOS,
+    mujoco.mjtWarning.mjWARN_BADQVEL,
+    mujoco.mjtWarning.mjWARN_BADQACC,
+)
+
+
+def divergence_count(data: mujoco.MjData) -> int:
+    """How often MuJoCo has reset ``data`` because its simulation diverged (the counters survive the reset). A real
+    env step that raises it reports ``info["mujoco_diverged"]``, which MPQ counts."""
+    return sum(data.warning[kind].number for kind in DIVERGENCE_WARNINGS)
+
+
 def get_state(model: mujoco.MjModel, data: mujoco.MjData) -> np.ndarray:
     """The full physics state of ``data`` as a float64 vector (what the planner resets its model to)."""
     state = np.empty(mujoco.mj_stateSize(model, STATE_SPEC))

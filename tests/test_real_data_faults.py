@@ -94,3 +94,27 @@ def test_a_calibration_window_with_a_nan_state_is_dropped_not_the_update():
     stats = calibration.update(model, windows)
     assert model.parameter_ranges() != prior and np.isfinite(stats["prediction_error"])
     assert stats["n_dropped_windows"] == 1 == calibration.n_dropped_windows
+
+
+class Blowup(gym.Wrapper):
+    """The real InvertedPendulum with its velocities set past MuJoCo's limit before chosen steps: MuJoCo resets the
+    diverged simulation, as a real env with a bad time step or model would."""
+
+    def __init__(self, env: gym.Env, steps: set[int]):
+        super().__init__(env)
+        self.steps, self.n_steps = steps, 0
+
+    def step(self, action):
+        if self.n_steps in self.steps:
+            self.env.unwrapped.data.qvel[:] = 1e11
+        self.n_steps += 1
+        return self.env.step(action)
+
+
+def test_the_real_envs_diverged_steps_are_counted_and_warned_of():
+    env = Blowup(gym.make("MPQ/GymMujoco-v0", env_id="InvertedPendulum-v5"), {20, 45})
+    model = MPQ("MlpPolicy", env, model_env_kwargs={"dynamics": "true"}, horizon=3, n_samples=4, learning_starts=10,
+                batch_size=8, seed=0)  # fmt: skip
+    with pytest.warns(RuntimeWarning, match=r"real env's MuJoCo simulation diverged at step 21"):
+        model.learn(60)
+    assert model.n_real_env_warnings == 2 == model.logger.name_to_value["rollout/n_real_env_warnings"]

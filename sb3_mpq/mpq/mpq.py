@@ -314,6 +314,7 @@ class MPQ(OffPolicyAlgorithm):
         self.n_dropped_targets = 0
         self.algorithm_name = type(self).__name__  # saved: load() refuses a file of another of these algorithms
         self.n_nonfinite_steps = 0  # real env steps that returned an inf or NaN observation or reward
+        self.n_real_env_warnings = 0  # real env steps whose MuJoCo simulation diverged (and was reset)
         # Which buffer row (per env) holds the transition whose next state the agent acts from next; -1: none
         self._plan_rows: np.ndarray | None = None
         self._timers = StepTimers()
@@ -544,6 +545,7 @@ class MPQ(OffPolicyAlgorithm):
     def _store_transition(self, replay_buffer, buffer_action, new_obs, reward, dones, infos) -> None:
         super()._store_transition(replay_buffer, buffer_action, new_obs, reward, dones, infos)
         self._count_nonfinite_steps(replay_buffer)
+        self._count_real_divergences(infos)
         dones = np.asarray(dones, dtype=bool)
         if isinstance(replay_buffer, PlannedReplayBuffer):  # the next plan is from these transitions' s', unless done
             row = (replay_buffer.pos - 1) % replay_buffer.buffer_size
@@ -577,6 +579,20 @@ class MPQ(OffPolicyAlgorithm):
                 stacklevel=2,
             )
         self.n_nonfinite_steps += int(faulty.sum())
+
+    def _count_real_divergences(self, infos: list[dict]) -> None:
+        """Count the real env steps whose MuJoCo simulation diverged (MuJoCo reset its state: ``info["mujoco_diverged"]``
+        of the MuJoCo envs), warning at the first: the transition is real, but not what the real system would do."""
+        diverged = sum(bool(info.get("mujoco_diverged", False)) for info in infos)
+        if diverged and self.n_real_env_warnings == 0:
+            warnings.warn(
+                f"The real env's MuJoCo simulation diverged at step {self.num_timesteps}, and MuJoCo reset its state: "
+                "counted in rollout/n_real_env_warnings. Check the real env's time step, actuator limits and model.",
+                RuntimeWarning,
+                stacklevel=2,
+            )
+        self.n_real_env_warnings += diverged
+        self.logger.record("rollout/n_real_env_warnings", self.n_real_env_warnings)
 
     def _plan_truncated(self, buffer: PlannedReplayBuffer, row: int, dones: np.ndarray, infos: list[dict]) -> None:
         """Plan from the last state of each episode cut by its time limit, as the agent would have acted there, and
