@@ -1,0 +1,72 @@
+"""RULE.md applied to the committed deciding runs: each task's candidates by cost, and each one's paired difference
+from replan in standard errors (a negative difference is worse).
+
+    python docs/results/q_targets/decide.py
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+
+HERE = Path(__file__).resolve().parent
+# BallInCupSparse's warm runs were stopped once the rule was settled without them: seed 100 had taken 688 s for 90 of
+# its 100 episodes (its checkpoint), more than each replay run's whole 100 (docs/results/q_targets/core1.log).
+WARM_BIC_SECONDS_AT_LEAST = 688.0
+
+
+def paired(better: np.ndarray) -> tuple[float, float]:
+    """The mean of per-(seed, start) differences, "better" positive, and its standard error."""
+    return float(better.mean()), float(better.std(ddof=1) / np.sqrt(len(better)))
+
+
+def choose(costs: dict[str, float], scores: dict[str, tuple[float, float]]) -> str:
+    for scheme in sorted(costs, key=costs.get):
+        if scheme == "replan" or scores[scheme][0] > -2 * scores[scheme][1]:
+            return scheme
+    return "replan"
+
+
+def pendulum() -> str:
+    results = json.loads((HERE / "pendulum" / "results.json").read_text())
+    label = 'MPQ H=8 (biased model) {{"q_targets": "{}"}}'
+    costs = {s: float(np.mean([v for k, v in results["wall_s"].items() if k.endswith(f'"{s}"}}')])) for s in
+             ("replan", "warm", "replay")}  # fmt: skip
+    episodes = {s: np.array(results["episode_costs"][label.format(s)]) for s in costs}
+    scores = {s: paired(episodes["replan"] - episodes[s]) for s in costs}  # lower cost is better
+    return report("PendulumSwingup (mean episode cost, seeds 100-102, starts 3000-3009)", costs, scores, episodes)
+
+
+def ball_in_cup() -> str:
+    runs = {s: [json.loads(p.read_text()) for p in sorted((HERE / f"bic_{s}" / "runs").glob("*.json"))]
+            for s in ("replan", "replay")}  # fmt: skip
+    costs = {s: float(np.mean([r["wall_s"] for r in rs])) for s, rs in runs.items()}
+    costs["warm"] = WARM_BIC_SECONDS_AT_LEAST
+    shared = [r["seed"] for r in runs["replan"]]
+    wins = {s: np.concatenate([np.array(r["test_episode_successes"], float) for r in rs if r["seed"] in shared])
+            for s, rs in runs.items()}  # fmt: skip
+    scores = {s: paired(wins[s] - wins["replan"]) for s in wins}
+    scores["warm"] = (float("nan"), float("nan"))
+    all_wins = {s: np.concatenate([r["test_episode_successes"] for r in rs]) for s, rs in runs.items()}
+    return report("BallInCupSparse (success on starts 1000-1039; replan on seed 100 only)", costs, scores, all_wins)
+
+
+def report(title: str, costs: dict[str, float], scores: dict[str, tuple[float, float]], values) -> str:
+    print(title)
+    for scheme in sorted(costs, key=costs.get):
+        mean, se = scores[scheme]
+        shown = "" if scheme not in values else f", score {np.mean(values[scheme]):.3f} over {len(values[scheme])}"
+        paired_text = "" if scheme == "replan" or np.isnan(mean) else f", vs replan {mean:+.3f} +- {se:.3f} ({mean / se:+.2f} s.e.)"
+        print(f"  {scheme:7s} {costs[scheme]:7.1f} s a run{shown}{paired_text}")
+    chosen = choose(costs, scores)
+    print(f"  chosen: {chosen}")
+    return chosen
+
+
+if __name__ == "__main__":
+    chosen = {"PendulumSwingup": pendulum(), "BallInCupSparse": ball_in_cup()}
+    generic = chosen["BallInCupSparse"]
+    print(f"generic default (GENERIC_SETTINGS): {generic}" + ("" if len(set(chosen.values())) == 1 else
+          "; the two tasks differ, so each declares its own"))  # fmt: skip
