@@ -95,8 +95,9 @@ def test_training_logs_q_loss_and_free_energy(tmp_path):
 
 
 def test_train_regresses_q_on_free_energy_targets():
-    # y = c + gamma * (1 - done) * F(s'), with F from the planner at the batch's next states, n_target_iters iterations.
-    model = MPQ("MlpPolicy", ENV_ID, seed=0, **SMALL).learn(200)
+    # y = c + gamma * (1 - done) * F(s'), with F from the planner at the batch's next states, n_target_iters iterations
+    # (the paper's targets; tests/test_q_targets.py has the others).
+    model = MPQ("MlpPolicy", ENV_ID, seed=0, q_targets="replan", **SMALL).learn(200)
     buffer = model.replay_buffer
     next_states = buffer.next_observations["state"][: buffer.pos, 0]
     calls = []
@@ -127,7 +128,7 @@ def test_train_regresses_q_on_free_energy_targets():
 def test_more_epochs_fit_the_same_targets_again_without_planning():
     # n_epochs > 1 buys gradient steps without planner calls: the later passes reuse the first pass's minibatches
     # and targets, so the Q-function ends closer to them; n_epochs = 1 is the paper's one step per target.
-    model = MPQ("MlpPolicy", ENV_ID, seed=0, **SMALL).learn(200)
+    model = MPQ("MlpPolicy", ENV_ID, seed=0, q_targets="replan", **SMALL).learn(200)
     start = copy.deepcopy((model.policy.state_dict(), model.policy.optimizer.state_dict(), model._n_updates))
     calls, samples = [], []
 

@@ -180,3 +180,26 @@ def test_unknown_schemes_and_buffers_without_plans_are_refused():
         mpq(q_targets="cached")
     with pytest.raises(ValueError, match="only a PlannedReplayBuffer"):
         mpq(q_targets="replay", replay_buffer_class=DictReplayBuffer)
+
+
+def test_warm_targets_run_one_iteration_from_the_mean_planned_at_s_prime():
+    model = mpq(q_targets="warm", train_freq=(1, "episode"), gradient_steps=3)
+    model.learn(200)
+    calls = []
+    original = model.planner.plan
+
+    def recording(states, mean=None, terminal_cost=None, n_iters=1, for_value=False, keep_samples=False):
+        calls.append((mean, n_iters, for_value))
+        return original(states, mean, terminal_cost, n_iters, for_value, keep_samples)
+
+    model.planner.plan = recording
+    model.train(gradient_steps=3, batch_size=16)
+    assert len(calls) == 3 and all(mean is not None and n_iters == 1 and for_value for mean, n_iters, for_value in calls)
+    assert model.planner.model is not None and model.q_targets == "warm"
+
+
+def test_the_tasks_declare_the_schemes_their_deciding_runs_chose():
+    assert MPQ("MlpPolicy", PENDULUM).q_targets == "warm"
+    assert MPQ("MlpPolicy", "MPQ/BallInCupSparse-v0").q_targets == "replay"
+    env = gym.make("MPQ/GymMujoco-v0", env_id="InvertedPendulum-v5")
+    assert MPQ("MlpPolicy", env, model_env_kwargs={"dynamics": "true"}).q_targets == "replay"  # the generic default

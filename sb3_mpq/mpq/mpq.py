@@ -62,6 +62,8 @@ def _check_arguments(arguments: dict[str, Any]) -> None:
     if arguments["model_env"] is not None and not isinstance(arguments["model_env"], str):
         raise TypeError(f"model_env must be a registered env id (a str) or None, got {arguments['model_env']!r}")
     counts = {
+        "horizon": "actions per planned sequence; 1 is soft Q-learning",
+        "n_samples": "sampled sequences per state",
         "n_iters": "MPPI iterations per env step",
         "n_target_iters": "MPPI iterations per Q target",
         "batch_size": "transitions per minibatch",
