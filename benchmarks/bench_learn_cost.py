@@ -1,0 +1,111 @@
+"""What a whole ``learn()`` costs per real step, against acting alone, for each Q-target scheme side by side.
+
+For each case (a task at its defaults) and each ``--agents`` entry (MPQ with each Q-target scheme, MPPI alone and
+SAC at SB3's defaults), one run of ``--steps`` real steps (rounded up to the end of the episode under a per-episode
+schedule), torch on one thread and the model on the cores this process may use (one under ``taskset -c 0``, the
+issue's "one core"). Read from MPQ's logger: ``time/acting_ms_per_step`` (planning each real step) and
+``time/update_ms_per_step`` (Q targets, gradient steps, calibration); for every agent the whole run's wall time per
+real step (the real env's steps and SB3's bookkeeping included). The ratio is the whole run's ms per step over
+acting's. The agents run one after the other within each case, in one process.
+
+    taskset -c 0 python benchmarks/bench_learn_cost.py --cases hopper ballincup fetch --steps 400 \
+        --out docs/results/learn_cost/learn_cost.json
+
+Cases: ``hopper`` and ``invpend`` (Hopper-v5 and InvertedPendulum-v5 at the generic settings, the torso's or the
+pole's mass uncertain in [0.7, 1.3] x, planning on the biased model), ``ballincup``, ``fetch`` and ``franka`` (the
+paper's MuJoCo tasks at their Table 3 settings), ``pendulum`` (the demo's task, per-step schedule).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import platform
+import time
+from pathlib import Path
+
+os.environ.setdefault("OMP_NUM_THREADS", "1")
+
+import gymnasium as gym  # noqa: E402
+import torch  # noqa: E402
+from gymnasium.wrappers import FilterObservation, FlattenObservation  # noqa: E402
+from stable_baselines3 import SAC  # noqa: E402
+
+import mpq_envs  # noqa: E402, F401
+from sb3_mpq import MPPI, MPQ  # noqa: E402
+
+HOPPER_TORSO = {"torso_mass": {"field": "body_mass", "name": "torso", "range": [0.7, 1.3], "scale": True}}
+POLE_MASS = {"pole_mass": {"field": "body_mass", "name": "pole", "range": [0.7, 1.3], "scale": True}}
+CASES = {
+    "hopper": ("MPQ/GymMujoco-v0", {"env_id": "Hopper-v5", "uncertain": HOPPER_TORSO}),
+    "invpend": ("MPQ/GymMujoco-v0", {"env_id": "InvertedPendulum-v5", "uncertain": POLE_MASS}),
+    "franka": ("MPQ/FrankaDrawerOpen-v0", {}),
+    "ballincup": ("MPQ/BallInCupSparse-v0", {}),
+    "fetch": ("MPQ/FetchPushBlock-v0", {}),
+    "pendulum": ("MPQ/PendulumSwingup-v0", {}),
+}
+
+
+def build(case: str, agent: str, seed: int):
+    """MPQ with the Q-target scheme ``agent`` names, MPPI (acting alone) or SAC (SB3's defaults, observing the
+    Q-features), on the case's real env; the planners on its biased model."""
+    env_id, kwargs = CASES[case]
+    real = gym.make(env_id, **kwargs)
+    if agent == "sac":
+        return SAC("MlpPolicy", FlattenObservation(FilterObservation(real, ["observation"])), seed=seed)
+    if agent == "mppi":
+        return MPPI("MlpPolicy", real, model_env_kwargs={"dynamics": "biased"}, seed=seed)
+    return MPQ("MlpPolicy", real, model_env_kwargs={"dynamics": "biased"}, q_targets=agent, seed=seed)
+
+
+def run(case: str, agent: str, steps: int, seed: int) -> dict:
+    model = build(case, agent, seed)
+    started = time.perf_counter()
+    model.learn(steps)
+    wall = time.perf_counter() - started
+    logged = model.logger.name_to_value
+    row = {
+        "case": case,
+        "agent": agent,
+        "steps": model.num_timesteps,
+        "gradient_steps": model._n_updates,
+        "wall_s": wall,
+        "ms_per_step": 1000 * wall / model.num_timesteps,
+    }
+    if isinstance(model, MPQ):  # MPPI's update time is zero: it learns nothing
+        row["acting_ms_per_step"] = logged["time/acting_ms_per_step"]
+        row["update_ms_per_step"] = logged["time/update_ms_per_step"]
+        row["ratio_to_acting"] = row["ms_per_step"] / row["acting_ms_per_step"]
+        model.close()
+    return row
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--cases", nargs="+", choices=list(CASES), default=["hopper"])
+    parser.add_argument("--agents", nargs="+", default=["replan", "warm", "replay", "mppi", "sac"],
+                        help="MPQ Q-target schemes (replan, warm, replay), mppi (acting alone) and sac")  # fmt: skip
+    parser.add_argument("--steps", type=int, default=400)
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--out", type=Path, default=None)
+    args = parser.parse_args()
+    torch.set_num_threads(1)
+    rows = []
+    for case in args.cases:
+        for agent in args.agents:
+            rows.append(run(case, agent, args.steps, args.seed))
+            r = rows[-1]
+            parts = "" if "ratio_to_acting" not in r else (
+                f": acting {r['acting_ms_per_step']:7.1f}, update {r['update_ms_per_step']:8.1f}, "
+                f"ratio {r['ratio_to_acting']:5.2f}")  # fmt: skip
+            print(f"{case:10s} {agent:7s} {r['steps']:6d} steps {r['ms_per_step']:8.1f} ms/step{parts}", flush=True)
+    if args.out:
+        args.out.parent.mkdir(parents=True, exist_ok=True)
+        machine = {"processor": platform.processor() or platform.machine(), "cores": os.sched_getaffinity(0).__len__()}
+        args.out.write_text(json.dumps({"command": vars(args) | {"out": str(args.out)}, "machine": machine, "runs": rows},
+                                       indent=1, default=str) + "\n")  # fmt: skip
+
+
+if __name__ == "__main__":
+    main()
