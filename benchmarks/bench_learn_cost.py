@@ -1,19 +1,20 @@
 """What a whole ``learn()`` costs per real step, against acting alone, for each Q-target scheme side by side.
 
 For each case (a task at its defaults) and each ``--agents`` entry (MPQ with each Q-target scheme, MPPI alone and
-SAC at SB3's defaults), one run of ``--steps`` real steps (rounded up to the end of the episode under a per-episode
-schedule), torch on one thread and the model on the cores this process may use (one under ``taskset -c 0``, the
-issue's "one core"). Read from MPQ's logger: ``time/acting_ms_per_step`` (planning each real step) and
-``time/update_ms_per_step`` (Q targets, gradient steps, calibration); for every agent the whole run's wall time per
-real step (the real env's steps and SB3's bookkeeping included). The ratio is the whole run's ms per step over
-acting's. The agents run one after the other within each case, in one process.
+SAC at SB3's defaults), one run of the case's real steps or ``--steps`` (rounded up to the end of the episode under
+a per-episode schedule), torch on one thread and the model on the cores this process may use (one under
+``taskset -c 0``, the issue's "one core"). Read from MPQ's logger: ``time/acting_ms_per_step`` (planning each real
+step) and ``time/update_ms_per_step`` (Q targets, gradient steps, calibration); for every agent the whole run's wall
+time per real step (the real env's steps and SB3's bookkeeping included). The ratio is the whole run's ms per step
+over acting's. The agents run one after the other within each case, in one process.
 
-    taskset -c 0 python benchmarks/bench_learn_cost.py --cases hopper ballincup fetch --steps 400 \
+    taskset -c 0 python benchmarks/bench_learn_cost.py --cases pendulum ballincup fetch franka invpend hopper \
         --out docs/results/learn_cost/learn_cost.json
 
-Cases: ``hopper`` and ``invpend`` (Hopper-v5 and InvertedPendulum-v5 at the generic settings, the torso's or the
-pole's mass uncertain in [0.7, 1.3] x, planning on the biased model), ``ballincup``, ``fetch`` and ``franka`` (the
-paper's MuJoCo tasks at their Table 3 settings), ``pendulum`` (the demo's task, per-step schedule).
+Cases (400 real steps, 100 for the slowest two): ``hopper`` and ``invpend`` (Hopper-v5 and InvertedPendulum-v5 at
+the generic settings, the torso's or the pole's mass uncertain in [0.7, 1.3] x, planning on the biased model),
+``ballincup``, ``fetch`` and ``franka`` (the paper's MuJoCo tasks at their Table 3 settings; Fetch with Fig. 2's
+cheaper model and 8 minibatches an episode), ``pendulum`` (the demo's task, per-step schedule).
 """
 
 from __future__ import annotations
@@ -37,29 +38,32 @@ from sb3_mpq import MPPI, MPQ  # noqa: E402
 
 HOPPER_TORSO = {"torso_mass": {"field": "body_mass", "name": "torso", "range": [0.7, 1.3], "scale": True}}
 POLE_MASS = {"pole_mass": {"field": "body_mass", "name": "pole", "range": [0.7, 1.3], "scale": True}}
+# case: (env id, env kwargs, MPQ and MPPI kwargs beyond the task's defaults, real steps)
 CASES = {
-    "hopper": ("MPQ/GymMujoco-v0", {"env_id": "Hopper-v5", "uncertain": HOPPER_TORSO}),
-    "invpend": ("MPQ/GymMujoco-v0", {"env_id": "InvertedPendulum-v5", "uncertain": POLE_MASS}),
-    "franka": ("MPQ/FrankaDrawerOpen-v0", {}),
-    "ballincup": ("MPQ/BallInCupSparse-v0", {}),
-    "fetch": ("MPQ/FetchPushBlock-v0", {}),
-    "pendulum": ("MPQ/PendulumSwingup-v0", {}),
+    "hopper": ("MPQ/GymMujoco-v0", {"env_id": "Hopper-v5", "uncertain": HOPPER_TORSO}, {}, 400),
+    "invpend": ("MPQ/GymMujoco-v0", {"env_id": "InvertedPendulum-v5", "uncertain": POLE_MASS}, {}, 400),
+    "pendulum": ("MPQ/PendulumSwingup-v0", {}, {}, 400),
+    "ballincup": ("MPQ/BallInCupSparse-v0", {}, {}, 400),
+    # Fig. 2's settings (docs/RESULTS.md): the 5-substep model and 8 minibatches an episode; one episode each
+    "fetch": ("MPQ/FetchPushBlock-v0", {"model_substeps": 5}, {"gradient_steps": 8}, 100),
+    "franka": ("MPQ/FrankaDrawerOpen-v0", {}, {}, 100),
 }
 
 
 def build(case: str, agent: str, seed: int):
     """MPQ with the Q-target scheme ``agent`` names, MPPI (acting alone) or SAC (SB3's defaults, observing the
     Q-features), on the case's real env; the planners on its biased model."""
-    env_id, kwargs = CASES[case]
+    env_id, kwargs, algo_kwargs, _ = CASES[case]
     real = gym.make(env_id, **kwargs)
     if agent == "sac":
         return SAC("MlpPolicy", FlattenObservation(FilterObservation(real, ["observation"])), seed=seed)
     if agent == "mppi":
         return MPPI("MlpPolicy", real, model_env_kwargs={"dynamics": "biased"}, seed=seed)
-    return MPQ("MlpPolicy", real, model_env_kwargs={"dynamics": "biased"}, q_targets=agent, seed=seed)
+    return MPQ("MlpPolicy", real, model_env_kwargs={"dynamics": "biased"}, q_targets=agent, seed=seed, **algo_kwargs)
 
 
-def run(case: str, agent: str, steps: int, seed: int) -> dict:
+def run(case: str, agent: str, steps: int | None, seed: int) -> dict:
+    steps = CASES[case][3] if steps is None else steps
     model = build(case, agent, seed)
     started = time.perf_counter()
     model.learn(steps)
@@ -86,7 +90,7 @@ def main() -> None:
     parser.add_argument("--cases", nargs="+", choices=list(CASES), default=["hopper"])
     parser.add_argument("--agents", nargs="+", default=["replan", "warm", "replay", "mppi", "sac"],
                         help="MPQ Q-target schemes (replan, warm, replay), mppi (acting alone) and sac")  # fmt: skip
-    parser.add_argument("--steps", type=int, default=400)
+    parser.add_argument("--steps", type=int, default=None, help="real steps of every run (default: the case's own)")
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--out", type=Path, default=None)
     args = parser.parse_args()
