@@ -145,3 +145,17 @@ def test_a_buffer_file_written_here_trains_on_in_plain_sb3(tmp_path, optimize_me
     np.testing.assert_array_equal(plain.replay_buffer.observations, model.replay_buffer.observations)
     plain.learn(100, reset_num_timesteps=False)
     assert plain.replay_buffer.pos == 311
+
+
+def test_a_model_saved_before_q_targets_loads_and_trains_on_with_the_papers_targets(tmp_path):
+    from stable_baselines3.common.save_util import load_from_zip_file, save_to_zip_file
+
+    MPQ("MlpPolicy", PENDULUM, seed=0, q_targets="replan", **SMALL).learn(60).save(tmp_path / "now")
+    data, params, variables = load_from_zip_file(tmp_path / "now")
+    for name in ("q_targets", "algorithm_name"):  # what a file of the version before holds not
+        del data[name]
+    save_to_zip_file(tmp_path / "before", data=data, params=params, pytorch_variables=variables)
+    loaded = MPQ.load(tmp_path / "before", env=gym.make(PENDULUM))
+    assert loaded.q_targets == "replan"  # not the pendulum's new default, which needs the acting plans kept
+    loaded.learn(60, reset_num_timesteps=False)
+    assert loaded._n_updates > 0

@@ -511,6 +511,8 @@ class MPQ(OffPolicyAlgorithm):
         defaults = {name: parameter.default for name, parameter in inspect.signature(MPQ.__init__).parameters.items()}
         _check_arguments({**defaults, **kwargs})
         model = super().load(path, env, device, custom_objects, print_system_info, force_reset, **kwargs)
+        if model.q_targets != "replan" and not issubclass(model.replay_buffer_class, PlannedReplayBuffer):
+            model.q_targets = "replan"  # a file from before q_targets: the paper's targets it was trained with
         saved_as = model.__dict__.get("algorithm_name")
         if saved_as is not None and saved_as != cls.__name__:
             raise TypeError(f"{path} was saved by {saved_as}: load it with {saved_as}.load, not {cls.__name__}.load")
