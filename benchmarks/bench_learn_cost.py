@@ -6,7 +6,8 @@ a per-episode schedule), torch on one thread and the model on the cores this pro
 ``taskset -c 0``, the issue's "one core"). Read from MPQ's logger: ``time/acting_ms_per_step`` (planning each real
 step) and ``time/update_ms_per_step`` (Q targets, gradient steps, calibration); for every agent the whole run's wall
 time per real step (the real env's steps and SB3's bookkeeping included). The ratio is the whole run's ms per step
-over acting's. The agents run one after the other within each case, in one process.
+over acting's. The learners update from the first step (``learning_starts=0``), so that every step of a short run
+pays its share of updates, as in a long one. The agents run one after the other within each case, in one process.
 
     taskset -c 0 python benchmarks/bench_learn_cost.py --cases pendulum ballincup fetch franka invpend hopper \
         --out docs/results/learn_cost/learn_cost.json
@@ -56,10 +57,12 @@ def build(case: str, agent: str, seed: int):
     env_id, kwargs, algo_kwargs, _ = CASES[case]
     real = gym.make(env_id, **kwargs)
     if agent == "sac":
-        return SAC("MlpPolicy", FlattenObservation(FilterObservation(real, ["observation"])), seed=seed)
+        features = FlattenObservation(FilterObservation(real, ["observation"]))
+        return SAC("MlpPolicy", features, learning_starts=0, seed=seed)
     if agent == "mppi":
         return MPPI("MlpPolicy", real, model_env_kwargs={"dynamics": "biased"}, seed=seed)
-    return MPQ("MlpPolicy", real, model_env_kwargs={"dynamics": "biased"}, q_targets=agent, seed=seed, **algo_kwargs)
+    return MPQ("MlpPolicy", real, model_env_kwargs={"dynamics": "biased"}, q_targets=agent, learning_starts=0, seed=seed,
+               **algo_kwargs)  # fmt: skip
 
 
 def run(case: str, agent: str, steps: int | None, seed: int) -> dict:

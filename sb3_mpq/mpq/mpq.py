@@ -711,6 +711,7 @@ class MPQ(OffPolicyAlgorithm):
             for batch in fitted:
                 fit(*batch)
         self._timers.add("update", time.perf_counter() - started)
+        self.logger.record("time/update_ms_per_step", self._timers.ms_per_step("update"))  # with this update in it
         self.logger.record("train/n_updates", self._n_updates, exclude="tensorboard")
         if q_losses:
             self.logger.record("train/q_loss", np.mean(q_losses))
