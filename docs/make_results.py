@@ -25,6 +25,7 @@ RESULTS = DOCS / "results"
 OUT = DOCS / "RESULTS.md"
 README = DOCS.parent / "README.md"
 README_MARKERS = ("<!-- results table: docs/make_results.py -->", "<!-- end of the results table -->")
+README_COST_MARKERS = ("<!-- cost table: docs/make_results.py -->", "<!-- end of the cost table -->")
 
 AGENT_NAMES = {
     "mpq": "MPQ",
@@ -62,6 +63,7 @@ class Section:
     reached: bool = False  # a column: test episodes successful at some step, and those of them not at the end
     # calibration: a file of MPQ calibrating -> the file of MPQ without, for the table of gains (its commands shown)
     compare: dict[str, str] = field(default_factory=dict)
+    parameters: bool = True  # calibration: the table of each parameter's calibrated mean per seed
 
 
 FLAGS = [  # paper_experiments.py's flags in the order a command gives them, and their defaults (None: always given)
@@ -345,6 +347,11 @@ def bench_table(section: Section) -> list[str]:
     return lines
 
 
+def log_whole(section: Section) -> list[str]:
+    """A result file that a committed script printed from the committed result files (its command is the section's)."""
+    return ["```", *(RESULTS / section.files[0]).read_text().strip().splitlines(), "```"]
+
+
 def log_tail(section: Section) -> list[str]:
     text = (RESULTS / section.files[0]).read_text().strip().splitlines()
     return ["```", *text[-3:], "```"]  # the summary: the per-seed lines above it say the same
@@ -432,6 +439,8 @@ def calibration_table(section: Section, checked_episode: int = 10) -> list[str]:
         reports_success = results.get("reports_success", True)
         cells = [calibration_cell(by_agent.get(agent), reports_success) for agent, _ in CALIBRATION_COLUMNS]
         lines.append(f"| {section.file_labels[name]}, H = {horizon} ({seeds}) | " + " | ".join(cells) + " |")
+    if not section.parameters:
+        return lines + (["", *calibration_gains(section)] if section.compare else [])
     lines += ["", f"| run | parameter | real | prior | after {checked_episode} episodes (per seed) |", "|---|---|---|---|---|"]
     for name in section.files:
         results = json.loads((RESULTS / name / "results.json").read_text())
@@ -451,13 +460,48 @@ def calibration_table(section: Section, checked_episode: int = 10) -> list[str]:
     return lines + (["", *calibration_gains(section)] if section.compare else [])
 
 
+COST_CASES = {  # bench_learn_cost.py's cases, as the tables name them
+    "pendulum": "PendulumSwingup",
+    "ballincup": "BallInCupSparse",
+    "fetch": "FetchPushBlock",
+    "franka": "FrankaDrawerOpen",
+    "invpend": "InvertedPendulum-v5",
+    "hopper": "Hopper-v5",
+}
+COST_AGENTS = (("replay", "MPQ, replayed targets"), ("replan", "MPQ, re-planned (the paper's)"), ("mppi", "MPPI"),
+               ("sac", "SAC"))  # fmt: skip
+
+
+def cost_table(path: Path = RESULTS / "learn_cost" / "learn_cost.json") -> list[str]:
+    """ms per real step of a whole learn() (benchmarks/bench_learn_cost.py), and MPQ's over acting's in brackets."""
+    runs = json.loads(path.read_text())["runs"]
+    cell = {(run["case"], run["agent"]): run for run in runs}
+    agents = [(agent, name) for agent, name in COST_AGENTS if any(a == agent for _, a in cell)]
+    lines = ["| task | " + " | ".join(name for _, name in agents) + " |", "|---" * (len(agents) + 1) + "|"]
+    for case in dict.fromkeys(run["case"] for run in runs):
+        cells = []
+        for agent, _ in agents:
+            run = cell.get((case, agent))
+            ratio = f" ({run['ratio_to_acting']:.1f}x)" if run and agent in ("replay", "replan") else ""
+            cells.append(f"{run['ms_per_step']:.0f}{ratio}" if run else "")
+        lines.append(f"| {COST_CASES.get(case, case)} | " + " | ".join(cells) + " |")
+    return lines
+
+
+def learn_cost_readme(section: Section) -> list[str]:
+    """The cost table is the README's (:func:`cost_table`); the section gives its command and machine."""
+    return ["The table: [README.md](../README.md), \"What it costs\"."]
+
+
 RENDERERS = {
+    "learn_cost_readme": learn_cost_readme,
     "calibration": calibration_table,
     "summary": summary_table,
     "curves": curves_table,
     "demo": demo_table,
     "bench": bench_table,
     "log": log_tail,
+    "log_whole": log_whole,
 }
 
 
@@ -493,10 +537,11 @@ def readme_table() -> str:
 
 
 def with_readme_table(readme: str) -> str:
-    start, end = README_MARKERS
-    before, rest = readme.split(start)
-    _, after = rest.split(end)
-    return f"{before}{start}\n{readme_table()}\n{end}{after}"
+    for (start, end), table in ((README_MARKERS, readme_table()), (README_COST_MARKERS, "\n".join(cost_table()))):
+        before, rest = readme.split(start)
+        _, after = rest.split(end)
+        readme = f"{before}{start}\n{table}\n{end}{after}"
+    return readme
 
 
 def render() -> str:

@@ -17,16 +17,18 @@ sections:
     text: >-
       `make demo`: MPQ at H = 8 on the biased model (m, l ~ U[0.9, 1.5] per rollout) trained for 4,000 steps (20
       episodes) on the real pendulum, 3 seeds, against MPPI at the same H on the same model and MPPI at H = 32 on the
-      true dynamics, on 10 seeded starts. MPPI at H = 8 never swings up; MPQ does.
-    machine: "the Xeon box, a fresh clone, beside two training runs, 2026-12-18"
+      true dynamics, on 10 seeded starts: with the default warm-started Q targets and with the paper's re-planned ones
+      (`--config '{"q_targets": "replan"}'`), the same seeds and starts. MPPI at H = 8 never swings up; MPQ does.
+    machine: "an EPYC box (family 23), one core (warm); the Xeon box, a fresh clone, beside two runs (re-planned)"
     commands: ["make demo"]
+    files: ["demo", "demo_replan"]
+    file_labels: {"demo": "warm-started targets (the default)", "demo_replan": "re-planned (the paper's)"}
     table: demo
   - title: "PendulumSwingup: MPPI iterations per step, on the demo's seeds and held out"
     text: >-
-      The demo at 1 MPPI iteration per step (the paper's default) and at 2, on its seeds and on seeds and starts never
-      used to choose: 2 is better held out, worse on the demo's seeds: 1 stays. Also worse there (rule set first):
-      `n_epochs` 2 and 4 (303.8, 431.8; [runs](results/pendulum_epochs/run.log)). Held out, MPQ misses the aim of 1.10
-      times MPPI-H32-true's cost, not in the discounted cost the planners minimize (gamma = 0.9).
+      The demo (re-planned targets) at 1 MPPI iteration per step and at 2, on its seeds and on seeds and starts never
+      used to choose: 2 is better held out, worse on the demo's seeds: 1 stays. `n_epochs` 2 and 4: worse
+      ([runs](results/pendulum_epochs/run.log)).
     machine: "the Xeon box (seeds 500-502) and EPYC boxes (0-2), one core per run, 2026-12-18/25"
     commands:
       - ".venv/bin/python examples/pendulum_demo.py --timesteps 4000 --seeds 0 1 2 --config '{}' '{\"n_iters\": 2}' --eval-episodes 10 --out runs/pendulum_niters"
@@ -43,26 +45,24 @@ sections:
     machine: "{epyc32}"
     files: ["fig2_pendulum3"]
     figure: pendulum_fig2.png
-  - title: "BallInCupSparse: Table 2 at the defaults, MPQ-REAL, MPQ-DR, H = 1 and MPPI"
+  - title: "BallInCupSparse: Table 2, MPQ-REAL, MPQ-DR, H = 1 and MPPI"
     text: >-
-      MPQ at H = 4 at the task's defaults, the paper's 350 episodes, final model, 100 test starts a seed; MPPI at the
-      same H and model. MPQ-DR (parameters redrawn every step) learns it too, 0.06 below MPQ-REAL (2.98 s.e., short of
-      our 3), losing more below the rim. MPQ at H = 1 nudges falling balls in (over our 0.15 aim); below the rim it wins
-      what the zero action does (in the cup by step 2). In the figure (40 validation starts every 25 episodes; bands:
-      seed range) MPQ learns by episode 100 and keeps it to 350 on every seed.
-    machine: "the Xeon box and, for MPQ-DR seed 2, an EPYC box; one core per run; 2026-12-18"
-    files: ["t2_bic", "t2_bic_h1", "t2_bic_mppi", "bic_zero"]
-    file_labels: {"t2_bic": "350 episodes", "t2_bic_h1": "350 episodes", "t2_bic_mppi": "nothing learned",
-                  "bic_zero": "nothing done"}
+      MPQ at H = 4, the paper's 350 episodes, 100 test starts a seed, with the paper's re-planned Q targets and with the
+      default replayed ones (the same seeds and starts; evaluated every 50 episodes, 400 s a seed against about 2 h);
+      MPPI at the same H and model. MPQ-DR (parameters redrawn every step) learns it too. MPQ at H = 1 nudges falling
+      balls in; below the rim it wins what the zero action does. Figure: re-planned, 40 validation starts.
+    machine: "the Xeon box and, for MPQ-DR seed 2 and the replayed runs, EPYC boxes; one core per run"
+    files: ["q_targets/t2_bic", "t2_bic", "t2_bic_h1", "t2_bic_mppi", "bic_zero"]
+    file_labels: {"q_targets/t2_bic": "replayed targets", "t2_bic": "re-planned", "t2_bic_h1": "re-planned",
+                  "t2_bic_mppi": "nothing learned", "bic_zero": "nothing done"}
     paper: {"mpq H=4": "0.85 (MPQ-REAL, 350 episodes)", "mpq_dr H=4": "0.41 (MPQ-DR, 350 episodes)",
             "mpq H=1": "0.09 (MPQ-REAL, 350 episodes)"}
     figure: ballincup_t2.png
   - title: "BallInCupSparse: Fig. 3, the horizon"
     text: >-
-      MPQ at H = 1, 2, 4 and 8 at the defaults, 100 episodes, 100 test starts a seed, against MPPI at the same H and
-      model; curves: 40 validation starts. The paper: H = 4 best, worse beyond. Here H = 8 learns the swing-up sooner
-      than H = 4 (validation 0.93 at episode 25 against 0.73) and catches sooner (lower cost) in twice the time; H = 1
-      and 2 keep nothing, at or below MPPI at their H. No drop up to H = 8.
+      MPQ at H = 1, 2, 4 and 8 (re-planned targets), 100 episodes, 100 test starts a seed, against MPPI at the same H
+      and model; curves: 40 validation starts. The paper: H = 4 best, worse beyond. Here H = 8 learns the swing-up
+      sooner than H = 4 and catches sooner in twice the time; H = 1 and 2 keep nothing.
     machine: "an EPYC box, one core per run, 2026-12-22"
     files: ["fig3_bic100"]
     paper: {"mpq H=4": "the best H (Fig. 3)"}
@@ -82,8 +82,8 @@ sections:
     then: {"*": *clipped}
   - title: "BallInCupSparse: the authors' MPPI details"
     text: >-
-      The authors' MPPI details as planner options, one seed, on the 40 validation starts: MPPI alone at H = 4 and 16,
-      then MPQ at H = 4. Unclipped samples measured best (this task's default); the noise filter adds nothing to them.
+      The authors' MPPI details, one seed, 40 validation starts: MPPI at H = 4 and 16, then MPQ at H = 4. Unclipped
+      samples measured best (this task's default); the noise filter adds nothing to them.
     machine: "{xeon}, 2026-12-17/18"
     files:
       - "bic_mppi_options/paper"
@@ -107,28 +107,26 @@ sections:
       "bic_mppi_options/discount_control_costtrue": *clipped
   - title: "FetchPushBlock: Fig. 2 at the paper's target budget"
     text: >-
-      MPQ at H = 10, 30 episodes at the paper's budget (64-state minibatches, 3 MPPI iterations a target, 8 an episode),
-      the model at 5 substeps (below); MPPI at H = 10 and 64, biased and true model; the same test starts every seed (4
-      of 30, 1 of 10, begin at the goal). Chosen on 60 validation starts by a rule set before seeds 3-4 ran, its
-      30-start test row known ([probe](results/fetch_minibatches_probe/run.log)): 4 passes over them (`n_epochs = 4`),
-      146/300 against one pass's 123/300 (+2.2 s.e. paired). With it MPQ ties MPPI at H = 64 on 10 starts, wins more of
-      30 (+1.3 s.e. paired); one pass, fewer (30: -1.2 s.e.; [30 others](results/fetch_more_starts/run.log)).
-    machine: "EPYC boxes, one core a run, 2026-12-18/21/22 (seeds 0/1/2); 30 starts, n_epochs = 4: CPU family 26, 2026-12-24"
-    files: ["fig2_fetch_paper", "fetch_minibatches_probe/ep4_10starts", "fig2_fetch30starts", "fetch_minibatches_probe/ep4_test"]
+      MPQ at H = 10, 30 episodes (8 minibatches an episode), the model at 5 substeps; MPPI at H = 10 and 64, biased and
+      true model; the same test starts every seed (4 of 30 begin at the goal). `n_epochs = 4` was chosen on 60
+      validation starts, its 30-start test row known ([probe](results/fetch_minibatches_probe/run.log)). Last row: the
+      default replayed targets.
+    machine: "EPYC boxes, one core a run (30 starts, n_epochs = 4: re-planned family 26, replayed family 23)"
+    files: ["fig2_fetch_paper", "fetch_minibatches_probe/ep4_10starts", "fig2_fetch30starts", "fetch_minibatches_probe/ep4_test",
+            "q_targets/fetch"]
     file_labels:
       "fig2_fetch_paper": "10 starts"
       "fetch_minibatches_probe/ep4_10starts": "10, n_epochs = 4"
       "fig2_fetch30starts": "30 starts"
       "fetch_minibatches_probe/ep4_test": "30, n_epochs = 4"
+      "q_targets/fetch": "30, n_epochs = 4, replayed"
     paper: {"mpq H=10": "above MPPI at H = 64"}
     wall_clock: true
     figure: fetch_fig2.png
   - title: "FetchPushBlock: a cheaper planner model (`model_substeps`, `model_contacts`)"
     text: >-
       MPPI at H = 10 on the true parameters, 10 validation starts, the model at 20, 10 and 5 physics steps per 0.04 s
-      env step (the env: 20), colliding with table and block only (`model_contacts="task"`, the default). Each wins the
-      same starts but one, swapped at 5. With every contact (`"all"`; docs/results/fetch_substeps): as well, 5 to 10 %
-      slower.
+      env step (the env: 20), colliding with table and block only (the default). Each wins the same starts but one.
     machine: "the Xeon box, 2026-12-18, one core beside a training run"
     files: ["fetch_contacts/s20_task", "fetch_contacts/s10_task", "fetch_contacts/s5_task"]
     file_labels:
@@ -138,12 +136,10 @@ sections:
     wall_clock: true
   - title: "FrankaDrawerOpen: Table 2 at H = 10 against MPPI, and at H = 1"
     text: >-
-      MPQ-REAL and MPQ-DR at H = 10 after the paper's 200 episodes against MPPI at H = 10 on the same model, 50 test
-      starts a seed; Table 2 at H = 1 (caption convention, 100 episodes). MPQ-DR is below MPQ-REAL, as in the paper, by
-      1.1 s.e.; MPPI at H = 10 wins more starts than MPQ: this drawer is easier than the paper's for a greedy planner.
-      Success is at the last step: at H = 10 every agent nearly always reaches the target opening; MPQ then moves the
-      drawer a centimetre or two about it more often ([traces](results/t2_franka200/drawer_traces.log); [its Q
-      there](results/t2_franka200/q_near_target.log) is off by about a centimetre's worth).
+      MPQ-REAL and MPQ-DR at H = 10 (re-planned targets) after the paper's 200 episodes against MPPI at H = 10 on the
+      same model, 50 test starts a seed; at H = 1, 100 episodes. MPQ-DR is below MPQ-REAL, as in the paper, by 1.1
+      s.e.; MPPI wins more: this drawer is easier than the paper's for a greedy planner
+      ([traces](results/t2_franka200/drawer_traces.log)).
     machine: "H = 10: EPYC boxes, one core per run, 2026-12-22 (MPPI seed 0: 2026-12-21); H = 1: {amd}, 2026-12-13/14"
     files: ["t2_franka200", "franka_mppi_h10", "t2_franka_h1"]
     file_labels: {"t2_franka200": "200 episodes", "franka_mppi_h10": "no learning",
@@ -154,20 +150,40 @@ sections:
     reached: true
   - title: "FrankaDrawerOpen: the control step"
     text: >-
-      MPPI at H = 10 on the biased model, 4 s episodes, 10 validation starts, at the default 0.04 s a step and at 0.02
-      and 0.008 s. It still opens the drawer nearly always (the dense cost leads a greedy planner to the handle), unlike
-      the paper's MPPI at H = 10 (under a fifth of MPQ's success). The task stays.
+      MPPI at H = 10 on the biased model, 10 validation starts, at 0.04 s a step (the default), 0.02 and 0.008 s: it
+      opens the drawer nearly always at each (the dense cost leads a greedy planner to the handle).
     machine: "{xeon}, 2026-12-18"
     files: ["franka_timescale/dt0.04", "franka_timescale/dt0.02", "franka_timescale/dt0.008"]
     file_labels:
       "franka_timescale/dt0.04": "0.04 s"
       "franka_timescale/dt0.02": "0.02 s"
       "franka_timescale/dt0.008": "0.008 s"
+  - title: "Q targets: replayed, warm-started or re-planned"
+    text: >-
+      `q_targets` by a rule committed before the runs ([RULE.md](results/q_targets/RULE.md)), validation starts: the
+      cheapest scheme within 2 s.e. of re-planning. Replayed samples score as re-planning on BallInCupSparse in a ninth
+      of the time. On the pendulum warm ran cheapest beside tests; alone (next section) replay is cheaper there. At one
+      Q, replayed free energies sit a little above re-planned ones (older samples), spread alike.
+    machine: "an EPYC box (family 23, 16 MiB L3), one core a run, tests beside them"
+    commands:
+      - "docs/results/q_targets/run.sh pendulum"
+      - "for s in replay warm; do docs/results/q_targets/run.sh bic $s 100 101 102; done; docs/results/q_targets/run.sh bic replan 100"
+      - ".venv/bin/python docs/results/q_targets/variance.py runs/q_targets/bic_replay/checkpoints/mpq_seed100/model_8000_steps.zip --env MPQ/BallInCupSparse-v0 --repeats 20"
+      - ".venv/bin/python docs/results/q_targets/decide.py"
+    files: ["q_targets/decision.log"]
+    table: log_whole
+  - title: "What a real step costs"
+    text: >-
+      The README's "What it costs": a whole `learn()` per real step, one core, MPQ (against its acting time), MPPI
+      acting alone and SAC at SB3's defaults ([all schemes](results/learn_cost/run.log)).
+    machine: "an EPYC box (family 23, 16 MiB L3), one core, the other busy"
+    commands: ["taskset -c 1 .venv/bin/python benchmarks/bench_learn_cost.py --cases pendulum ballincup fetch franka invpend hopper --out docs/results/learn_cost/learn_cost.json"]
+    files: ["learn_cost/learn_cost.json"]
+    table: learn_cost_readme
   - title: "Planner speed on MuJoCo: the planner against raw `mujoco.rollout`"
     text: >-
       `make bench`: the planner's physics steps per second against `mujoco.rollout` alone on the same batch.
-      BallInCupSparse's single planning call misses the 80 % aim: its 288 physics steps take less time than the draws,
-      Q-network and numpy around them; target batches do not.
+      BallInCupSparse's single planning call misses the 80 % aim: its 288 physics steps cost less than the numpy around.
     machine: "{epyc32}"
     commands: ["make bench"]
     table: bench
@@ -181,25 +197,19 @@ sections:
     table: log
   - title: "Stock Gymnasium MuJoCo envs: the generic defaults"
     text: >-
-      `MPQ/GymMujoco-v0` with a stock v5 env gets the generic settings (sb3_mpq/defaults.py). Their noise std (1/16 of
-      each action's range) beat 1/4 and 1/8 on validation starts (docs/results/generic_noise). Tested: MPQ at H = 10 on
-      the true model against MPPI at the same H and SAC at the same env steps (10 episodes of up to 1,000 steps; Pusher:
-      50 of 100). MPQ ends below MPPI on every test start (InvertedPendulum: the pole up all 1,000 steps). On Pusher,
-      MPQ brings the fingertip to the object but does not push it to the goal: it moves it in 2 of 15 tests, 4 cm at
-      most ([traces](results/pusher_noise/pusher_traces.log)).
+      `MPQ/GymMujoco-v0` with a stock v5 env at the generic settings (noise std 1/16 of each action's range, best on
+      validation starts: docs/results/generic_noise), re-planned targets, before termination-correct planning. MPQ at H
+      = 10 on the true model against MPPI at the same H and SAC at the same env steps. On Pusher MPQ brings the
+      fingertip to the object but moves it in 2 of 15 tests, 4 cm at most ([traces](results/pusher_noise/pusher_traces.log)).
     machine: "an EPYC box, one core per run, 2026-12-22/23/24"
     files: ["inverted_pendulum_generic", "pusher_noise"]
     file_labels: {"inverted_pendulum_generic": "InvertedPendulum-v5", "pusher_noise": "Pusher-v5"}
     wall_clock: true
   - title: "Calibrating the biased model online"
     text: >-
-      MPQ with `calibrate_model=True` for 10 real episodes (the pendulum: 20); MPPI at the task's H on each model.
-      Found: all but the string's stiffness and the block's mass and frictions, left wide (they weigh little in the
-      k-step error). Error rows: the draws' median k-step error over the prior's on 5 fresh real episodes (validation
-      starts, MPPI on the biased model acting; `real`: true parameters). Last table: MPQ calibrating against MPQ without
-      (Fig. 2 or Table 2 runs), paired by seed and start. Calibrating, Fetch's MPQ has the block at the target at some
-      step from 26 of 30 starts, without from 8 (3 start there). Franka's losses nearly all left a reached target
-      (22/25; 19/19).
+      MPQ with `calibrate_model=True` (re-planned targets) for 10 real episodes (the pendulum: 20); MPPI at the task's
+      H on each model. It finds all but the string's stiffness and the block's mass and frictions (each range: the
+      result files). Last table: against MPQ without (Fig. 2 or Table 2 runs), paired by seed and start.
     machine: "EPYC boxes, beside one other run, 2026-12-22/23/24 (Fetch at 30: seed 2 alone on both cores)"
     files: ["cal_pendulum", "cal_bic10", "cal_fetch10", "cal_franka10"]
     file_labels: {"cal_pendulum": "PendulumSwingup", "cal_bic10": "BallInCupSparse", "cal_fetch10": "FetchPushBlock",
@@ -208,20 +218,21 @@ sections:
     compare: {"cal_pendulum": "cal_pendulum", "cal_fetch30": "fig2_fetch_paper", "cal_bic350": "t2_bic",
               "cal_franka200": "t2_franka200"}
     table: calibration
+    parameters: false
     figure: bic_calibration.png
 readme_rows:  # the README's one table: task, what, result file (or demo), row label, the paper's claim
   - ["PendulumSwingup", "MPQ, H = 8, biased model (cost)", "demo", "MPQ H=8 (biased model)", "below MPPI at the same H"]
   - ["", "MPPI, H = 8, biased model (cost)", "demo", "MPPI H=8 (biased model)", ""]
   - ["", "MPPI, H = 32, true model (cost)", "demo", "MPPI H=32 (true dynamics)", ""]
-  - ["BallInCupSparse", "MPQ-REAL, H = 4 (success; 350 episodes)", "t2_bic", "mpq H=4", "0.85"]
-  - ["", "MPQ-DR, H = 4 (success; 350 episodes)", "t2_bic", "mpq_dr H=4", "0.41"]
-  - ["", "MPQ-REAL, H = 1 (success; 350 episodes)", "t2_bic_h1", "mpq H=1", "0.09"]
+  - ["BallInCupSparse", "MPQ-REAL, H = 4 (success; 350 episodes)", "q_targets/t2_bic", "mpq H=4", "0.85"]
+  - ["", "MPQ-DR, H = 4 (success; 350 episodes; re-planned)", "t2_bic", "mpq_dr H=4", "0.41"]
+  - ["", "MPQ-REAL, H = 1 (success; 350 episodes; re-planned)", "t2_bic_h1", "mpq H=1", "0.09"]
   - ["", "MPPI, H = 4, biased model (success)", "t2_bic_mppi", "mppi H=4", ""]
-  - ["FetchPushBlock", "MPQ, H = 10, n_epochs = 4 (success; 30 episodes)", "fetch_minibatches_probe/ep4_10starts", "mpq H=10", "above MPPI at H = 64"]
-  - ["", "MPPI, H = 64, biased model (success)", "fig2_fetch_paper", "mppi_long H=64", ""]
-  - ["", "MPQ, H = 10, calibrating its model (success; 30 episodes)", "cal_fetch30", "mpq_cal H=10", "beyond the paper"]
-  - ["FrankaDrawerOpen", "MPQ-REAL, H = 10 (success; 200 episodes)", "t2_franka200", "mpq H=10", "0.53"]
-  - ["", "MPQ-DR, H = 10 (success; 200 episodes)", "t2_franka200", "mpq_dr H=10", "0.17"]
+  - ["FetchPushBlock", "MPQ, H = 10, n_epochs = 4 (success; 30 episodes, 30 starts)", "q_targets/fetch", "mpq H=10", "above MPPI at H = 64"]
+  - ["", "MPPI, H = 64, biased model (success; 30 starts)", "fig2_fetch30starts", "mppi_long H=64", ""]
+  - ["", "MPQ, H = 10, calibrating its model (success; 10 starts, re-planned)", "cal_fetch30", "mpq_cal H=10", "beyond the paper"]
+  - ["FrankaDrawerOpen", "MPQ-REAL, H = 10 (success; 200 episodes; re-planned)", "t2_franka200", "mpq H=10", "0.53"]
+  - ["", "MPQ-DR, H = 10 (success; 200 episodes; re-planned)", "t2_franka200", "mpq_dr H=10", "0.17"]
   - ["", "MPPI, H = 10, biased model (success)", "franka_mppi_h10", "mppi H=10", "under a fifth of MPQ"]
-  - ["Pusher-v5 (stock env)", "MPQ, H = 10, true model, generic settings (cost; 50 episodes)", "pusher_noise", "mpq H=10", "beyond the paper"]
+  - ["Pusher-v5 (stock env)", "MPQ, H = 10, true model (cost; 50 episodes; re-planned)", "pusher_noise", "mpq H=10", "beyond the paper"]
   - ["", "MPPI, H = 10, true model (cost)", "pusher_noise", "mppi H=10", ""]

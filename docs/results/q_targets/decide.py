@@ -36,12 +36,11 @@ def pendulum() -> str:
              ("replan", "warm", "replay")}  # fmt: skip
     episodes = {s: np.array(results["episode_costs"][label.format(s)]) for s in costs}
     scores = {s: paired(episodes["replan"] - episodes[s]) for s in costs}  # lower cost is better
-    return report("PendulumSwingup (mean episode cost, seeds 100-102, starts 3000-3009)", costs, scores, episodes)
+    return report("PendulumSwingup (cost, seeds 100-102, starts 3000-3009)", costs, scores, episodes)
 
 
 def ball_in_cup() -> str:
-    runs = {s: [json.loads(p.read_text()) for p in sorted((HERE / f"bic_{s}" / "runs").glob("*.json"))]
-            for s in ("replan", "replay")}  # fmt: skip
+    runs = {s: json.loads((HERE / f"bic_{s}" / "results.json").read_text())["runs"] for s in ("replan", "replay")}
     costs = {s: float(np.mean([r["wall_s"] for r in rs])) for s, rs in runs.items()}
     costs["warm"] = WARM_BIC_SECONDS_AT_LEAST
     shared = [r["seed"] for r in runs["replan"]]
@@ -50,23 +49,25 @@ def ball_in_cup() -> str:
     scores = {s: paired(wins[s] - wins["replan"]) for s in wins}
     scores["warm"] = (float("nan"), float("nan"))
     all_wins = {s: np.concatenate([r["test_episode_successes"] for r in rs]) for s, rs in runs.items()}
-    return report("BallInCupSparse (success on starts 1000-1039; replan on seed 100 only)", costs, scores, all_wins)
+    return report("BallInCupSparse (success, seeds 100-102, starts 1000-1039; replan seed 100)", costs, scores, all_wins)
 
 
 def report(title: str, costs: dict[str, float], scores: dict[str, tuple[float, float]], values) -> str:
-    print(title)
+    chosen = choose(costs, scores)
+    print(f"{title}: {chosen}")
     for scheme in sorted(costs, key=costs.get):
         mean, se = scores[scheme]
-        shown = "" if scheme not in values else f", score {np.mean(values[scheme]):.3f} over {len(values[scheme])}"
-        paired_text = "" if scheme == "replan" or np.isnan(mean) else f", vs replan {mean:+.3f} +- {se:.3f} ({mean / se:+.2f} s.e.)"
-        print(f"  {scheme:7s} {costs[scheme]:7.1f} s a run{shown}{paired_text}")
-    chosen = choose(costs, scores)
-    print(f"  chosen: {chosen}")
+        shown = "" if scheme not in values else f", {np.mean(values[scheme]):.4g} over {len(values[scheme])}"
+        paired_text = "" if scheme == "replan" or np.isnan(mean) else f", {mean / se:+.2f} s.e."
+        print(f"  {scheme:6s} {costs[scheme]:6.0f} s{shown}{paired_text}")
     return chosen
 
 
 if __name__ == "__main__":
     chosen = {"PendulumSwingup": pendulum(), "BallInCupSparse": ball_in_cup()}
     generic = chosen["BallInCupSparse"]
-    print(f"generic default (GENERIC_SETTINGS): {generic}" + ("" if len(set(chosen.values())) == 1 else
-          "; the two tasks differ, so each declares its own"))  # fmt: skip
+    print(f"generic: {generic}" + ("" if len(set(chosen.values())) == 1 else " (the tasks differ: each its own)"))
+    v = json.loads((HERE / "variance_bic.json").read_text())  # variance.py on BallInCup replay seed 100's final model
+    print(f"BallInCupSparse, one Q, {v['states']} states x {v['repeats']}: F replayed - re-planned, median "
+          f"{v['difference_median']:+.2f} of {v['free_energy_median']:.2f}; spread {v['replayed_std_median']:.2f} "
+          f"replayed, {v['replanned_std_median']:.2f} re-planned")  # fmt: skip
