@@ -17,8 +17,8 @@ sections:
     text: >-
       `make demo`: MPQ at H = 8 on the biased model (m, l ~ U[0.9, 1.5] per rollout) trained for 4,000 steps (20
       episodes) on the real pendulum, 3 seeds, against MPPI at the same H on the same model and MPPI at H = 32 on the
-      true dynamics, on 10 seeded starts: with the default warm-started Q targets and with the paper's re-planned ones
-      (`--config '{"q_targets": "replan"}'`), the same seeds and starts. MPPI at H = 8 never swings up; MPQ does.
+      true dynamics, on 10 seeded starts: with the default warm-started Q targets and with the paper's re-planned ones,
+      the same seeds and starts. MPPI at H = 8 never swings up; MPQ does.
     machine: "an EPYC box (family 23), one core (warm); the Xeon box, a fresh clone, beside two runs (re-planned)"
     commands: ["make demo"]
     files: ["demo", "demo_replan"]
@@ -49,9 +49,9 @@ sections:
     text: >-
       MPQ at H = 4, the paper's 350 episodes, 100 test starts a seed, with the paper's re-planned Q targets and with the
       default replayed ones (the same seeds and starts; evaluated every 50 episodes, 400 s a seed against about 2 h);
-      MPPI at the same H and model. MPQ-DR (parameters redrawn every step) learns it too. MPQ at H = 1 nudges falling
-      balls in; below the rim it wins what the zero action does. Figure: re-planned, 40 validation starts.
-    machine: "the Xeon box and, for MPQ-DR seed 2 and the replayed runs, EPYC boxes; one core per run"
+      MPPI at the same H and model. MPQ-DR (parameters redrawn every step) learns it too, a little below. MPQ at H = 1
+      nudges falling balls in. Figure: re-planned.
+    machine: "the Xeon box; EPYC boxes for MPQ-DR seed 2 and the replayed runs; one core a run"
     files: ["q_targets/t2_bic", "t2_bic", "t2_bic_h1", "t2_bic_mppi", "bic_zero"]
     file_labels: {"q_targets/t2_bic": "replayed targets", "t2_bic": "re-planned", "t2_bic_h1": "re-planned",
                   "t2_bic_mppi": "nothing learned", "bic_zero": "nothing done"}
@@ -162,9 +162,9 @@ sections:
     text: >-
       `q_targets` by a rule committed before the runs ([RULE.md](results/q_targets/RULE.md)), validation starts: the
       cheapest scheme within 2 s.e. of re-planning. Replayed samples score as re-planning on BallInCupSparse in a ninth
-      of the time. On the pendulum warm ran cheapest beside tests; alone (next section) replay is cheaper there. At one
-      Q, replayed free energies sit a little above re-planned ones (older samples), spread alike.
-    machine: "an EPYC box (family 23, 16 MiB L3), one core a run, tests beside them"
+      of the time. On the pendulum warm ran cheapest beside tests; alone (next section) replay is cheaper. At one Q,
+      replayed free energies sit a little above re-planned ones, spread alike.
+    machine: "an EPYC box (family 23), one core a run, tests beside"
     commands:
       - "docs/results/q_targets/run.sh pendulum"
       - "for s in replay warm; do docs/results/q_targets/run.sh bic $s 100 101 102; done; docs/results/q_targets/run.sh bic replan 100"
@@ -174,9 +174,10 @@ sections:
     table: log_whole
   - title: "What a real step costs"
     text: >-
-      The README's "What it costs": a whole `learn()` per real step, one core, MPQ (against its acting time), MPPI
-      acting alone and SAC at SB3's defaults ([all schemes](results/learn_cost/run.log)).
-    machine: "an EPYC box (family 23, 16 MiB L3), one core, the other busy"
+      The README's "What it costs": a whole `learn()` per real step on one core ([all schemes](results/learn_cost/run.log)).
+      A default MPQ on Hopper-v5 holds 468 MB resident after 20,000 steps, 77 MB of it acting plans
+      ([memory.json](results/learn_cost/memory.json), `benchmarks/bench_memory.py --steps 20000`).
+    machine: "an EPYC box (family 23, 16 MiB L3), one core"
     commands: ["taskset -c 1 .venv/bin/python benchmarks/bench_learn_cost.py --cases pendulum ballincup fetch franka invpend hopper --out docs/results/learn_cost/learn_cost.json"]
     files: ["learn_cost/learn_cost.json"]
     table: learn_cost_readme
@@ -225,7 +226,7 @@ readme_rows:  # the README's one table: task, what, result file (or demo), row l
   - ["", "MPPI, H = 8, biased model (cost)", "demo", "MPPI H=8 (biased model)", ""]
   - ["", "MPPI, H = 32, true model (cost)", "demo", "MPPI H=32 (true dynamics)", ""]
   - ["BallInCupSparse", "MPQ-REAL, H = 4 (success; 350 episodes)", "q_targets/t2_bic", "mpq H=4", "0.85"]
-  - ["", "MPQ-DR, H = 4 (success; 350 episodes; re-planned)", "t2_bic", "mpq_dr H=4", "0.41"]
+  - ["", "MPQ-DR, H = 4 (success; 350 episodes)", "q_targets/t2_bic", "mpq_dr H=4", "0.41"]
   - ["", "MPQ-REAL, H = 1 (success; 350 episodes; re-planned)", "t2_bic_h1", "mpq H=1", "0.09"]
   - ["", "MPPI, H = 4, biased model (success)", "t2_bic_mppi", "mppi H=4", ""]
   - ["FetchPushBlock", "MPQ, H = 10, n_epochs = 4 (success; 30 episodes, 30 starts)", "q_targets/fetch", "mpq H=10", "above MPPI at H = 64"]
