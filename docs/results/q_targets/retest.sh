@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Issue 47's test-start runs at the new defaults (825efe1), on the committed runs' seeds and test starts, one core each.
+# Issue 47's test-start runs at the new defaults (ef01be4), on the committed runs' seeds and test starts, one core each.
 set -euo pipefail
 PY=.venv/bin/python
 OUT=${OUT:-runs/retest}
