@@ -1,4 +1,4 @@
-"""Long learning runs (marked slow: `make test-slow`, about 8 minutes on 2 cores)."""
+"""Long learning runs (marked slow: `make test-slow`, about 2 minutes on 2 cores)."""
 
 import gymnasium as gym
 import numpy as np
