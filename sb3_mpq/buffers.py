@@ -132,7 +132,6 @@ class PlannedReplayBuffer(DictReplayBuffer):
         env_indices = np.random.randint(0, high=self.n_envs, size=(len(batch_inds),))
         np.random.set_state(state)
         data: DictReplayBufferSamples = super()._get_samples(batch_inds, env)
-        self._grow_to(int(batch_inds.max()) + 1)  # a loaded buffer from before its rows had plans
         rows = {name: array[batch_inds, env_indices] for name, array in self.plan_arrays.items()}
         plans = Samples(
             *(rows[name].astype(np.float64) if rows[name].dtype == np.float32 else rows[name] for name in Samples._fields)

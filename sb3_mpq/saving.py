@@ -82,22 +82,12 @@ class _TrimmedBuffer:
 
 
 def padded_buffer(buffer_class: type[ReplayBuffer], state: dict[str, Any]) -> ReplayBuffer:
-    """The buffer of a file written by :func:`save_replay_buffer`: its rows as saved, then zeros up to its capacity."""
+    """The buffer of a file written by :func:`save_replay_buffer`: its rows as saved, then zeros up to its capacity
+    (a PlannedReplayBuffer's plan arrays grow on their own)."""
     buffer = buffer_class.__new__(buffer_class)
     buffer.__dict__.update(state)
-    restore_capacity(buffer)
-    return buffer
-
-
-def restore_capacity(buffer: ReplayBuffer) -> None:
-    """Give a buffer whose row arrays are shorter than its capacity the unwritten rows back, as zeros; a
-    PlannedReplayBuffer's plan arrays grow on their own. Others are left as they are."""
-    if type(buffer) not in _TRIMMABLE:
-        return
 
     def padded(array: np.ndarray) -> np.ndarray:
-        if len(array) == buffer.buffer_size:
-            return array
         whole = np.zeros((buffer.buffer_size, *array.shape[1:]), dtype=array.dtype)
         whole[: len(array)] = array
         return whole
@@ -105,6 +95,7 @@ def restore_capacity(buffer: ReplayBuffer) -> None:
     for name in _ROW_ARRAYS:
         if getattr(buffer, name, None) is not None:
             setattr(buffer, name, _map_arrays(getattr(buffer, name), padded))
+    return buffer
 
 
 def _map_arrays(value: Any, function) -> Any:

@@ -75,12 +75,10 @@ def _check_arguments(arguments: dict[str, Any]) -> None:
             check_count(arguments[name], name, meaning)
     train_freq = arguments["train_freq"]
     if train_freq is not None:
-        frequency, unit = (
-            (train_freq, "step") if not isinstance(train_freq, (tuple, list)) else (tuple(train_freq) + ("",))[:2]
-        )
-        if unit not in ("step", "episode") or (isinstance(train_freq, (tuple, list)) and len(train_freq) != 2):
+        pair = tuple(train_freq) if isinstance(train_freq, (tuple, list)) else (train_freq, "step")
+        if len(pair) != 2 or pair[1] not in ("step", "episode"):
             raise ValueError(f"train_freq must be a count of steps or (count, 'step' | 'episode'), got {train_freq!r}")
-        check_count(frequency, "train_freq", "update the model every so many steps or episodes")
+        check_count(pair[0], "train_freq", "update the model every so many steps or episodes")
     if arguments["action_noise"] is not None and not isinstance(arguments["action_noise"], ActionNoise):
         raise TypeError(
             f"action_noise must be an SB3 ActionNoise (e.g. NormalActionNoise(mean, sigma)) or None, got "
