@@ -29,7 +29,7 @@ from sb3_mpq.buffers import PlannedReplayBuffer
 from sb3_mpq.calibration import ModelCalibration, Windows, check_calibratable
 from sb3_mpq.defaults import default_noise_cov, task_settings
 from sb3_mpq.mpq.policies import MlpPolicy, MPQPolicy, PlanningPolicy, count_nonfinite
-from sb3_mpq.planner import PLANNER_OPTIONS, MPPIPlanner, check_count, check_flag, softmin
+from sb3_mpq.planner import PLANNER_OPTIONS, MPPIPlanner, check_count, check_flag
 from sb3_mpq.saving import ctrl_c_after_writing, save_replay_buffer
 
 SelfMPQ = TypeVar("SelfMPQ", bound="MPQ")
@@ -737,7 +737,7 @@ class MPQ(OffPolicyAlgorithm):
         if replayed.any():
             plans = data.plans.take(replayed)
             if self.q_targets == "replay":
-                soft = softmin(self.planner.sample_costs(plans, target_cost), self.planner.temperature)
+                soft = self.planner.softmin_of(plans, target_cost)
                 free_energy[replayed], invalid[replayed] = soft.free_energy, soft.invalid
                 count_nonfinite(self.n_nonfinite_samples, soft.nonfinite.sum(), "train")
             else:
