@@ -113,6 +113,7 @@ class Protocol(FixedStartEvalCallback):
         super().__init__(run.eval_env, run.eval_seeds, every, best_model_save_path=run.checkpoint_dir / "best")
         self.run = run
         self.train_success: list[float] = []
+        self.train_returns: list[tuple[int, float, int]] = []  # (real steps at its end, return, length) per episode
         self.eval_wall_s: list[float] = []  # training wall clock at each evaluation
         self.wall_offset, self.start = 0.0, time.perf_counter()
 
@@ -135,12 +136,13 @@ class Protocol(FixedStartEvalCallback):
         ]
 
     def state_dict(self) -> dict[str, Any]:
-        return super().state_dict() | {"train_success": self.train_success, "eval_wall_s": self.eval_wall_s,
-                                       "wall_s": self.wall_s()}  # fmt: skip
+        return super().state_dict() | {"train_success": self.train_success, "train_returns": self.train_returns,
+                                       "eval_wall_s": self.eval_wall_s, "wall_s": self.wall_s()}  # fmt: skip
 
     def load_state_dict(self, state: dict[str, Any]) -> None:
         super().load_state_dict(state)
         self.train_success, self.eval_wall_s, self.wall_offset = state["train_success"], state["eval_wall_s"], state["wall_s"]
+        self.train_returns = [tuple(row) for row in state.get("train_returns", [])]  # checkpoints before 2026-12-25: none
 
     def _on_training_start(self) -> None:
         self.start = time.perf_counter()
@@ -150,6 +152,8 @@ class Protocol(FixedStartEvalCallback):
         for done, info in zip(self.locals["dones"], self.locals["infos"], strict=True):
             if done:
                 self.train_success.append(float(info.get("is_success", np.nan)))
+                episode = info["episode"]  # SB3's Monitor, which every learner wraps its env in
+                self.train_returns.append((int(self.num_timesteps), float(episode["r"]), int(episode["l"])))
         return super()._on_step()
 
 
@@ -207,7 +211,8 @@ class Run:
     def build(self):
         args = self.args
         schedule = dict(
-            train_freq=PER_EPISODE_SCHEDULE["train_freq"],  # Algorithm 1 on every task, the pendulum's too
+            # Algorithm 1 on every task, the pendulum's too, unless --train-freq asks for SB3's every-n-steps schedule
+            train_freq=args.train_freq or PER_EPISODE_SCHEDULE["train_freq"],
             gradient_steps=args.minibatches,
             batch_size=args.batch_size,
             learning_starts=self.episode_steps,
@@ -309,7 +314,8 @@ class Run:
             start = time.perf_counter() - protocol.wall_s()
             records = self.evaluate(model, self.test_seeds)
             evaluations = [{"episode": steps // self.episode_steps, **saved.fields()} for steps, saved in protocol.history]
-            result |= {"curve": protocol.curve(), "train_success": protocol.train_success, "evaluations": evaluations}
+            result |= {"curve": protocol.curve(), "train_success": protocol.train_success,
+                       "train_returns": protocol.train_returns, "evaluations": evaluations}  # fmt: skip
         wall_s = time.perf_counter() - start  # training, evaluations and the final model's test
         result |= {
             "horizon": self.horizon if self.horizon is not None else getattr(model, "horizon", None),
@@ -320,7 +326,7 @@ class Run:
             "gradient_steps": getattr(model, "_n_updates", 0),
             "wall_s": wall_s,
         }
-        if self.agent in LEARNER_CLASSES and self.test_seeds:
+        if self.agent in LEARNER_CLASSES and self.test_seeds and self.args.best_test:
             result["best_validation"] = self.test_best(protocol)
         if self.agent == "mpq_cal":
             result["calibration"] = self.test_calibrated(model)
@@ -747,6 +753,8 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--minibatches", type=int, default=PER_EPISODE_SCHEDULE["gradient_steps"],
                         help="gradient steps after every episode (M)")  # fmt: skip
     parser.add_argument("--batch-size", type=int, default=PER_EPISODE_SCHEDULE["batch_size"], help="minibatch size (K)")
+    parser.add_argument("--train-freq", type=int, default=None, help="MPQ's and SoftQ's --minibatches every this "
+                        "many env steps, not after every episode (SB3: --train-freq 1 --minibatches 1)")  # fmt: skip
     parser.add_argument("--n-target-iters", type=int, default=None, help="default: the paper's for the task")
     parser.add_argument("--eval-every", type=int, default=5)
     parser.add_argument("--eval-episodes", type=int, default=10)
@@ -754,6 +762,8 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--test-seed", type=int, default=TEST_SEED, help="first test start's seed; a study choosing "
                         f"settings tests on the evaluation starts ({EVAL_SEED}), never the test starts")  # fmt: skip
     parser.add_argument("--checkpoint-every", type=int, default=5)
+    parser.add_argument("--best-test", action=argparse.BooleanOptionalAction, default=True, help="also test each "
+                        "learning run's model of its best evaluation (--no-best-test: the final model only)")  # fmt: skip
     parser.add_argument("--planner-kwargs", type=json.loads, default={}, help="JSON dict of the planners' options (every "
                         "agent but SAC), the authors' MPPI details, e.g. '{\"noise_filter\": [0.25, 0.8, 0]}'")  # fmt: skip
     parser.add_argument("--algo-kwargs", type=json.loads, default={}, help="JSON dict for the MPQ, MPPI and SoftQ "

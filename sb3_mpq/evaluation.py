@@ -21,12 +21,17 @@ class EpisodeRecords:
         the task was first solved, which a success at the end does not tell (a ball nudged into the cup as it falls,
         or caught after a swing)
     :param start_infos: each reset's ``info`` (e.g. BallInCupSparse's ``"ball_below_rim"``)
+    :param lengths: each episode's steps (a terminating env's may end before its limit)
+    :param step_infos: the numbers of each episode's first and last step ``info`` (e.g. Hopper's ``"x_position"``,
+        Pusher's ``"reward_dist"``): how far it went, whether the object moved, which a return does not tell
     """
 
     traces: np.ndarray
     successes: np.ndarray
     first_success_steps: np.ndarray
     start_infos: list[dict] = field(default_factory=list)
+    lengths: np.ndarray | None = None
+    step_infos: list[tuple[dict, dict]] = field(default_factory=list)
 
     @property
     def costs(self) -> np.ndarray:
@@ -46,6 +51,12 @@ class EpisodeRecords:
                 f"{prefix}start_{key}": [bool(info.get(key, False)) for info in self.start_infos]
                 for key in sorted(flags - {"is_success"})
             },
+            **({} if self.lengths is None else {f"{prefix}episode_lengths": self.lengths.tolist()}),
+            **{
+                f"{prefix}{when}_step_{key}": [infos[index].get(key, float("nan")) for infos in self.step_infos]
+                for index, when in enumerate(("first", "last"))
+                for key in sorted({key for infos in self.step_infos for key in infos[index]})
+            },
         }
 
     def to_dict(self) -> dict[str, list]:
@@ -58,7 +69,8 @@ class EpisodeRecords:
         start_infos = [dict(zip(flags, values, strict=True)) for values in zip(*flags.values(), strict=True)]
         traces = np.array(saved["traces"], dtype=float).reshape(len(saved["episode_successes"]), -1)
         successes, first = np.array(saved["episode_successes"], dtype=bool), np.array(saved["first_success_steps"])
-        return cls(traces, successes, first, start_infos or [{} for _ in successes])
+        lengths = np.array(saved["episode_lengths"]) if "episode_lengths" in saved else None  # older files: none
+        return cls(traces, successes, first, start_infos or [{} for _ in successes], lengths)
 
 
 def evaluate_records(agent: Any, env: gym.Env, seeds: Sequence[int], progress: bool = False) -> EpisodeRecords:
@@ -67,7 +79,7 @@ def evaluate_records(agent: Any, env: gym.Env, seeds: Sequence[int], progress: b
     ``agent`` is anything with SB3's ``predict(obs, state=None, episode_start=None)``; its returned ``state`` is
     passed back, as ``evaluate_policy`` does.
     """
-    traces, start_infos = [], []
+    traces, start_infos, step_infos = [], [], []
     successes, first_success = np.zeros(len(seeds), dtype=bool), np.full(len(seeds), -1)
     for episode, seed in enumerate(tqdm(seeds, desc="evaluating", disable=not progress, leave=False)):
         obs, start_info = env.reset(seed=int(seed))
@@ -77,15 +89,25 @@ def evaluate_records(agent: Any, env: gym.Env, seeds: Sequence[int], progress: b
             action, state = agent.predict(obs, state=state, episode_start=episode_start)
             obs, reward, terminated, truncated, info = env.step(action)
             costs.append(-float(reward))
+            if len(costs) == 1:
+                first_info = numbers_of(info)
             if first_success[episode] < 0 and info.get("is_success", False):
                 first_success[episode] = len(costs)
             episode_start, done = np.array([False]), terminated or truncated
         traces.append(costs)
+        step_infos.append((first_info, numbers_of(info)))
         successes[episode] = bool(info.get("is_success", False))
     padded = np.zeros((len(traces), max((len(t) for t in traces), default=0)))
     for episode, costs in enumerate(traces):
         padded[episode, : len(costs)] = costs
-    return EpisodeRecords(padded, successes, first_success, start_infos)
+    lengths = np.array([len(costs) for costs in traces], dtype=int)
+    return EpisodeRecords(padded, successes, first_success, start_infos, lengths, step_infos)
+
+
+def numbers_of(info: dict) -> dict[str, float]:
+    """The real numbers of a step's ``info`` (flags and arrays left out)."""
+    return {key: float(value) for key, value in info.items()
+            if isinstance(value, (int, float, np.number)) and not isinstance(value, (bool, np.bool_))}  # fmt: skip
 
 
 def discounted_costs(traces: np.ndarray, gamma: float) -> np.ndarray:
