@@ -37,7 +37,6 @@ from gymnasium.envs.mujoco import MujocoEnv
 
 from mpq_envs.gym_mujoco_rewards import BODY_POSITION, VECTORIZED_REWARDS
 from mpq_envs.mujoco_model import (
-    PER_EPISODE_SCHEDULE,
     MujocoModel,
     MujocoWarnings,
     add_sensors,
@@ -272,9 +271,9 @@ class MujocoStateObservation(gym.ObservationWrapper):
     :param n_threads: threads of the model (:meth:`make_model`)
     """
 
-    # Algorithm 1's schedule, as the paper's MuJoCo tasks: the clone-and-step model makes a per-step target batch
-    # cost seconds (12 s an env step on Hopper-v5). The planner's settings are the generic ones.
-    mpq_settings: ClassVar[dict[str, Any]] = dict(PER_EPISODE_SCHEDULE)
+    # The generic settings, SB3's per-step schedule included: with replayed Q targets (no physics) it beat Algorithm
+    # 1's 20 minibatches an episode on Hopper and HalfCheetah at 1.3-1.5x acting (docs/results/stock_suite/RULE.md).
+    mpq_settings: ClassVar[dict[str, Any]] = {}
 
     def __init__(
         self,

@@ -443,8 +443,9 @@ def test_diverging_mujoco_rollouts_are_counted_logged_and_not_logged_to_disk(tmp
     assert not (tmp_path / "MUJOCO_LOG.TXT").exists()
 
 
-def test_a_stock_mujoco_env_trains_on_the_per_episode_schedule():
+def test_a_stock_mujoco_env_trains_on_sb3s_per_step_schedule_with_replayed_targets():
+    """The schedule docs/results/stock_suite/RULE.md chose: a minibatch of 128 every step, its targets replayed."""
     env = gym.make("MPQ/GymMujoco-v0", env_id="InvertedPendulum-v5")
     model = MPQ("MlpPolicy", env, model_env_kwargs={"dynamics": "true"}, horizon=2, n_samples=4)
-    assert (model.train_freq.frequency, model.train_freq.unit.value) == (1, "episode")
-    assert (model.gradient_steps, model.batch_size) == (20, 64)
+    assert (model.train_freq.frequency, model.train_freq.unit.value) == (1, "step")
+    assert (model.gradient_steps, model.batch_size, model.q_targets) == (1, 128, "replay")
