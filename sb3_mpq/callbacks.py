@@ -22,16 +22,22 @@ from __future__ import annotations
 
 import json
 import os
+import pickle
+import random
 import re
 import shutil
+import warnings
 from collections.abc import Iterable, Sequence
 from pathlib import Path
 from typing import Any
 
+import cloudpickle
 import gymnasium as gym
 import numpy as np
+import torch as th
 from stable_baselines3.common.base_class import BaseAlgorithm
 from stable_baselines3.common.callbacks import BaseCallback, CheckpointCallback
+from stable_baselines3.common.vec_env import DummyVecEnv
 
 from sb3_mpq.evaluation import EpisodeRecords, evaluate_records
 from sb3_mpq.saving import save_replay_buffer
@@ -157,6 +163,12 @@ class ResumableCheckpoint(CheckpointCallback):
     best model), and removes the checkpoint before. :meth:`resume` loads the newest. The replay buffer of any
     off-policy model (SAC's too) is saved at the size of the transitions it holds (:mod:`sb3_mpq.saving`).
 
+    A resumed run is the run straight through, bit for bit (``tests/test_reliability.py``): the checkpoint keeps
+    every generator the run draws from (torch's, numpy's, Python's, the action space's, and in the model file MPQ's
+    planner, model-draw and calibration generators and its warm start) and the training env whole, mid-episode, when
+    it is a ``DummyVecEnv`` of envs that pickle (:func:`run_state`). The resumed model then acts on that copy of the
+    env, not on the ``env`` given to :meth:`resume`.
+
     It saves when the next rollout starts, not at the step that reaches ``save_freq``: after the gradient steps that
     step triggers, so a resumed run takes as many gradient steps as one run straight through (SB3 trains after each
     rollout, and a model loaded before that training would skip it).
@@ -203,6 +215,7 @@ class ResumableCheckpoint(CheckpointCallback):
         super()._on_step()
         if getattr(self.model, "replay_buffer", None) is not None:
             save_replay_buffer(self.model, self._path("replay_buffer_", self.num_timesteps, "pkl"))
+        self._path("run_", self.num_timesteps, "pkl").write_bytes(cloudpickle.dumps(run_state(self.model)))
         state_path = self._path("state_", self.num_timesteps, "json")
         files_dir = state_path.with_suffix("")
         files_dir.mkdir(parents=True, exist_ok=True)
@@ -225,7 +238,7 @@ class ResumableCheckpoint(CheckpointCallback):
         """This prefix's checkpoint files (those of ``steps`` env steps only, if given)."""
         folder = Path(self.save_path)
         number = r"\d+" if steps is None else str(steps)
-        pattern = re.compile(rf"{re.escape(self.name_prefix)}_(replay_buffer_|state_)?{number}_steps(\.\w+)?")
+        pattern = re.compile(rf"{re.escape(self.name_prefix)}_(replay_buffer_|run_|state_)?{number}_steps(\.\w+)?")
         return sorted(p for p in folder.iterdir() if pattern.fullmatch(p.name)) if folder.is_dir() else []
 
     def latest(self) -> int | None:
@@ -252,10 +265,18 @@ class ResumableCheckpoint(CheckpointCallback):
             raise ValueError(
                 f"The checkpoint keeps the state of {len(saved['callbacks'])} callbacks, not {len(self.stateful)}"
             )
-        model = algo_class.load(self.model_path(steps), env=env, **load_kwargs)
+        run_path = self._path("run_", steps, "pkl")
+        run = pickle.loads(run_path.read_bytes()) if run_path.is_file() else None  # none in checkpoints before 2026-12-25
+        if run is not None and run["env"] is not None:  # the env's episode in progress and its generators, as saved
+            model = algo_class.load(self.model_path(steps), env=pickle.loads(run["env"]), force_reset=False, **load_kwargs)
+            model.set_env(pickle.loads(run["env"]), force_reset=False)  # load seeded the first copy's next resets
+        else:
+            model = algo_class.load(self.model_path(steps), env=env, **load_kwargs)
         buffer = self._path("replay_buffer_", steps, "pkl")
         if buffer.is_file():
             model.load_replay_buffer(buffer)
+        if run is not None:
+            restore_run_state(model, run)
         for callback, kept in zip(self.stateful, saved["callbacks"], strict=True):
             callback.load_state_dict(kept["state"])
             for copy, original in kept["files"]:
@@ -263,3 +284,37 @@ class ResumableCheckpoint(CheckpointCallback):
                 shutil.copy(copy, original)
         self.saved_at = steps
         return model
+
+
+def run_state(model: BaseAlgorithm) -> dict[str, Any]:
+    """What a run draws from outside its model file: the process's generators (torch, numpy's, Python's; SB3 samples
+    minibatches with numpy's), the action space's (random warm-up actions) and the training env, pickled whole (its
+    episode in progress, its ``np_random``, its spaces' generators, its wrappers' counters); the env is None where it
+    cannot be (a ``SubprocVecEnv``'s envs live in other processes; an env that does not pickle), and the resumed run
+    then starts new episodes, as SB3's ``load`` does."""
+    env, env_bytes = model.get_env(), None
+    if isinstance(env, DummyVecEnv):
+        try:
+            env_bytes = cloudpickle.dumps(env)
+        except Exception as error:  # noqa: BLE001 - any env's own objects may refuse
+            warnings.warn(f"The training env does not pickle ({error!r}): a resumed run starts new episodes", stacklevel=3)
+    elif env is not None:  # VecNormalize pickles without its envs; a SubprocVecEnv's live in other processes
+        warnings.warn(f"A {type(env).__name__} is not checkpointed: a resumed run starts new episodes", stacklevel=3)
+    return {
+        "torch": th.get_rng_state(),
+        "cuda": th.cuda.get_rng_state_all() if th.cuda.is_available() else None,
+        "numpy": np.random.get_state(),
+        "random": random.getstate(),
+        "action_space": model.action_space.np_random.bit_generator.state,
+        "env": env_bytes,
+    }
+
+
+def restore_run_state(model: BaseAlgorithm, run: dict[str, Any]) -> None:
+    """Put back what :func:`run_state` kept, after ``load`` re-seeded it all from the model's ``seed``."""
+    th.set_rng_state(run["torch"])
+    if run["cuda"] is not None and th.cuda.is_available():
+        th.cuda.set_rng_state_all(run["cuda"])
+    np.random.set_state(run["numpy"])
+    random.setstate(run["random"])
+    model.action_space.np_random.bit_generator.state = run["action_space"]

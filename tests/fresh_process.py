@@ -3,10 +3,13 @@
 python tests/fresh_process.py load ALGO MODEL.zip BUFFER.pkl OUT.npz   load, dump parameters, buffer, plans, resume
 python tests/fresh_process.py train ALGO SEED OUT.npz                   train, dump actions, losses, evaluation
 python tests/fresh_process.py interrupt ALGO MODEL.zip                  train until SIGINT, then save
+python tests/fresh_process.py checkpointed RUN_DIR STOP_AT OUT.npz      train with checkpoints (resuming one), die at
+                                                                        STOP_AT (0: never), dump what the run made
 """
 
 from __future__ import annotations
 
+import os
 import sys
 
 import numpy as np
@@ -100,5 +103,52 @@ def interrupt(algo: str, model_path: str) -> None:
         print(f"saved at {model.num_timesteps}", flush=True)
 
 
+class DieAt(BaseCallback):
+    """Kills the process at a step, as a session's end does: no callback, no saving."""
+
+    def __init__(self, step: int):
+        super().__init__()
+        self.step = step
+
+    def _on_step(self) -> bool:
+        if self.num_timesteps == self.step:
+            os._exit(3)
+        return True
+
+
+CHECKPOINTED_STEPS, CHECKPOINT_EVERY = 400, 150  # two pendulum episodes: a calibration after each
+
+
+def checkpointed(run_dir: str, stop_at: str, out: str) -> None:
+    import gymnasium as gym
+
+    import mpq_envs  # noqa: F401
+    from sb3_mpq.callbacks import FixedStartEvalCallback, ResumableCheckpoint
+
+    evaluation = FixedStartEvalCallback(gym.make(ENV_ID, max_episode_steps=20), seeds=[7], eval_freq=100)
+    checkpoint = ResumableCheckpoint(CHECKPOINT_EVERY, run_dir, callbacks=[evaluation])
+    model = checkpoint.resume(sb3_mpq.MPQ, ENV_ID) or sb3_mpq.MPQ(
+        "MlpPolicy", ENV_ID, seed=0, n_samples=8, batch_size=16, learning_starts=50, calibrate_model=True,
+        calibration_kwargs={"population": 8, "n_iters": 1, "n_windows": 8},
+    )  # fmt: skip
+    callbacks = [evaluation, checkpoint] + ([DieAt(int(stop_at))] if int(stop_at) else [])
+    model.learn(CHECKPOINTED_STEPS - model.num_timesteps, callback=callbacks, reset_num_timesteps=False)
+    result = {f"param/{k}": v.numpy().copy() for k, v in model.policy.state_dict().items()}
+    buffer = model.replay_buffer
+    for name in ("observations", "next_observations"):
+        for key, values in getattr(buffer, name).items():
+            result[f"buffer/{name}/{key}"] = values[: buffer.pos].copy()
+    for name in ("actions", "rewards", "dones"):
+        result[f"buffer/{name}"] = getattr(buffer, name)[: buffer.pos].copy()
+    for name, values in buffer.plan_arrays.items():  # the acting plans the targets are computed from
+        result[f"buffer/plans/{name}"] = values[: buffer.pos].copy()
+    result["calibration"] = np.array(str(model.calibration.history))
+    result["evaluations"] = np.array([records.costs for _, records in evaluation.history])
+    model.learn(20, reset_num_timesteps=False)  # the next 20 real steps' planned actions
+    result["next_actions"] = buffer.actions[CHECKPOINTED_STEPS : CHECKPOINTED_STEPS + 20].copy()
+    np.savez(out, **result)
+
+
 if __name__ == "__main__":
-    {"load": load, "train": train, "interrupt": interrupt}[sys.argv[1]](*sys.argv[2:])
+    modes = {"load": load, "train": train, "interrupt": interrupt, "checkpointed": checkpointed}
+    modes[sys.argv[1]](*sys.argv[2:])

@@ -336,8 +336,8 @@ def test_a_run_stopped_and_resumed_from_its_checkpoint_loses_nothing(tmp_path):
     straight, straight_eval, _ = run(tmp_path / "straight", 300)
     first, first_eval, checkpoint = run(tmp_path / "split", 250)  # it stops between two evaluations
     assert sorted(path.name for path in (tmp_path / "split" / "checkpoints").iterdir()) == [
-        "rl_model_250_steps.zip", "rl_model_replay_buffer_250_steps.pkl", "rl_model_state_250_steps",
-        "rl_model_state_250_steps.json",
+        "rl_model_250_steps.zip", "rl_model_replay_buffer_250_steps.pkl", "rl_model_run_250_steps.pkl",
+        "rl_model_state_250_steps", "rl_model_state_250_steps.json",
     ]  # fmt: skip
     best_at_checkpoint = first_eval.best
     first.save(tmp_path / "split" / "best" / "best_model")  # as if a later best was saved, then the run stopped

@@ -77,6 +77,29 @@ def test_save_load_resume_in_a_fresh_process(tmp_path, model_class):
     assert loaded["timesteps"].tolist() == [120, 180]  # learn(reset_num_timesteps=False) carries on
 
 
+def test_a_run_killed_between_checkpoints_resumes_in_a_fresh_process_bit_for_bit(tmp_path):
+    """A run with calibration and an evaluation callback dies mid-episode, 130 steps after its last checkpoint (no
+    saving at the end: os._exit); a fresh process resumes it from that checkpoint. Its Q parameters, replay buffer
+    (with the acting plans), calibrations, evaluations and next 20 planned actions equal a straight run's exactly:
+    every generator the run draws from is checkpointed (torch, numpy's, the planner's, the model's draws,
+    calibration's, the action space's) and the training env's episode in progress with them."""
+    from fresh_process import CHECKPOINT_EVERY, CHECKPOINTED_STEPS
+
+    stop_at = CHECKPOINT_EVERY + 130
+    assert CHECKPOINT_EVERY < stop_at < 2 * CHECKPOINT_EVERY < CHECKPOINTED_STEPS and stop_at % 200  # mid-episode
+    straight = subprocess.Popen([*FRESH_PROCESS, "checkpointed", str(tmp_path / "straight"), "0", str(tmp_path / "a.npz")])
+    killed = subprocess.run([*FRESH_PROCESS, "checkpointed", str(tmp_path / "resumed"), str(stop_at), "-"], timeout=240)
+    assert killed.returncode == 3  # it died, leaving the checkpoint of step 150
+    run_fresh("checkpointed", str(tmp_path / "resumed"), "0", str(tmp_path / "b.npz"))
+    assert straight.wait(timeout=240) == 0
+    a, b = np.load(tmp_path / "a.npz"), np.load(tmp_path / "b.npz")
+    assert a.files == b.files and any(key.startswith("buffer/plans/") for key in a.files)
+    assert len(a["buffer/actions"]) == CHECKPOINTED_STEPS and len(a["next_actions"]) == 20
+    assert str(a["calibration"]).count("prediction_error") == 2  # a refit after each episode, one after the resume
+    for key in a.files:
+        np.testing.assert_array_equal(a[key], b[key], err_msg=key)
+
+
 # 2. Determinism
 
 

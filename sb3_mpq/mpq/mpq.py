@@ -313,10 +313,12 @@ class MPQ(OffPolicyAlgorithm):
         self.n_nonfinite_samples = {"rollout": 0, "train": 0}
         self.n_dropped_targets = 0
         self.algorithm_name = type(self).__name__  # saved: load() refuses a file of another of these algorithms
+        self._generator_states: dict[str, dict] = {}  # filled by save(): the streams a loaded model continues
         self.n_nonfinite_steps = 0  # real env steps that returned an inf or NaN observation or reward
         self.n_real_env_warnings = 0  # real env steps whose MuJoCo simulation diverged (and was reset)
         # Which buffer row (per env) holds the transition whose next state the agent acts from next; -1: none
         self._plan_rows: np.ndarray | None = None
+        self._rollout_mean: np.ndarray | None = None  # the rollouts' warm start (E, H, A), None: cold
         self._timers = StepTimers()
         self.calibration = ModelCalibration(**(calibration_kwargs or {})) if calibrate_model else None
         self.calibrated_ranges: dict[str, tuple[float, float]] | None = None  # the model's ranges after the last refit
@@ -441,7 +443,6 @@ class MPQ(OffPolicyAlgorithm):
             noise_smoothing=getattr(self, "noise_smoothing", 0.0),
             **getattr(self, "planner_kwargs", {}),
         )
-        self._rollout_mean = None
         self.policy.attach_planner(self.planner, self.n_iters, self.n_nonfinite_samples)
         self._seed_planner(self.seed)
 
@@ -475,7 +476,17 @@ class MPQ(OffPolicyAlgorithm):
             self._seed_planner(seed)
 
     def _excluded_save_params(self) -> list[str]:
-        return [*super()._excluded_save_params(), "planner", "_model_env", "_rollout_mean", "_plan_rows"]
+        # Kept: the rollouts' warm start and the rows awaiting plans, which a resumed run continues from
+        return [*super()._excluded_save_params(), "planner", "_model_env"]
+
+    def _generators(self) -> dict[str, Any]:
+        """The generators a run draws from besides the process's own: the planner's noise, the model's parameter
+        draws and calibration's windows (those a user's model has as ``rng``)."""
+        assert self.planner is not None
+        generators = {"planner": self.planner, "model": self.planner.model, "calibration": getattr(self, "calibration", None)}
+        return {
+            name: owner for name, owner in generators.items() if isinstance(getattr(owner, "rng", None), np.random.Generator)
+        }
 
     def save(
         self,
@@ -483,6 +494,8 @@ class MPQ(OffPolicyAlgorithm):
         exclude: Iterable[str] | None = None,
         include: Iterable[str] | None = None,
     ) -> None:
+        # Their states go into the file, so a loaded model continues their streams instead of replaying them
+        self._generator_states = {name: owner.rng.bit_generator.state for name, owner in self._generators().items()}
         with ctrl_c_after_writing():
             super().save(path, exclude, include)
 
@@ -514,6 +527,9 @@ class MPQ(OffPolicyAlgorithm):
         saved_as = model.__dict__.get("algorithm_name")
         if saved_as is not None and saved_as != cls.__name__:
             raise TypeError(f"{path} was saved by {saved_as}: load it with {saved_as}.load, not {cls.__name__}.load")
+        for name, owner in model._generators().items():  # files before 2026-12-25 keep none: re-seeded from seed
+            if name in model.__dict__.get("_generator_states", {}):
+                owner.rng.bit_generator.state = model._generator_states[name]
         return model
 
     def _get_torch_save_params(self) -> tuple[list[str], list[str]]:
@@ -648,11 +664,12 @@ class MPQ(OffPolicyAlgorithm):
             next_states=buffer.next_observations["state"][steps, envs],
         )
 
-    def _setup_learn(self, *args, **kwargs):
-        self._rollout_mean = None
-        self._plan_rows = None  # the env may be reset: the next plan need not be from the last transition's s'
+    def _setup_learn(self, total_timesteps: int, callback=None, reset_num_timesteps: bool = True, *args, **kwargs):
+        if reset_num_timesteps or self._last_obs is None:  # SB3 resets the env: the next plan is from a fresh start
+            self._rollout_mean = None
+            self._plan_rows = None
         self._timers = StepTimers()
-        return super()._setup_learn(*args, **kwargs)
+        return super()._setup_learn(total_timesteps, callback, reset_num_timesteps, *args, **kwargs)
 
     def _on_step(self) -> None:
         super()._on_step()
