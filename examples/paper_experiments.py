@@ -311,6 +311,7 @@ class Run:
             result |= {"curve": [], "train_success": [], "evaluations": []}
         else:
             model, protocol = self.learn()
+            result["train_wall_s"] = protocol.wall_s()  # training and its evaluations, resumed parts summed
             start = time.perf_counter() - protocol.wall_s()
             records = self.evaluate(model, self.test_seeds)
             evaluations = [{"episode": steps // self.episode_steps, **saved.fields()} for steps, saved in protocol.history]

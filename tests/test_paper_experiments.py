@@ -98,6 +98,8 @@ def test_table2_runs_real_and_dr_apart_then_gathers_them(paper_experiments, tmp_
     assert (tmp_path / "table2.png").stat().st_size > 0
 
 
+CLOCKS = ("wall_s", "train_wall_s", "curve")  # what holds wall clocks, which depend on what runs beside
+
 needs_two_cores = pytest.mark.skipif(len(load_example("paper_experiments").usable_cores()) < 2, reason="--jobs 2: 2 cores")
 
 
@@ -110,8 +112,8 @@ def test_jobs_reproduce_the_runs_made_one_after_the_other(paper_experiments, one
     assert "mpq_h1_seed0: test success" in at_once.stdout and "mpq_dr_h1_seed0: test success" in at_once.stdout
     for name in ("mpq_h1_seed0", "mpq_dr_h1_seed0"):
         serial, parallel = (json.loads((tmp_path / out / "runs" / f"{name}.json").read_text()) for out in ("serial", "jobs"))
-        without_clock = {key: value for key, value in serial.items() if key not in ("wall_s", "curve")}
-        assert without_clock == {key: value for key, value in parallel.items() if key not in ("wall_s", "curve")}
+        without_clock = {key: value for key, value in serial.items() if key not in CLOCKS}
+        assert without_clock == {key: value for key, value in parallel.items() if key not in CLOCKS}
         assert [point[:3] for point in serial["curve"]] == [point[:3] for point in parallel["curve"]]
         weights = [final_model(tmp_path / out, name).policy.state_dict() for out in ("serial", "jobs")]
         assert all(torch.equal(weights[0][key], weights[1][key]) for key in weights[0])
