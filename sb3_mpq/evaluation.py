@@ -73,11 +73,14 @@ class EpisodeRecords:
         return cls(traces, successes, first, start_infos or [{} for _ in successes], lengths)
 
 
-def evaluate_records(agent: Any, env: gym.Env, seeds: Sequence[int], progress: bool = False) -> EpisodeRecords:
+def evaluate_records(
+    agent: Any, env: gym.Env, seeds: Sequence[int], progress: bool = False, deterministic: bool = True
+) -> EpisodeRecords:
     """Play one episode of ``agent`` per ``env.reset(seed=seed)`` and record it (:class:`EpisodeRecords`).
 
-    ``agent`` is anything with SB3's ``predict(obs, state=None, episode_start=None)``; its returned ``state`` is
-    passed back, as ``evaluate_policy`` does.
+    ``agent`` is anything with SB3's ``predict(obs, state=None, episode_start=None, deterministic=...)``; its
+    returned ``state`` is passed back, as ``evaluate_policy`` does. ``deterministic`` as there: SAC's mean action,
+    not a sample of its exploring policy (the planners plan the same either way).
     """
     traces, start_infos, step_infos = [], [], []
     successes, first_success = np.zeros(len(seeds), dtype=bool), np.full(len(seeds), -1)
@@ -86,7 +89,7 @@ def evaluate_records(agent: Any, env: gym.Env, seeds: Sequence[int], progress: b
         start_infos.append(start_info)
         state, episode_start, done, costs = None, np.array([True]), False, []
         while not done:
-            action, state = agent.predict(obs, state=state, episode_start=episode_start)
+            action, state = agent.predict(obs, state=state, episode_start=episode_start, deterministic=deterministic)
             obs, reward, terminated, truncated, info = env.step(action)
             costs.append(-float(reward))
             if len(costs) == 1:

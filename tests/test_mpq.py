@@ -253,6 +253,18 @@ def test_cost_traces_are_the_rewards_of_the_episodes():
     assert traces[0, 0] != traces[1, 0]  # the seeds give different start states
 
 
+def test_evaluations_play_sacs_mean_action_not_a_sample_of_its_exploring_policy():
+    """SB3's predict samples SAC's actions unless told deterministic=True: a test of SAC would score its exploration
+    noise. Two evaluations on the same starts give the same episodes; sampled ones would not."""
+    from stable_baselines3 import SAC
+
+    env = gym.make(ENV_ID, max_episode_steps=20)
+    sac = SAC("MultiInputPolicy", env, seed=0)
+    first, second = (evaluate_records(sac, env, [5, 6]).traces for _ in range(2))
+    np.testing.assert_array_equal(first, second)
+    assert not np.array_equal(evaluate_records(sac, env, [5, 6], deterministic=False).traces, first)
+
+
 def test_zero_initialized_q_adds_nothing_to_the_plan_until_it_learns(tmp_path):
     """With ``zero_init_output`` the untrained Q-function is 0 whatever its hidden layers, so the first plans use the
     model's costs alone (no random terminal value); the option survives save/load, and learning moves Q from 0."""
