@@ -20,6 +20,9 @@ from statistics import median, stdev
 
 import yaml
 
+from mpq_envs.stock_tasks import STOCK_TASKS
+from sb3_mpq.evaluation import paired_gain
+
 DOCS = Path(__file__).resolve().parent
 RESULTS = DOCS / "results"
 OUT = DOCS / "RESULTS.md"
@@ -493,7 +496,78 @@ def learn_cost_readme(section: Section) -> list[str]:
     return ["The table: [README.md](../README.md), \"What it costs\"."]
 
 
+STOCK_ENVS = ["InvertedPendulum", "Reacher", "Pusher", "Hopper", "HalfCheetah"]  # stock_suite/<env>/results.json
+
+
+def what_it_did(runs: list[dict]) -> str:
+    """The test episodes' median length, and how far they went (x_position) or where the object or fingertip ended
+    (Pusher's and Reacher's ``reward_dist``: minus its distance to the goal, first step -> last)."""
+    lengths = [length for run in runs for length in run["test_episode_lengths"]]
+    said = [f"{median(lengths):.0f} steps"]
+    if "test_last_step_x_position" in runs[0]:
+        starts_ends = [zip(run["test_first_step_x_position"], run["test_last_step_x_position"], strict=True) for run in runs]
+        moved = [end - start for pairs in starts_ends for start, end in pairs]
+        said.append(f"{median(moved):.2f} m forward")
+    if "test_last_step_reward_dist" in runs[0]:
+        first = median(-d for run in runs for d in run["test_first_step_reward_dist"])
+        last = median(-d for run in runs for d in run["test_last_step_reward_dist"])
+        said.append(f"{first:.2f} -> {last:.2f} m to the goal")
+    return ", ".join(said)
+
+
+def stock_runs(env: str) -> dict[str, list[dict]]:
+    """The suite's runs of one env by agent, in seed order."""
+    runs = json.loads((RESULTS / "stock_suite" / env / "results.json").read_text())["runs"]
+    by_seed = sorted(runs, key=lambda run: run["seed"])
+    return {agent: [run for run in by_seed if run["agent"] == agent] for agent in ("mpq", "sac", "mppi")}
+
+
+def gain_over_sac(runs: dict[str, list[dict]], agent: str) -> tuple[float, float, int]:
+    """An agent's test return minus SAC's, paired by seed and start (the seeds both ran): (mean, s.e., pairs)."""
+    seeds = {r["seed"] for r in runs[agent]} & {r["seed"] for r in runs["sac"]}
+    returns = {
+        name: [[-cost for cost in run["test_episode_costs"]] for run in runs[name] if run["seed"] in seeds]
+        for name in (agent, "sac")
+    }
+    return paired_gain(returns[agent], returns["sac"])
+
+
+def stock_wins() -> str:
+    """The README's cell: on how many of the suite's envs MPQ beats SAC by more than 2 standard errors."""
+    gains = [gain_over_sac(stock_runs(env), "mpq") for env in STOCK_ENVS]
+    wins = [env for env, (gain, se, _) in zip(STOCK_ENVS, gains, strict=True) if gain > 2 * se]
+    seeds = min(len(stock_runs(env)["mpq"]) for env in STOCK_ENVS)
+    return f"above SAC on {len(wins)} of {len(STOCK_ENVS)} by > 2 s.e. ({seeds} seeds)"
+
+
+def stock_table(section: Section) -> list[str]:
+    """Per stock env and agent: test return (minus the cost) over seeds, MPQ's and MPPI's gain over SAC paired by
+    seed and start (± its standard error), what the test episodes did, seconds per seed, ms per real step of
+    training (its two validation episodes in it)."""
+    header = ["env, real steps", "agent", "test return (per seed)", "over SAC (± s.e.)", "test episodes (medians)",
+              "s per seed", "ms per real step"]  # fmt: skip
+    lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+    for env in STOCK_ENVS:
+        by_agent = stock_runs(env)
+        steps = STOCK_TASKS[f"{env}-v5"].steps
+        for agent, agent_runs in by_agent.items():
+            returns = [-r["test_cost"] for r in agent_runs]
+            gain = "-"
+            if agent != "sac":
+                value, se, _ = gain_over_sac(by_agent, agent)
+                gain = f"{value:+.1f} ± {se:.1f}"
+            train_s = [r["train_wall_s"] for r in agent_runs if "train_wall_s" in r]
+            per_seed = ", ".join(f"{v:.0f}" for v in returns)
+            first = agent == next(iter(by_agent))
+            cells = [f"{env}-v5, {steps:,}" if first else "", AGENT_NAMES[agent], f"{mean(returns):.1f} ({per_seed})", gain,
+                     what_it_did(agent_runs), f"{median(r['wall_s'] for r in agent_runs):.0f}",
+                     f"{1000 * median(train_s) / steps:.1f}" if train_s else "-"]  # fmt: skip
+            lines.append("| " + " | ".join(cells) + " |")
+    return lines
+
+
 RENDERERS = {
+    "stock": stock_table,
     "learn_cost_readme": learn_cost_readme,
     "calibration": calibration_table,
     "summary": summary_table,
@@ -521,7 +595,9 @@ SECTIONS, README_ROWS = load_sections()
 def readme_table() -> str:
     lines = ["| task | agent | the paper | here |", "|---|---|---|---|"]
     for task, what, name, label, paper in README_ROWS:
-        if name == "demo":
+        if name == "stock_suite":  # the suite's own table (docs/results/stock_suite/<env>/results.json)
+            value = stock_wins()
+        elif name == "demo":
             value = f"{mean(json.loads((RESULTS / 'demo' / 'results.json').read_text())['episode_costs'][label]):.1f}"
         else:
             results = json.loads((RESULTS / name / "results.json").read_text())

@@ -149,8 +149,8 @@ class BallInCupSparseEnv(MujocoTaskEnv):
     metadata = {"render_modes": ["rgb_array"], "render_fps": round(1 / CONTROL_STEP)}
     # MPQ's settings on this task (sb3_mpq.defaults): the paper's Table 3, its case study's H = 4, Algorithm 1's
     # schedule. Unclipped samples (the authors' MPPI: only the actuator clips) took MPQ at H = 4 from 0.50 to 0.97 on
-    # 40 validation starts after 75 episodes, and MPPI alone from 0.20 to 0.28 (docs/RESULTS.md, "The authors' MPPI
-    # details"). Q targets from the acting plans' samples: within noise of re-planning each target on validation
+    # 40 validation starts after 75 episodes, and MPPI alone from 0.20 to 0.28 (docs/results/bic_mppi_options,
+    # bic_mpq_options). Q targets from the acting plans' samples: within noise of re-planning each target on validation
     # starts, in a ninth of the time (docs/results/q_targets/RULE.md).
     mpq_settings: ClassVar[dict[str, Any]] = dict(
         horizon=4, n_samples=36, noise_cov=4.0, temperature=0.15, step_size=0.55, gamma=0.9, n_iters=1, n_target_iters=3,

@@ -53,6 +53,6 @@ def task_settings(env_id: str | EnvSpec | None) -> dict[str, Any]:
 
 def default_noise_cov(action_space: spaces.Box) -> np.ndarray:
     """Sigma's diagonal for an unknown env: a noise std of a sixteenth of each action's range. Measured on two stock
-    envs (docs/RESULTS.md, "Stock Gymnasium MuJoCo envs"): MPPI did better there at a sixteenth than at a quarter or
+    envs (docs/results/generic_noise, pusher_noise): MPPI did better there at a sixteenth than at a quarter or
     an eighth, on validation starts, and MPQ beat MPPI at it on the test starts."""
     return ((action_space.high - action_space.low).astype(np.float64) / 16) ** 2

@@ -41,7 +41,7 @@ sections:
     text: >-
       20 training episodes, 3 seeds, 10 test starts each. The paper's ordering: MPQ at a short H far below MPPI at the
       same H and at H = 64 on the same biased model, near MPPI at H = 64 on the true model; soft Q (H = 1) does not
-      learn.
+      learn. SAC's test here sampled its actions (before 277947d); later tests play its mean action.
     machine: "{epyc32}"
     files: ["fig2_pendulum3"]
     figure: pendulum_fig2.png
@@ -80,31 +80,6 @@ sections:
       "bic_timescale/dt0.04": "0.04 s"
       "bic_timescale/dt0.05": "0.05 s"
     then: {"*": *clipped}
-  - title: "BallInCupSparse: the authors' MPPI details"
-    text: >-
-      The authors' MPPI details, one seed, 40 validation starts: MPPI at H = 4 and 16, then MPQ at H = 4. Unclipped
-      samples measured best (this task's default); the noise filter adds nothing to them.
-    machine: "{xeon}, 2026-12-17/18"
-    files:
-      - "bic_mppi_options/paper"
-      - "bic_mppi_options/clip_samplesfalse"
-      - "bic_mppi_options/noise_filter"
-      - "bic_mppi_options/discount_control_costtrue"
-      - "bic_mpq_options/clip_samplesfalse"
-      - "bic_mpq_options/noise_filter"
-    file_labels:
-      "bic_mppi_options/paper": "the paper's equations"
-      "bic_mppi_options/clip_samplesfalse": "unclipped samples"
-      "bic_mppi_options/noise_filter": "noise filter"
-      "bic_mppi_options/discount_control_costtrue": "discounted control cost"
-      "bic_mpq_options/clip_samplesfalse": "unclipped samples"
-      "bic_mpq_options/noise_filter": "unclipped samples and noise filter"
-    table: curves
-    then:
-      "bic_mppi_options/paper": *clipped
-      "bic_mppi_options/clip_samplesfalse": *clipped
-      "bic_mppi_options/noise_filter": *clipped
-      "bic_mppi_options/discount_control_costtrue": *clipped
   - title: "FetchPushBlock: Fig. 2 at the paper's target budget"
     text: >-
       MPQ at H = 10, 30 episodes (8 minibatches an episode), the model at 5 substeps; MPPI at H = 10 and 64, biased and
@@ -148,16 +123,6 @@ sections:
             "mpq H=1": "0.0 (MPQ-REAL, 200 episodes)", "mpq_dr H=1": "0.0 (MPQ-DR, 200 episodes)"}
     then: {"t2_franka_h1": *caption_flags}
     reached: true
-  - title: "FrankaDrawerOpen: the control step"
-    text: >-
-      MPPI at H = 10 on the biased model, 10 validation starts, at 0.04 s a step (the default), 0.02 and 0.008 s: it
-      opens the drawer nearly always at each (the dense cost leads a greedy planner to the handle).
-    machine: "{xeon}, 2026-12-18"
-    files: ["franka_timescale/dt0.04", "franka_timescale/dt0.02", "franka_timescale/dt0.008"]
-    file_labels:
-      "franka_timescale/dt0.04": "0.04 s"
-      "franka_timescale/dt0.02": "0.02 s"
-      "franka_timescale/dt0.008": "0.008 s"
   - title: "Q targets: replayed, warm-started or re-planned"
     text: >-
       `q_targets` by a rule committed before the runs ([RULE.md](results/q_targets/RULE.md)), validation starts: the
@@ -176,9 +141,14 @@ sections:
     text: >-
       The README's "What it costs": a whole `learn()` per real step on one core ([all schemes](results/learn_cost/run.log)).
       A default MPQ on Hopper-v5 holds 468 MB resident after 20,000 steps, 77 MB of it acting plans
-      ([memory.json](results/learn_cost/memory.json), `benchmarks/bench_memory.py --steps 20000`).
+      ([memory.json](results/learn_cost/memory.json), `benchmarks/bench_memory.py --steps 20000`). The stock rows
+      are at Algorithm 1's schedule; at SB3's per-step one (their default since 8ca9aba) the first 400 steps cost
+      7.2x acting on Hopper, 7.8x on InvertedPendulum: the newest transition has no acting plan yet and is re-planned
+      in most small-buffer minibatches ([per_step_stock.json](results/learn_cost/per_step_stock.json)); over the
+      suite's 20,000 steps, 1.5x.
     machine: "an EPYC box (family 23, 16 MiB L3), one core"
-    commands: ["taskset -c 1 .venv/bin/python benchmarks/bench_learn_cost.py --cases pendulum ballincup fetch franka invpend hopper --out docs/results/learn_cost/learn_cost.json"]
+    commands: ["taskset -c 1 .venv/bin/python benchmarks/bench_learn_cost.py --cases pendulum ballincup fetch franka invpend hopper --out docs/results/learn_cost/learn_cost.json",
+               "taskset -c 1 .venv/bin/python benchmarks/bench_learn_cost.py --cases invpend hopper --agents replay mppi sac --out docs/results/learn_cost/per_step_stock.json"]
     files: ["learn_cost/learn_cost.json"]
     table: learn_cost_readme
   - title: "Planner speed on MuJoCo: the planner against raw `mujoco.rollout`"
@@ -196,16 +166,22 @@ sections:
     commands: [".venv/bin/python examples/custom_mujoco_task.py --seeds 0 1 2"]
     files: ["custom_mujoco_task/seeds012.log"]
     table: log
-  - title: "Stock Gymnasium MuJoCo envs: the generic defaults"
+  - title: "The stock suite: MPQ on a biased model against SAC"
     text: >-
-      `MPQ/GymMujoco-v0` with a stock v5 env at the generic settings (noise std 1/16 of each action's range, best on
-      validation starts: docs/results/generic_noise), re-planned targets, before termination-correct planning. MPQ at H
-      = 10 on the true model against MPPI at the same H and SAC at the same env steps. On Pusher MPQ brings the
-      fingertip to the object but moves it in 2 of 15 tests, 4 cm at most ([traces](results/pusher_noise/pusher_traces.log)).
-    machine: "an EPYC box, one core per run, 2026-12-22/23/24"
-    files: ["inverted_pendulum_generic", "pusher_noise"]
-    file_labels: {"inverted_pendulum_generic": "InvertedPendulum-v5", "pusher_noise": "Pusher-v5"}
-    wall_clock: true
+      Five stock v5 envs (`mpq_envs.stock_tasks`: two or three masses, dampings or frictions each, the model's drawn
+      from 0.65-1.35x the truth per rollout). MPQ at the generic defaults (H = 10, 32 samples, replayed targets, a
+      minibatch of 128 every step: [the schedule's rule](results/stock_suite/RULE.md)) learns on the true env; SAC
+      at SB3's defaults (rl-zoo3 tunes only `learning_starts` for these envs, to 10,000 of 1e6 steps; here both
+      learners start after one episode); MPPI at H = 10 on MPQ's model. Equal real steps, 3 seeds, test starts
+      2000-2009; gains over SAC paired by seed and start. MPQ beats SAC on four. On Pusher nobody moves the object
+      (3 cm at most): SAC is 2.4 higher. On Hopper both lunge 1.5 m and fall, MPQ later: neither hops yet
+      ([traces](results/stock_suite/traces.log)). SAC's seed-0 runs and Hopper's seed 1 were re-tested from their
+      final models after 277947d (`run.sh OUT retest`).
+    machine: "an EPYC box (family 23), two runs at once, one core each, beside development work"
+    commands: ["sh docs/results/stock_suite/run.sh runs/stock_suite",
+               ".venv/bin/python docs/results/stock_suite/traces.py runs/stock_suite"]
+    table: stock
+    figure: stock_suite.png
   - title: "Calibrating the biased model online"
     text: >-
       MPQ with `calibrate_model=True` (re-planned targets) for 10 real episodes (the pendulum: 20); MPPI at the task's
@@ -235,5 +211,4 @@ readme_rows:  # the README's one table: task, what, result file (or demo), row l
   - ["FrankaDrawerOpen", "MPQ-REAL, H = 10 (success; 200 episodes; re-planned)", "t2_franka200", "mpq H=10", "0.53"]
   - ["", "MPQ-DR, H = 10 (success; 200 episodes; re-planned)", "t2_franka200", "mpq_dr H=10", "0.17"]
   - ["", "MPPI, H = 10, biased model (success)", "franka_mppi_h10", "mppi H=10", "under a fifth of MPQ"]
-  - ["Pusher-v5 (stock env)", "MPQ, H = 10, true model (cost; 50 episodes; re-planned)", "pusher_noise", "mpq H=10", "beyond the paper"]
-  - ["", "MPPI, H = 10, true model (cost)", "pusher_noise", "mppi H=10", ""]
+  - ["Stock suite (5 v5 envs)", "MPQ, H = 10, biased model (return; equal real steps)", "stock_suite", "", "beyond the paper"]

@@ -3,7 +3,7 @@
 # which rl-zoo3 keeps for these envs but for a learning_starts made for 1e6 steps) on the five envs of
 # mpq_envs.stock_tasks, 3 seeds, equal real steps, tested on starts 2000-2009. Two queues, one per core, seed by seed
 # (a stopped session leaves whole seeds); a rerun resumes (paper_experiments' checkpoints), then gathers each env.
-# Usage: sh docs/results/stock_suite/run.sh OUT_DIR
+# Usage: sh docs/results/stock_suite/run.sh OUT_DIR            (then traces.py OUT_DIR, plot.py)
 set -e
 out=${1:?give an output folder}
 mkdir -p "$out"
@@ -29,6 +29,15 @@ print(T['$1'].steps // gym.spec('$1').max_episode_steps)")
 $uncertain}" --agents mpq mppi sac --seeds 0 1 2 --episodes "$n" --eval-every "$n" --eval-episodes 1 --test-episodes 10 \
         --no-best-test --gather --out "$out/$task" >> "$out/$task.log" 2>&1
 }
+if [ "${2:-}" = retest ]; then  # sh run.sh OUT retest Hopper-v5:0 ...: test SAC runs anew from their final models
+    shift 2  # (those tested before 277947d sampled SAC's actions)
+    for pair in "$@"; do
+        rm -f "$out/$(echo "${pair%:*}" | sed 's/-v5//')/runs/sac_seed${pair#*:}.json"
+        run "${pair%:*}" sac "${pair#*:}" 0
+    done
+    for env in Hopper-v5 HalfCheetah-v5 Pusher-v5 InvertedPendulum-v5 Reacher-v5; do gather $env; done
+    exit
+fi
 (for seed in 0 1 2; do
     run Hopper-v5 mpq $seed 0; run HalfCheetah-v5 sac $seed 0; run HalfCheetah-v5 mppi $seed 0
     run Pusher-v5 mpq $seed 0; run InvertedPendulum-v5 mpq $seed 0; run Reacher-v5 sac $seed 0
