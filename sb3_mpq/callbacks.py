@@ -268,8 +268,9 @@ class ResumableCheckpoint(CheckpointCallback):
         run_path = self._path("run_", steps, "pkl")
         run = pickle.loads(run_path.read_bytes()) if run_path.is_file() else None  # none in checkpoints before 2026-12-25
         if run is not None and run["env"] is not None:  # the env's episode in progress and its generators, as saved
-            model = algo_class.load(self.model_path(steps), env=pickle.loads(run["env"]), force_reset=False, **load_kwargs)
-            model.set_env(pickle.loads(run["env"]), force_reset=False)  # load seeded the first copy's next resets
+            # Loaded without it, then given it: load would seed the env's next resets from the model's seed
+            model = algo_class.load(self.model_path(steps), **load_kwargs)
+            model.set_env(pickle.loads(run["env"]), force_reset=False)
         else:
             model = algo_class.load(self.model_path(steps), env=env, **load_kwargs)
         buffer = self._path("replay_buffer_", steps, "pkl")
