@@ -142,7 +142,7 @@ sections:
       The README's "What it costs": a whole `learn()` per real step on one core ([all schemes](results/learn_cost/run.log)).
       A default MPQ on Hopper-v5 holds 468 MB resident after 20,000 steps, 77 MB of it acting plans
       ([memory.json](results/learn_cost/memory.json), `benchmarks/bench_memory.py --steps 20000`). The stock rows
-      are at Algorithm 1's schedule; at SB3's per-step one (their default since 8ca9aba) the first 400 steps cost
+      are at Algorithm 1's schedule; at SB3's per-step one (their default) the first 400 steps cost
       7.2x acting on Hopper, 7.8x on InvertedPendulum: the newest transition has no acting plan yet and is re-planned
       in most small-buffer minibatches ([per_step_stock.json](results/learn_cost/per_step_stock.json)); over the
       suite's 20,000 steps, 1.5x.
@@ -175,8 +175,7 @@ sections:
       learners start after one episode); MPPI at H = 10 on MPQ's model. Equal real steps, 3 seeds, test starts
       2000-2009; gains over SAC paired by seed and start. MPQ beats SAC on four. On Pusher nobody moves the object
       (3 cm at most): SAC is 2.4 higher. On Hopper both lunge 1.5 m and fall, MPQ later: neither hops yet
-      ([traces](results/stock_suite/traces.log)). SAC's seed-0 runs and Hopper's seed 1 were re-tested from their
-      final models after 277947d (`run.sh OUT retest`).
+      ([traces](results/stock_suite/traces.log)).
     machine: "an EPYC box (family 23), two runs at once, one core each, beside development work"
     commands: ["sh docs/results/stock_suite/run.sh runs/stock_suite",
                ".venv/bin/python docs/results/stock_suite/traces.py runs/stock_suite"]
