@@ -15,9 +15,10 @@ That is ``N * (17 + 4 * (F + A)) + 4 * H * A + 1`` bytes per transition
 grow with the transitions held (doubling, up to ``buffer_size``), so SB3's default capacity of 1,000,000
 preallocates nothing.
 
-A row has no samples until the agent has acted from its s': the newest transition, the last one of a truncated
-episode (whose s' is never acted from) and rows written before a ``learn()`` restarted the env. Their targets are
-planned as the paper does (:class:`~sb3_mpq.MPQ`); a terminated transition needs none (its target is the cost).
+A row gets its samples when its transition is stored: MPQ plans the next action from its s' at once (and plans
+from a truncated episode's last s', which is never acted from). Rows written before a ``learn()`` restarted the env
+have none; their targets are planned as the paper does (:class:`~sb3_mpq.MPQ`); a terminated transition needs none
+(its target is the cost).
 """
 
 from __future__ import annotations

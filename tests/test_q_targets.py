@@ -100,7 +100,7 @@ def test_every_transition_keeps_the_plan_made_at_its_next_state_truncated_ones_t
     buffer = model.replay_buffer
     assert isinstance(buffer, PlannedReplayBuffer)
     has_plan = buffer.plan_arrays["has_plan"][: buffer.pos, 0]
-    assert has_plan[:-1].all() and not has_plan[-1]  # all but the newest, which the agent has not acted from yet
+    assert has_plan.all()  # the newest too: the next action is planned as its transition is stored
     for row in (10, 199, 250):  # row 199: the first episode's last transition, cut by its time limit
         states, mean = next((s, m) for s, m in planned if np.array_equal(s[0], buffer.next_observations["state"][row, 0]))
         np.testing.assert_allclose(buffer.plan_arrays["means"][row, 0], mean[0], rtol=1e-6)
@@ -114,6 +114,17 @@ def test_replayed_targets_plan_nothing_when_every_row_has_its_plan():
     model.planner.plan = lambda *args, **kwargs: calls.append(kwargs.get("for_value", False)) or original(*args, **kwargs)
     model.learn(400)  # the updates come after each episode, when the last transition's plan is kept too
     assert model._n_updates == 8 and not any(calls)  # no planner run for a target: acting calls only
+    assert model.logger.name_to_value["train/q_target"] != 0
+
+
+def test_replayed_targets_under_the_per_step_schedule_plan_nothing_and_act_as_often_as_they_step():
+    model = mpq(q_targets="replay", train_freq=1, gradient_steps=1, learning_starts=1)
+    calls = []
+    original = model.planner.plan
+    model.planner.plan = lambda *args, **kwargs: calls.append(kwargs.get("for_value", False)) or original(*args, **kwargs)
+    model.learn(150)  # no episode ends: the newest transition has its plan when it is trained on
+    assert model._n_updates == 149 and not any(calls)
+    assert len(calls) == 151  # one acting plan a step, and the action after the last step, planned ahead
     assert model.logger.name_to_value["train/q_target"] != 0
 
 
@@ -143,7 +154,7 @@ def test_each_env_of_a_vec_env_keeps_its_own_plans():
     model = mpq(env=env, q_targets="replay").learn(100)
     buffer = model.replay_buffer
     has_plan = buffer.plan_arrays["has_plan"][: buffer.pos]
-    assert has_plan[:-1].all() and not has_plan[-1].any()
+    assert has_plan.all()
     assert not np.array_equal(buffer.plan_arrays["means"][10, 0], buffer.plan_arrays["means"][10, 1])
 
 

@@ -173,16 +173,22 @@ def test_one_planner_call_per_step_for_all_envs():
     model.planner.model = CountingModel(model.planner.model)
     model.learn(30)
     assert model.num_timesteps == 30  # 10 steps of 3 envs
-    assert model.planner.model.calls == [(3 * 8, 4, 1)] * 10 * model.n_iters  # one batch per iteration
+    # One batch per iteration, for each of the 10 steps and the step after them (planned ahead, its samples kept)
+    assert model.planner.model.calls == [(3 * 8, 4, 1)] * 11 * model.n_iters
 
 
 def test_each_envs_warm_start_resets_when_its_episode_ends():
     short = lambda: gym.make(ENV_ID, max_episode_steps=5)  # noqa: E731
     long = lambda: gym.make(ENV_ID, max_episode_steps=200)  # noqa: E731
     model = MPQ("MlpPolicy", DummyVecEnv([short, long]), seed=0, **SMALL)
-    model.learn(10)  # 5 steps of 2 envs: env 0 ends its episode at the last step
-    assert np.all(model._rollout_mean[0] == 0)
-    assert np.any(model._rollout_mean[1] != 0)
+    warm_starts = []
+    original = model.policy.plan
+    model.policy.plan = lambda states, mean, *args, **kwargs: (
+        warm_starts.append(np.copy(mean)) or original(states, mean, *args, **kwargs)
+    )
+    model.learn(10)  # 5 steps of 2 envs: env 0 ends its episode at the last step, and the next actions are planned
+    assert np.all(warm_starts[-1][0] == 0)
+    assert np.any(warm_starts[-1][1] != 0)
 
 
 def test_subproc_vec_env_learn_and_evaluate():

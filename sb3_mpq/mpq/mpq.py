@@ -316,9 +316,8 @@ class MPQ(OffPolicyAlgorithm):
         self._generator_states: dict[str, dict] = {}  # filled by save(): the streams a loaded model continues
         self.n_nonfinite_steps = 0  # real env steps that returned an inf or NaN observation or reward
         self.n_real_env_warnings = 0  # real env steps whose MuJoCo simulation diverged (and was reset)
-        # Which buffer row (per env) holds the transition whose next state the agent acts from next; -1: none
-        self._plan_rows: np.ndarray | None = None
-        self._rollout_mean: np.ndarray | None = None  # the rollouts' warm start (E, H, A), None: cold
+        # The actions (n_envs, A) planned at the last transitions' next states when they were stored, taken next
+        self._planned_actions: np.ndarray | None = None
         self._timers = StepTimers()
         self.calibration = ModelCalibration(**(calibration_kwargs or {})) if calibrate_model else None
         self.calibrated_ranges: dict[str, tuple[float, float]] | None = None  # the model's ranges after the last refit
@@ -476,7 +475,7 @@ class MPQ(OffPolicyAlgorithm):
             self._seed_planner(seed)
 
     def _excluded_save_params(self) -> list[str]:
-        # Kept: the rollouts' warm start and the rows awaiting plans, which a resumed run continues from
+        # Kept: the rollouts' warm start and the actions planned ahead, which a resumed run continues from
         return [*super()._excluded_save_params(), "planner", "_model_env"]
 
     def _generators(self) -> dict[str, Any]:
@@ -541,16 +540,11 @@ class MPQ(OffPolicyAlgorithm):
     ) -> tuple[np.ndarray, np.ndarray]:
         # The planner explores from the first step (Algorithm 1): no random warm-up actions. Rollouts keep their own
         # warm start, so predict() calls in callbacks (EvalCallback) do not disturb it.
-        started = time.perf_counter()
-        buffer = self.replay_buffer if isinstance(self.replay_buffer, PlannedReplayBuffer) else None
-        action, self._rollout_mean, result = self.policy.plan(
-            self.policy.states_of(self._last_obs), self._rollout_mean, keep_samples=buffer is not None
-        )
-        if buffer is not None and self._plan_rows is not None:  # the plans at the next states of the last transitions
-            envs = np.flatnonzero(self._plan_rows >= 0)
-            assert result.samples is not None
-            buffer.add_plans(self._plan_rows[envs], envs, result.samples.take(envs), result.mean[envs])
-        self._timers.add("acting", time.perf_counter() - started)
+        action, self._planned_actions = self._planned_actions, None
+        if action is None:  # no transition awaits its plan: the first step, or after every env's episode ended
+            started = time.perf_counter()
+            action, self._rollout_mean, _ = self.policy.plan(self.policy.states_of(self._last_obs), self._rollout_mean)
+            self._timers.add("acting", time.perf_counter() - started)
         self.logger.record("rollout/n_nonfinite_samples", self.n_nonfinite_samples["rollout"])
         if hasattr(self.planner.model, "n_warnings"):  # MuJoCo models: simulations that diverged, acting and training
             self.logger.record("rollout/n_model_warnings", self.planner.model.n_warnings)
@@ -565,16 +559,17 @@ class MPQ(OffPolicyAlgorithm):
         self._count_nonfinite_steps(replay_buffer)
         self._count_real_divergences(infos)
         dones = np.asarray(dones, dtype=bool)
-        if isinstance(replay_buffer, PlannedReplayBuffer):  # the next plan is from these transitions' s', unless done
-            row = (replay_buffer.pos - 1) % replay_buffer.buffer_size
-            self._plan_rows = np.where(dones, -1, row)
-            self._plan_truncated(replay_buffer, row, dones, infos)
+        planned = isinstance(replay_buffer, PlannedReplayBuffer)
+        if planned:
+            self._plan_truncated(replay_buffer, dones, infos)
         if self._rollout_mean is not None:
             self._rollout_mean[dones] = 0.0  # a new episode starts from the cold mean
         if self.calibration is not None and np.any(dones):  # after each real episode, before its gradient steps
             started = time.perf_counter()
             self._calibrate()
             self._timers.add("update", time.perf_counter() - started)
+        if planned and not dones.all():
+            self._plan_next_actions(replay_buffer, dones)
 
     def _count_nonfinite_steps(self, buffer: DictReplayBuffer) -> None:
         """Count the real env steps just stored whose observation or reward has an inf or NaN entry, warning at the
@@ -612,7 +607,24 @@ class MPQ(OffPolicyAlgorithm):
         self.n_real_env_warnings += diverged
         self.logger.record("rollout/n_real_env_warnings", self.n_real_env_warnings)
 
-    def _plan_truncated(self, buffer: PlannedReplayBuffer, row: int, dones: np.ndarray, infos: list[dict]) -> None:
+    def _plan_next_actions(self, buffer: PlannedReplayBuffer, dones: np.ndarray) -> None:
+        """Plan the next real step's actions now, from the states just reached, and keep each running episode's
+        samples with the transition that reached its state: its replayed target needs them, and the gradient steps
+        that this step may trigger come before the next action. So the newest transition has its samples when it
+        is trained on, and no target is planned for it; the price is that the next action is planned with the Q
+        before those gradient steps (one gradient step older under the per-step schedule)."""
+        started = time.perf_counter()
+        action, self._rollout_mean, result = self.policy.plan(
+            self.policy.states_of(self._last_obs), self._rollout_mean, keep_samples=True
+        )
+        envs = np.flatnonzero(~dones)  # an ended episode's s' is not acted from: the next state is a reset
+        assert result.samples is not None
+        rows = np.full(len(envs), (buffer.pos - 1) % buffer.buffer_size)
+        buffer.add_plans(rows, envs, result.samples.take(envs), result.mean[envs])
+        self._planned_actions = action
+        self._timers.add("acting", time.perf_counter() - started)
+
+    def _plan_truncated(self, buffer: PlannedReplayBuffer, dones: np.ndarray, infos: list[dict]) -> None:
         """Plan from the last state of each episode cut by its time limit, as the agent would have acted there, and
         keep the plan with its transition: the agent never acts from that s', and its target still needs F(s')."""
         envs = [i for i in np.flatnonzero(dones) if infos[i].get("TimeLimit.truncated", False)]
@@ -622,6 +634,7 @@ class MPQ(OffPolicyAlgorithm):
         states = self.policy.states_of({"state": np.stack([infos[i]["terminal_observation"]["state"] for i in envs])})
         _, _, result = self.policy.plan(states, self._rollout_mean[envs], keep_samples=True)
         assert result.samples is not None
+        row = (buffer.pos - 1) % buffer.buffer_size
         buffer.add_plans(np.full(len(envs), row), np.array(envs), result.samples, result.mean)
         self._timers.add("acting", time.perf_counter() - started)
 
@@ -667,7 +680,7 @@ class MPQ(OffPolicyAlgorithm):
     def _setup_learn(self, total_timesteps: int, callback=None, reset_num_timesteps: bool = True, *args, **kwargs):
         if reset_num_timesteps or self._last_obs is None:  # SB3 resets the env: the next plan is from a fresh start
             self._rollout_mean = None
-            self._plan_rows = None
+            self._planned_actions = None
         self._timers = StepTimers()
         return super()._setup_learn(total_timesteps, callback, reset_num_timesteps, *args, **kwargs)
 
