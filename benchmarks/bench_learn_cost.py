@@ -9,13 +9,17 @@ time per real step (the real env's steps and SB3's bookkeeping included). The ra
 over acting's. The learners update from the first step (``learning_starts=0``), so that every step of a short run
 pays its share of updates, as in a long one. The agents run one after the other within each case, in one process.
 
-    taskset -c 0 python benchmarks/bench_learn_cost.py --cases pendulum ballincup fetch franka invpend hopper \
+    taskset -c 0 python benchmarks/bench_learn_cost.py --cases pendulum ballincup fetch franka \
         --out docs/results/learn_cost/learn_cost.json
+    taskset -c 0 python benchmarks/bench_learn_cost.py --cases invpend hopper --target-steps 20 \
+        --out docs/results/learn_cost/learn_cost_stock.json
 
-Cases (400 real steps, 100 for the slowest two): ``hopper`` and ``invpend`` (Hopper-v5 and InvertedPendulum-v5 at
-the generic settings, the torso's or the pole's mass uncertain in [0.7, 1.3] x, planning on the biased model),
-``ballincup``, ``fetch`` and ``franka`` (the paper's MuJoCo tasks at their Table 3 settings; Fetch with Fig. 2's
-cheaper model and 8 minibatches an episode), ``pendulum`` (the demo's task, per-step schedule).
+Cases (400 real steps, 100 for the slowest two): ``pendulum`` (the demo's task), ``ballincup``, ``fetch`` and
+``franka`` (the paper's MuJoCo tasks at their Table 3 settings; Fetch with Fig. 2's cheaper model and 8 minibatches
+an episode); ``hopper`` and ``invpend`` (Hopper-v5 and InvertedPendulum-v5 at the generic settings, the torso's or
+the pole's mass uncertain in [0.7, 1.3] x, planning on the biased model). The pendulum and the stock envs train on
+SB3's per-step schedule, where ``replan`` and ``warm`` plan a whole minibatch of targets every real step: hence
+``--target-steps``.
 """
 
 from __future__ import annotations
@@ -94,6 +98,9 @@ def main() -> None:
     parser.add_argument("--agents", nargs="+", default=["replan", "warm", "replay", "mppi", "sac"],
                         help="MPQ Q-target schemes (replan, warm, replay), mppi (acting alone) and sac")  # fmt: skip
     parser.add_argument("--steps", type=int, default=None, help="real steps of every run (default: the case's own)")
+    parser.add_argument("--target-steps", type=int, default=None,
+                        help="real steps of the replan and warm runs (default: --steps): under a per-step schedule "
+                        "they plan a whole minibatch of targets every step")  # fmt: skip
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--out", type=Path, default=None)
     args = parser.parse_args()
@@ -101,7 +108,8 @@ def main() -> None:
     rows = []
     for case in args.cases:
         for agent in args.agents:
-            rows.append(run(case, agent, args.steps, args.seed))
+            steps = args.target_steps if agent in ("replan", "warm") and args.target_steps else args.steps
+            rows.append(run(case, agent, steps, args.seed))
             r = rows[-1]
             parts = "" if "ratio_to_acting" not in r else (
                 f": acting {r['acting_ms_per_step']:7.1f}, update {r['update_ms_per_step']:8.1f}, "
