@@ -475,9 +475,12 @@ COST_AGENTS = (("replay", "MPQ, replayed targets"), ("replan", "MPQ, re-planned 
                ("sac", "SAC"))  # fmt: skip
 
 
-def cost_table(path: Path = RESULTS / "learn_cost" / "learn_cost.json") -> list[str]:
+COST_FILES = ("learn_cost.json", "learn_cost_stock.json")  # the paper's tasks, the stock envs (results/learn_cost/)
+
+
+def cost_table() -> list[str]:
     """ms per real step of a whole learn() (benchmarks/bench_learn_cost.py), and MPQ's over acting's in brackets."""
-    runs = json.loads(path.read_text())["runs"]
+    runs = [run for name in COST_FILES for run in json.loads((RESULTS / "learn_cost" / name).read_text())["runs"]]
     cell = {(run["case"], run["agent"]): run for run in runs}
     agents = [(agent, name) for agent, name in COST_AGENTS if any(a == agent for _, a in cell)]
     lines = ["| task | " + " | ".join(name for _, name in agents) + " |", "|---" * (len(agents) + 1) + "|"]

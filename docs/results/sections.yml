@@ -19,7 +19,7 @@ sections:
       episodes) on the real pendulum, 3 seeds, against MPPI at the same H on the same model and MPPI at H = 32 on the
       true dynamics, on 10 seeded starts: with the default warm-started Q targets and with the paper's re-planned ones,
       the same seeds and starts. MPPI at H = 8 never swings up; MPQ does.
-    machine: "an EPYC box (family 23), one core (warm); the Xeon box, a fresh clone, beside two runs (re-planned)"
+    machine: "an EPYC box (family 23), one core beside a run on the other (warm); the Xeon box, a fresh clone, beside two runs (re-planned)"
     commands: ["make demo"]
     files: ["demo", "demo_replan"]
     file_labels: {"demo": "warm-started targets (the default)", "demo_replan": "re-planned (the paper's)"}
@@ -139,17 +139,16 @@ sections:
     table: log_whole
   - title: "What a real step costs"
     text: >-
-      The README's "What it costs": a whole `learn()` per real step on one core ([all schemes](results/learn_cost/run.log)).
-      A default MPQ on Hopper-v5 holds 468 MB resident after 20,000 steps, 77 MB of it acting plans
-      ([memory.json](results/learn_cost/memory.json), `benchmarks/bench_memory.py --steps 20000`). The stock rows
-      are at Algorithm 1's schedule; at SB3's per-step one (their default) the first 400 steps cost
-      7.2x acting on Hopper, 7.8x on InvertedPendulum: the newest transition has no acting plan yet and is re-planned
-      in most small-buffer minibatches ([per_step_stock.json](results/learn_cost/per_step_stock.json)); over the
-      suite's 20,000 steps, 1.5x.
-    machine: "an EPYC box (family 23, 16 MiB L3), one core"
-    commands: ["taskset -c 1 .venv/bin/python benchmarks/bench_learn_cost.py --cases pendulum ballincup fetch franka invpend hopper --out docs/results/learn_cost/learn_cost.json",
-               "taskset -c 1 .venv/bin/python benchmarks/bench_learn_cost.py --cases invpend hopper --agents replay mppi sac --out docs/results/learn_cost/per_step_stock.json"]
-    files: ["learn_cost/learn_cost.json"]
+      The README's "What it costs": a whole `learn()` per real step on one core, beside a training run on the other
+      ([all schemes](results/learn_cost/run.log)). The pendulum and the stock envs train every step (SB3's
+      schedule): re-planned targets there cost a planner run per minibatch row each step (their stock rows: 20
+      steps). On InvertedPendulum acting costs 10 ms and one gradient step as much again: 2.2x. A default MPQ on
+      Hopper-v5 holds 468 MB resident after 20,000 steps, 77 MB of it acting plans
+      ([memory.json](results/learn_cost/memory.json), `benchmarks/bench_memory.py --steps 20000`).
+    machine: "an EPYC box (family 23, 16 MiB L3), one core, beside a run on the other"
+    commands: ["taskset -c 1 .venv/bin/python benchmarks/bench_learn_cost.py --cases pendulum ballincup fetch franka --out docs/results/learn_cost/learn_cost.json",
+               "taskset -c 1 .venv/bin/python benchmarks/bench_learn_cost.py --cases invpend hopper --target-steps 20 --out docs/results/learn_cost/learn_cost_stock.json"]
+    files: ["learn_cost/learn_cost.json", "learn_cost/learn_cost_stock.json"]
     table: learn_cost_readme
   - title: "Planner speed on MuJoCo: the planner against raw `mujoco.rollout`"
     text: >-
