@@ -143,7 +143,7 @@ sections:
       ([all schemes](results/learn_cost/run.log)). The pendulum and the stock envs train every step (SB3's
       schedule): re-planned targets there cost a planner run per minibatch row each step (their stock rows: 20
       steps). On InvertedPendulum acting costs 10 ms and one gradient step as much again: 2.2x. A default MPQ on
-      Hopper-v5 holds 468 MB resident after 20,000 steps, 77 MB of it acting plans
+      Hopper-v5 holds 460 MB resident after 20,000 steps, 77 MB of it acting plans
       ([memory.json](results/learn_cost/memory.json), `benchmarks/bench_memory.py --steps 20000`).
     machine: "an EPYC box (family 23, 16 MiB L3), one core, beside a run on the other"
     commands: ["taskset -c 1 .venv/bin/python benchmarks/bench_learn_cost.py --cases pendulum ballincup fetch franka --out docs/results/learn_cost/learn_cost.json",
@@ -172,10 +172,10 @@ sections:
       minibatch of 128 every step: [the schedule's rule](results/stock_suite/RULE.md)) learns on the true env; SAC
       at SB3's defaults (rl-zoo3 tunes only `learning_starts` for these envs, to 10,000 of 1e6 steps; here both
       learners start after one episode); MPPI at H = 10 on MPQ's model. Equal real steps, 3 seeds, test starts
-      2000-2009; gains over SAC paired by seed and start. MPQ beats SAC on four. On Pusher nobody moves the object
-      (3 cm at most): SAC is 2.4 higher. On Hopper both lunge 1.5 m and fall, MPQ later: neither hops yet
+      2000-2009; gains over SAC paired by seed and start. MPQ beats SAC on four. On Pusher the object hardly moves
+      (8 cm once, by MPQ; 2 cm at most otherwise): SAC is 4.0 higher. On Hopper both lunge 1.5 m and fall, MPQ later: neither hops yet
       ([traces](results/stock_suite/traces.log)).
-    machine: "an EPYC box (family 23), two runs at once, one core each, beside development work"
+    machine: "an EPYC box (family 23), two runs at once, one core each, beside development work (s per seed: with a test run or a benchmark beside them)"
     commands: ["sh docs/results/stock_suite/run.sh runs/stock_suite",
                ".venv/bin/python docs/results/stock_suite/traces.py runs/stock_suite"]
     table: stock
