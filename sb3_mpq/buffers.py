@@ -117,10 +117,10 @@ class PlannedReplayBuffer(DictReplayBuffer):
         self.plan_arrays["has_plan"][self.pos] = False  # a new transition: the samples at its s' come later
         super().add(obs, next_obs, action, reward, done, infos)
 
-    def add_plans(self, rows: np.ndarray, envs: np.ndarray, samples: Samples, means: np.ndarray) -> None:
-        """Keep the samples and means planned at the next states of transitions (``rows``, ``envs``): row i of
-        ``samples`` and ``means`` (E, ...) belongs to (rows[i], envs[i])."""
-        arrays = self.plan_arrays
+    def add_plans(self, envs: np.ndarray, samples: Samples, means: np.ndarray) -> None:
+        """Keep the samples and means planned at the next states of the transitions just added for ``envs``: row i of
+        ``samples`` and ``means`` (E, ...) belongs to env envs[i]."""
+        arrays, rows = self.plan_arrays, (self.pos - 1) % self.buffer_size
         for name in Samples._fields:
             arrays[name][rows, envs] = getattr(samples, name)
         arrays["means"][rows, envs] = means

@@ -559,8 +559,8 @@ class MPQ(OffPolicyAlgorithm):
         self._count_nonfinite_steps(replay_buffer)
         self._count_real_divergences(infos)
         dones = np.asarray(dones, dtype=bool)
-        planned = isinstance(replay_buffer, PlannedReplayBuffer)
-        if planned:
+        keeps_plans = isinstance(replay_buffer, PlannedReplayBuffer)
+        if keeps_plans:
             self._plan_truncated(replay_buffer, dones, infos)
         if self._rollout_mean is not None:
             self._rollout_mean[dones] = 0.0  # a new episode starts from the cold mean
@@ -568,7 +568,7 @@ class MPQ(OffPolicyAlgorithm):
             started = time.perf_counter()
             self._calibrate()
             self._timers.add("update", time.perf_counter() - started)
-        if planned and not dones.all():
+        if keeps_plans and not dones.all():
             self._plan_next_actions(replay_buffer, dones)
 
     def _count_nonfinite_steps(self, buffer: DictReplayBuffer) -> None:
@@ -619,8 +619,7 @@ class MPQ(OffPolicyAlgorithm):
         )
         envs = np.flatnonzero(~dones)  # an ended episode's s' is not acted from: the next state is a reset
         assert result.samples is not None
-        rows = np.full(len(envs), (buffer.pos - 1) % buffer.buffer_size)
-        buffer.add_plans(rows, envs, result.samples.take(envs), result.mean[envs])
+        buffer.add_plans(envs, result.samples.take(envs), result.mean[envs])
         self._planned_actions = action
         self._timers.add("acting", time.perf_counter() - started)
 
@@ -634,8 +633,7 @@ class MPQ(OffPolicyAlgorithm):
         states = self.policy.states_of({"state": np.stack([infos[i]["terminal_observation"]["state"] for i in envs])})
         _, _, result = self.policy.plan(states, self._rollout_mean[envs], keep_samples=True)
         assert result.samples is not None
-        row = (buffer.pos - 1) % buffer.buffer_size
-        buffer.add_plans(np.full(len(envs), row), np.array(envs), result.samples, result.mean)
+        buffer.add_plans(np.array(envs), result.samples, result.mean)
         self._timers.add("acting", time.perf_counter() - started)
 
     def _calibrate(self) -> None:
