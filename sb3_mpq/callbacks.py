@@ -9,13 +9,14 @@ checkpoints that a stopped run resumes from with nothing lost.
     model = checkpoint.resume(MPQ, env) or MPQ("MlpPolicy", env)  # the newest checkpoint, if a run stopped
     model.learn(28_000 - model.num_timesteps, callback=[evaluation, checkpoint], reset_num_timesteps=False)
 
-From rl-zoo3, in a hyperparameters file (the eval env is made from its id)::
+From rl-zoo3 (``python -m sb3_mpq.zoo train``), in a hyperparameters file: each callback gets its run's folder
+and an eval env as the agent observes it (the run's ``--eval-env-kwargs`` and ``env_wrapper``), and the evaluation
+takes the place of rl-zoo3's own (``evaluations.npz`` and ``best_model.zip`` in the run's folder)::
 
     callback:
-      - sb3_mpq.callbacks.FixedStartEvalCallback:
-          env_id: MPQ/BallInCupSparse-v0
-          seeds: 40
-          eval_freq: 2000
+      - sb3_mpq.callbacks.FixedStartEvalCallback: {seeds: 40, eval_freq: 2000}
+      - sb3_mpq.callbacks.FixedStartTest: {seeds: 100}
+      - sb3_mpq.callbacks.ResumableCheckpoint: {save_freq: 400}
 """
 
 from __future__ import annotations
@@ -27,9 +28,9 @@ import random
 import re
 import shutil
 import warnings
-from collections.abc import Iterable, Sequence
+from collections.abc import Callable, Iterable, Sequence
 from pathlib import Path
-from typing import Any
+from typing import Any, NamedTuple
 
 import cloudpickle
 import gymnasium as gym
@@ -37,15 +38,78 @@ import numpy as np
 import torch as th
 from stable_baselines3.common.base_class import BaseAlgorithm
 from stable_baselines3.common.callbacks import BaseCallback, CheckpointCallback
+from stable_baselines3.common.monitor import Monitor, ResultsWriter
 from stable_baselines3.common.vec_env import DummyVecEnv
 
 from sb3_mpq.evaluation import EpisodeRecords, evaluate_records
 from sb3_mpq.saving import save_replay_buffer
 
 VALIDATION_SEED = 1000  # the first validation start: a run that chooses by its evaluations never sees the test starts
+TEST_SEED = 2000
 
 
-class FixedStartEvalCallback(BaseCallback):
+class ZooRun(NamedTuple):
+    """What ``python -m sb3_mpq.zoo train`` hands the callbacks of a hyperparameters file (their ``join_zoo_run``):
+    the run's folder (``logs/<algo>/<env>_<id>``), a maker of the env the agent is evaluated on, and the file's other
+    callbacks."""
+
+    folder: Path
+    make_eval_env: Callable[[], gym.Env]
+    callbacks: list[BaseCallback]
+
+
+class FixedStarts(BaseCallback):
+    """What the fixed-start evaluation and test share: the env to play on and the seeds of its start states.
+
+    :param eval_env: the env to play on (the real system); None: made from ``env_id``, or in an rl-zoo3 run the run's
+        eval env
+    :param seeds: the start states' seeds, or how many from :attr:`first_seed` on
+    :param log_path: folder of the callback's file (in an rl-zoo3 run, the run's folder)
+    :param env_id: with ``eval_env`` None, the registered id to make it from
+    :param env_kwargs: its keyword arguments
+    :param verbose: 1 prints a line per evaluation
+    """
+
+    first_seed = VALIDATION_SEED
+
+    def __init__(
+        self,
+        eval_env: gym.Env | None = None,
+        seeds: Iterable[int] | int = 10,
+        log_path: str | os.PathLike | None = None,
+        env_id: str | None = None,
+        env_kwargs: dict[str, Any] | None = None,
+        verbose: int = 0,
+    ):
+        super().__init__(verbose)
+        if eval_env is not None and env_id is not None:
+            raise ValueError("Give the env to evaluate on (eval_env=...) or its registered id (env_id=...), not both")
+        self.eval_env = gym.make(env_id, **(env_kwargs or {})) if env_id is not None else eval_env
+        first = self.first_seed
+        self.seeds = list(range(first, first + seeds)) if isinstance(seeds, int) else list(seeds)
+        if not self.seeds:
+            raise ValueError("seeds must name at least one start state")
+        self.log_path = log_path
+
+    def join_zoo_run(self, run: ZooRun) -> None:
+        """In an rl-zoo3 run: its eval env where none was given, and its folder for the files."""
+        if self.eval_env is None:
+            self.eval_env = run.make_eval_env()
+        if self.log_path is None:
+            self.log_path = run.folder
+
+    def play(self) -> EpisodeRecords:
+        return evaluate_records(self.model, self.eval_env, self.seeds)
+
+    def _init_callback(self) -> None:
+        if self.eval_env is None:
+            raise ValueError(
+                f"{type(self).__name__} has no env to evaluate on: give eval_env or env_id (in an rl-zoo3 "
+                "hyperparameters file run by python -m sb3_mpq.zoo train, the run's eval env is used)"
+            )
+
+
+class FixedStartEvalCallback(FixedStarts):
     """Every ``eval_freq`` env steps (and before training), play one episode from each of the same seeded starts,
     log ``eval/success_rate``, ``eval/mean_cost`` and ``eval/first_success_step`` (the median, among episodes that
     succeeded), and save the model whenever it is the best so far (highest success rate, then lowest mean cost), as
@@ -55,12 +119,14 @@ class FixedStartEvalCallback(BaseCallback):
     resumed with ``reset_num_timesteps=False`` keeps its schedule. :meth:`state_dict` / :meth:`load_state_dict` carry
     the evaluations and the best so far across a resume (:class:`ResumableCheckpoint` does it).
 
-    :param eval_env: the env to evaluate on (the real system), or None with ``env_id``
+    :param eval_env: the env to evaluate on (the real system); None: made from ``env_id``, or in an rl-zoo3 run the
+        run's eval env
     :param seeds: the start states' seeds, or how many from :data:`VALIDATION_SEED` on
     :param eval_freq: env steps between evaluations (per env of a VecEnv, as SB3's ``EvalCallback``)
-    :param best_model_save_path: folder of ``best_model.zip`` (None: not saved)
-    :param log_path: folder of ``evaluations.npz`` (timesteps, costs, successes, first success steps; None: none)
-    :param env_id: with ``eval_env`` None, the registered id to make it from (for rl-zoo3's hyperparameter files)
+    :param best_model_save_path: folder of ``best_model.zip`` (None: not saved; in an rl-zoo3 run, its folder)
+    :param log_path: folder of ``evaluations.npz`` (timesteps, costs, successes, first success steps, and SB3's
+        ``results`` and ``ep_lengths``; None: none; in an rl-zoo3 run, its folder)
+    :param env_id: with ``eval_env`` None, the registered id to make it from
     :param env_kwargs: its keyword arguments
     :param verbose: 1 prints a line per evaluation
     """
@@ -76,19 +142,18 @@ class FixedStartEvalCallback(BaseCallback):
         env_kwargs: dict[str, Any] | None = None,
         verbose: int = 0,
     ):
-        super().__init__(verbose)
-        if (eval_env is None) == (env_id is None):
-            raise ValueError("Give the env to evaluate on (eval_env=...) or its registered id (env_id=...), one of them")
+        super().__init__(eval_env, seeds, log_path, env_id, env_kwargs, verbose)
         if isinstance(eval_freq, bool) or not isinstance(eval_freq, int) or eval_freq < 1:
             raise ValueError(f"eval_freq (env steps between evaluations) must be an integer >= 1, got {eval_freq!r}")
-        self.eval_env = gym.make(env_id, **(env_kwargs or {})) if eval_env is None else eval_env
-        self.seeds = list(range(VALIDATION_SEED, VALIDATION_SEED + seeds)) if isinstance(seeds, int) else list(seeds)
-        if not self.seeds:
-            raise ValueError("seeds must name at least one start state")
         self.eval_freq = eval_freq
-        self.best_model_save_path, self.log_path = best_model_save_path, log_path
+        self.best_model_save_path = best_model_save_path
         self.best: tuple[int, float, float] | None = None  # (timesteps, success rate, mean cost)
         self.history: list[tuple[int, EpisodeRecords]] = []
+
+    def join_zoo_run(self, run: ZooRun) -> None:
+        super().join_zoo_run(run)
+        if self.best_model_save_path is None:
+            self.best_model_save_path = run.folder
 
     @property
     def best_model_path(self) -> Path | None:
@@ -96,7 +161,7 @@ class FixedStartEvalCallback(BaseCallback):
 
     def evaluate(self) -> EpisodeRecords:
         """One evaluation now: log it, keep the model if it is the best so far, and return its records."""
-        records = evaluate_records(self.model, self.eval_env, self.seeds)
+        records = self.play()
         success, cost = float(records.successes.mean()), float(records.costs.mean())
         self.history.append((self.num_timesteps, records))
         self.logger.record("eval/success_rate", success)
@@ -116,11 +181,14 @@ class FixedStartEvalCallback(BaseCallback):
 
     def _write_log(self) -> None:
         os.makedirs(self.log_path, exist_ok=True)
+        costs = np.stack([records.costs for _, records in self.history])
         np.savez(
             os.path.join(self.log_path, "evaluations.npz"),
             timesteps=np.array([timesteps for timesteps, _ in self.history]),
             seeds=np.array(self.seeds),
-            costs=np.stack([records.costs for _, records in self.history]),
+            costs=costs,
+            results=-costs,  # SB3's EvalCallback's keys, which rl-zoo3's plot scripts read
+            ep_lengths=np.stack([records.lengths for _, records in self.history]),
             successes=np.stack([records.successes for _, records in self.history]),
             first_success_steps=np.stack([records.first_success_steps for _, records in self.history]),
         )
@@ -143,6 +211,7 @@ class FixedStartEvalCallback(BaseCallback):
         return [path] if path is not None and path.is_file() else []
 
     def _init_callback(self) -> None:
+        super()._init_callback()
         if self.best_model_save_path is not None:
             os.makedirs(self.best_model_save_path, exist_ok=True)
 
@@ -154,6 +223,37 @@ class FixedStartEvalCallback(BaseCallback):
         if self.num_timesteps % (self.eval_freq * self.training_env.num_envs) == 0:
             self.evaluate()
         return True
+
+
+class FixedStartTest(FixedStarts):
+    """At the end of training, play one episode from each of the test starts (seeds from :data:`TEST_SEED` on, never
+    those a run chooses by) and write each episode's record to ``test.json`` in ``log_path``: the final model's test,
+    per start, in the order of the seeds (:meth:`EpisodeRecords.to_dict`, with the env steps trained).
+
+    :param eval_env: the env to test on (the real system); None: made from ``env_id``, or in an rl-zoo3 run the run's
+        eval env
+    :param seeds: the start states' seeds, or how many from :data:`TEST_SEED` on
+    :param log_path: folder of ``test.json`` (None: not written; in an rl-zoo3 run, its folder)
+    :param env_id: with ``eval_env`` None, the registered id to make it from
+    :param env_kwargs: its keyword arguments
+    :param verbose: 1 prints the test's line
+    """
+
+    first_seed = TEST_SEED
+    records: EpisodeRecords | None = None  # the test's, once played
+
+    def _on_step(self) -> bool:
+        return True
+
+    def _on_training_end(self) -> None:
+        self.records = self.play()
+        if self.log_path is not None:
+            os.makedirs(self.log_path, exist_ok=True)
+            saved = {"timesteps": self.num_timesteps, "seeds": self.seeds, **self.records.to_dict()}
+            (Path(self.log_path) / "test.json").write_text(json.dumps(saved))
+        if self.verbose:
+            print(f"Test at {self.num_timesteps} steps: success {self.records.successes.mean():.2f}, "
+                  f"cost {self.records.costs.mean():.2f}")  # fmt: skip
 
 
 class ResumableCheckpoint(CheckpointCallback):
@@ -173,8 +273,12 @@ class ResumableCheckpoint(CheckpointCallback):
     step triggers, so a resumed run takes as many gradient steps as one run straight through (SB3 trains after each
     rollout, and a model loaded before that training would skip it).
 
+    In an rl-zoo3 run (``python -m sb3_mpq.zoo train``), the checkpoints go to the run's folder under rl-zoo3's own
+    names (``rl_model_<steps>_steps.zip``, which ``enjoy --load-checkpoint`` reads), with the state of the file's
+    other callbacks that have one; ``--resume`` continues the run from the newest.
+
     :param save_freq: env steps between checkpoints (of all envs together; at the first rollout end past each multiple)
-    :param save_path: the checkpoints' folder
+    :param save_path: the checkpoints' folder (in an rl-zoo3 run, None: the run's folder)
     :param name_prefix: their file names' prefix
     :param callbacks: callbacks whose state the checkpoint keeps
     :param verbose: 2 prints each checkpoint's path
@@ -183,7 +287,7 @@ class ResumableCheckpoint(CheckpointCallback):
     def __init__(
         self,
         save_freq: int,
-        save_path: str | os.PathLike,
+        save_path: str | os.PathLike | None = None,
         name_prefix: str = "rl_model",
         callbacks: Sequence[BaseCallback] = (),
         verbose: int = 0,
@@ -193,8 +297,21 @@ class ResumableCheckpoint(CheckpointCallback):
         # SB3's own saving runs on every call of its _on_step, which this class calls only when a checkpoint is due; the
         # replay buffer is left to save(), which writes the rows held only.
         super().__init__(1, str(save_path), name_prefix, save_replay_buffer=False, verbose=verbose)
+        self.save_path = None if save_path is None else str(save_path)
         self.every, self.stateful = save_freq, list(callbacks)
         self.saved_at = -1
+
+    def join_zoo_run(self, run: ZooRun) -> None:
+        """In an rl-zoo3 run: its folder, where none was given, and the state of the file's other callbacks."""
+        if self.save_path is None:
+            self.save_path = str(run.folder)
+        if not self.stateful:
+            self.stateful = [callback for callback in run.callbacks if hasattr(callback, "state_dict")]
+
+    def _init_callback(self) -> None:
+        if self.save_path is None:
+            raise ValueError("ResumableCheckpoint needs save_path (in an rl-zoo3 run, the run's folder is used)")
+        super()._init_callback()
 
     def _on_step(self) -> bool:
         return True
@@ -265,9 +382,8 @@ class ResumableCheckpoint(CheckpointCallback):
             raise ValueError(
                 f"The checkpoint keeps the state of {len(saved['callbacks'])} callbacks, not {len(self.stateful)}"
             )
-        run_path = self._path("run_", steps, "pkl")
-        run = pickle.loads(run_path.read_bytes()) if run_path.is_file() else None  # none in checkpoints before 2026-12-25
-        if run is not None and run["env"] is not None:  # the env's episode in progress and its generators, as saved
+        run = pickle.loads(self._path("run_", steps, "pkl").read_bytes())
+        if run["env"] is not None:  # the env's episode in progress and its generators, as saved
             # Loaded without it, then given it: load would seed the env's next resets from the model's seed
             model = algo_class.load(self.model_path(steps), **load_kwargs)
             model.set_env(pickle.loads(run["env"]), force_reset=False)
@@ -276,8 +392,7 @@ class ResumableCheckpoint(CheckpointCallback):
         buffer = self._path("replay_buffer_", steps, "pkl")
         if buffer.is_file():
             model.load_replay_buffer(buffer)
-        if run is not None:
-            restore_run_state(model, run)
+        restore_run_state(model, run)
         for callback, kept in zip(self.stateful, saved["callbacks"], strict=True):
             callback.load_state_dict(kept["state"])
             for copy, original in kept["files"]:
@@ -290,15 +405,25 @@ class ResumableCheckpoint(CheckpointCallback):
 def run_state(model: BaseAlgorithm) -> dict[str, Any]:
     """What a run draws from outside its model file: the process's generators (torch, numpy's, Python's; SB3 samples
     minibatches with numpy's), the action space's (random warm-up actions) and the training env, pickled whole (its
-    episode in progress, its ``np_random``, its spaces' generators, its wrappers' counters); the env is None where it
-    cannot be (a ``SubprocVecEnv``'s envs live in other processes; an env that does not pickle), and the resumed run
-    then starts new episodes, as SB3's ``load`` does."""
+    episode in progress, its ``np_random``, its spaces' generators, its wrappers' counters; a ``Monitor``'s log file
+    as its path, reopened to append on resume); the env is None where it cannot be (a ``SubprocVecEnv``'s envs live
+    in other processes; an env that does not pickle), and the resumed run then starts new episodes, as SB3's
+    ``load`` does."""
     env, env_bytes = model.get_env(), None
+    monitor_files: list[str | None] = []
     if isinstance(env, DummyVecEnv):
+        monitors = monitors_of(env)
+        writers = [monitor.results_writer for monitor in monitors]
+        monitor_files = [None if writer is None else writer.file_handler.name for writer in writers]
         try:
+            for monitor in monitors:
+                monitor.results_writer = None  # an open file does not pickle
             env_bytes = cloudpickle.dumps(env)
         except Exception as error:  # noqa: BLE001 - any env's own objects may refuse
             warnings.warn(f"The training env does not pickle ({error!r}): a resumed run starts new episodes", stacklevel=3)
+        finally:
+            for monitor, writer in zip(monitors, writers, strict=True):
+                monitor.results_writer = writer
     elif env is not None:  # VecNormalize pickles without its envs; a SubprocVecEnv's live in other processes
         warnings.warn(f"A {type(env).__name__} is not checkpointed: a resumed run starts new episodes", stacklevel=3)
     return {
@@ -308,14 +433,49 @@ def run_state(model: BaseAlgorithm) -> dict[str, Any]:
         "random": random.getstate(),
         "action_space": model.action_space.np_random.bit_generator.state,
         "env": env_bytes,
+        "monitor_files": monitor_files,
     }
 
 
 def restore_run_state(model: BaseAlgorithm, run: dict[str, Any]) -> None:
-    """Put back what :func:`run_state` kept, after ``load`` re-seeded it all from the model's ``seed``."""
+    """Put back what :func:`run_state` kept, after ``load`` re-seeded it all from the model's ``seed``; the monitor
+    files lose the episodes logged after the checkpoint (the resumed run logs them again) and are appended to."""
     th.set_rng_state(run["torch"])
     if run["cuda"] is not None and th.cuda.is_available():
         th.cuda.set_rng_state_all(run["cuda"])
     np.random.set_state(run["numpy"])
     random.setstate(run["random"])
     model.action_space.np_random.bit_generator.state = run["action_space"]
+    env = model.get_env()
+    if run["env"] is not None and isinstance(env, DummyVecEnv):
+        steps_per_env = model.num_timesteps // env.num_envs
+        for monitor, path in zip(monitors_of(env), run["monitor_files"], strict=True):
+            if path is None:
+                continue
+            cut_monitor_file(path, steps_per_env)
+            extra_keys = (*monitor.reset_keywords, *monitor.info_keywords)
+            monitor.results_writer = ResultsWriter(path, extra_keys=extra_keys, override_existing=False)
+
+
+def monitors_of(env: DummyVecEnv) -> list[Monitor]:
+    """The ``Monitor`` wrappers of ``env``'s envs, in order."""
+    monitors = []
+    for wrapped in env.envs:
+        while isinstance(wrapped, gym.Wrapper):
+            if isinstance(wrapped, Monitor):
+                monitors.append(wrapped)
+            wrapped = wrapped.env
+    return monitors
+
+
+def cut_monitor_file(path: str | os.PathLike, steps: int) -> None:
+    """Keep a monitor file's episodes that ended within its env's first ``steps`` steps."""
+    header, columns, *rows = Path(path).read_text().splitlines(keepends=True)
+    length = columns.strip().split(",").index("l")
+    kept, total = [], 0
+    for row in rows:
+        total += int(row.split(",")[length])
+        if total > steps:
+            break
+        kept.append(row)
+    Path(path).write_text("".join([header, columns, *kept]))

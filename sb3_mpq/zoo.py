@@ -12,6 +12,14 @@ differ from plain rl-zoo3, only when the flag is not given: ``-conf`` is this pr
 ``--gym-packages`` is ``mpq_envs`` (when installed), so that the ``MPQ/...`` ids are registered. Both are filled in
 after rl-zoo3's own parser has read the command line, so every spelling it accepts (``--conf-file=my.yml``,
 ``--conf my.yml``, ``--algo=mpq``, ...) means what it means to rl-zoo3.
+
+Callbacks of the hyperparameters file that have a ``join_zoo_run`` method (those of :mod:`sb3_mpq.callbacks`) get
+the run's folder and eval env; a declared :class:`~sb3_mpq.callbacks.FixedStartEvalCallback` takes the place of
+rl-zoo3's own evaluation. ``train --resume`` (this project's flag) continues the newest run of the same algorithm,
+env and ``--seed`` from its newest :class:`~sb3_mpq.callbacks.ResumableCheckpoint`, with the same hyperparameters
+(``-n`` may grow), and leaves a finished run as it is::
+
+    python -m sb3_mpq.zoo train --algo mpq --env MPQ/BallInCupSparse-v0 --seed 3 -conf paper.yml --resume
 """
 
 from __future__ import annotations
@@ -23,8 +31,18 @@ import importlib.util
 import sys
 from collections.abc import Iterator
 from pathlib import Path
+from typing import Any
+
+import gymnasium as gym
+import yaml
+from rl_zoo3.exp_manager import ExperimentManager
+from rl_zoo3.utils import ALGOS
+from stable_baselines3.common.base_class import BaseAlgorithm
+from stable_baselines3.common.callbacks import ProgressBarCallback
+from stable_baselines3.common.vec_env import VecEnv
 
 from sb3_mpq import MPPI, MPQ, SoftQ
+from sb3_mpq.callbacks import FixedStartEvalCallback, ResumableCheckpoint, ZooRun, cut_monitor_file
 
 ZOO_ALGOS = {"mpq": MPQ, "mppi": MPPI, "softq": SoftQ}
 DEFAULT_GYM_PACKAGE = "mpq_envs"
@@ -37,7 +55,6 @@ def register_algorithms() -> None:
     """Add mpq, mppi and softq to rl-zoo3's algorithm table (the dict its CLIs read their choices from) and their
     Optuna samplers to its ``--optimize`` tables (:mod:`sb3_mpq.zoo_optimize`)."""
     from rl_zoo3.hyperparams_opt import HYPERPARAMS_CONVERTER, HYPERPARAMS_SAMPLER
-    from rl_zoo3.utils import ALGOS
 
     from sb3_mpq.zoo_optimize import SAMPLERS, identity
 
@@ -56,16 +73,24 @@ def main(argv: list[str] | None = None) -> None:
     if not argv or argv[0] not in ZOO_SCRIPTS:
         raise SystemExit(f"usage: python -m sb3_mpq.zoo {{{','.join(ZOO_SCRIPTS)},plot}} [flags]\n{__doc__}")
     script, flags = argv[0], argv[1:]
+    resume = script == "train" and "--resume" in flags
+    flags = [flag for flag in flags if flag != "--resume"]
     register_algorithms()
     # Imported one by one, not through rl_zoo3.cli: its plot scripts need pandas and seaborn, which train does not.
-    run = getattr(importlib.import_module(ZOO_SCRIPTS[script]), script)
+    module = importlib.import_module(ZOO_SCRIPTS[script])
     # rl-zoo3's scripts parse sys.argv; restored so that a caller in this process (a test, a notebook) keeps its own.
     argv_before, sys.argv = sys.argv, [f"rl_zoo3 {script}", *flags]
+    manager_before = getattr(module, "ExperimentManager", None)
+    if manager_before is not None:
+        module.ExperimentManager = ZooExperimentManager
+    ZooExperimentManager.resume = resume
     try:
         with our_defaults_after_parsing(script):
-            run()
+            getattr(module, script)()
     finally:
         sys.argv = argv_before
+        if manager_before is not None:
+            module.ExperimentManager = manager_before
 
 
 @contextlib.contextmanager
@@ -89,6 +114,95 @@ def our_defaults_after_parsing(script: str) -> Iterator[None]:
         yield
     finally:
         argparse.ArgumentParser.parse_args = original
+
+
+class ZooExperimentManager(ExperimentManager):
+    """rl-zoo3's experiment manager with this project's callbacks joined to the run and ``--resume``."""
+
+    resume = False  # set by main from its --resume flag
+
+    def setup_experiment(self) -> tuple[BaseAlgorithm, dict[str, Any]] | None:
+        previous = self.previous_run() if self.resume else None
+        if previous is None:
+            self.resume = False
+            return super().setup_experiment()
+        self.save_path, self.params_path = str(previous), str(previous / self.env_name)
+        # rl-zoo3 rewrites config.yml, args.yml and command.txt: put back if this command is refused
+        written_before = {path: path.read_bytes() for path in Path(self.params_path).iterdir() if path.is_file()}
+        saved_before = yaml.load(written_before[Path(self.params_path) / "config.yml"], Loader=yaml.UnsafeLoader)
+        results = super().setup_experiment()
+        assert results is not None, "--resume does not apply to --optimize"
+        model, saved = results
+        changed = sorted(key for key in {*saved, *saved_before} - {"n_timesteps"} if saved.get(key) != saved_before.get(key))
+        if changed:
+            for path, text in written_before.items():
+                path.write_bytes(text)
+            raise SystemExit(
+                f"--resume: the run in {previous} was started with other values of {', '.join(changed)}; "
+                "leave out --resume to start a new run with these"
+            )
+        checkpoint = next((c for c in self.callbacks if isinstance(c, ResumableCheckpoint)), None)
+        if checkpoint is None:
+            raise SystemExit("--resume needs a sb3_mpq.callbacks.ResumableCheckpoint in the file's callback list")
+        fresh_env = model.get_env()
+        resumed = checkpoint.resume(ALGOS[self.algo], fresh_env, device=self.device)
+        if resumed is None:  # stopped before its first checkpoint: it starts over in its folder
+            for monitor_file in previous.glob("*.monitor.csv"):
+                cut_monitor_file(monitor_file, 0)
+            return results
+        if resumed.get_env() is not fresh_env:
+            fresh_env.close()
+        print(f"Resuming {previous} at {resumed.num_timesteps} env steps")
+        return resumed, saved
+
+    def previous_run(self) -> Path | None:
+        """The newest run folder of this algorithm and env trained with this seed, None if none."""
+        runs = []
+        for args_file in Path(self.log_path).glob(f"{self.env_name}_*/{self.env_name}/args.yml"):
+            run = args_file.parent.parent
+            number = run.name.removeprefix(f"{self.env_name}_")
+            args = yaml.load(args_file.read_text(), Loader=yaml.UnsafeLoader)
+            if number.isdigit() and dict(args).get("seed") == self.seed:
+                runs.append((int(number), run))
+        return max(runs)[1] if runs else None
+
+    def create_callbacks(self) -> None:
+        run = ZooRun(Path(self.save_path), self.make_eval_env, list(self.callbacks))
+        for callback in run.callbacks:
+            if hasattr(callback, "join_zoo_run"):
+                callback.join_zoo_run(run)
+        if any(isinstance(callback, FixedStartEvalCallback) for callback in run.callbacks):
+            self.eval_freq = -1  # the fixed-start evaluation is this run's; rl-zoo3's would only cost time
+        super().create_callbacks()
+
+    def make_eval_env(self) -> gym.Env:
+        """One env as rl-zoo3's evaluation makes it (``--eval-env-kwargs``, the file's ``env_wrapper``), unvectorized
+        to be reset to seeded starts."""
+        env = gym.spec(self.env_name.gym_id).make(**self.eval_env_kwargs)
+        return env if self.env_wrapper is None else self.env_wrapper(env)
+
+    def create_envs(self, n_envs: int, eval_env: bool = False, no_log: bool = False) -> VecEnv:
+        if self.resume:  # the monitor files keep the episodes before the checkpoint
+            self.monitor_kwargs = {**self.monitor_kwargs, "override_existing": False}
+        return super().create_envs(n_envs, eval_env, no_log)
+
+    def learn(self, model: BaseAlgorithm) -> None:
+        """rl-zoo3's ``learn`` for the env steps still to go, which ends each callback once: on Ctrl-C only the
+        progress bar (rl-zoo3 then saves the model), since a test or checkpoint of an interrupted rollout would be
+        read as the run's."""
+        remaining = self.n_timesteps - model.num_timesteps
+        kwargs: dict[str, Any] = {"callback": self.callbacks, "reset_num_timesteps": model.num_timesteps == 0}
+        if self.log_interval != -1:
+            kwargs["log_interval"] = self.log_interval if self.log_interval > -1 else None
+        try:
+            if remaining > 0:
+                model.learn(remaining, **kwargs)
+        except KeyboardInterrupt:
+            for callback in self.callbacks:
+                if isinstance(callback, ProgressBarCallback) and hasattr(callback, "pbar"):
+                    callback.pbar.close()
+        finally:
+            model.env.close()
 
 
 if __name__ == "__main__":

@@ -328,8 +328,10 @@ def test_fixed_start_evaluation_keeps_the_best_model(tmp_path):
     assert best.num_timesteps == callback.best[0]
     replay = evaluate_records(best, gym.make(ENV_ID), [1000, 1001]).costs
     assert replay.shape == (2,) and np.isfinite(replay).all()
-    with pytest.raises(ValueError, match="eval_env=.* or its registered id"):
-        FixedStartEvalCallback()
+    with pytest.raises(ValueError, match="give eval_env or env_id"):
+        FixedStartEvalCallback().init_callback(model)  # only an rl-zoo3 run gives it one
+    with pytest.raises(ValueError, match="not both"):
+        FixedStartEvalCallback(gym.make(ENV_ID), env_id=ENV_ID)
 
 
 def test_a_run_stopped_and_resumed_from_its_checkpoint_loses_nothing(tmp_path):

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import json
+import os
 import signal
 import subprocess
 import sys
@@ -10,6 +12,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+import torch as th
 
 from sb3_mpq import MPQ
 
@@ -244,6 +247,83 @@ def test_zoo_optimize_records_trials_in_an_rdb_storage(tmp_path, monkeypatch, al
     assert [trial.state for trial in trials] == [optuna.trial.TrialState.COMPLETE] * 2
     searched = {"temperature", "noise_cov", "step_size", "n_iters"} | ({"horizon"} if algo != "softq" else set())
     assert all(searched <= set(trial.params) for trial in trials)
+
+
+# The paper's protocol as a zoo run: evaluations on fixed starts, a test at the end, resumable checkpoints; and a
+# callback that kills the process at the step that $KILL_AT_STEP names (it is in every run's file, so the resumed run's
+# hyperparameters are the killed one's).
+PROTOCOL = f"""{ENV_ID}:
+  n_timesteps: 500
+  policy: MlpPolicy
+  horizon: 4
+  n_samples: 8
+  learning_starts: 50
+  callback:
+    - sb3_mpq.callbacks.FixedStartEvalCallback: {{seeds: 1, eval_freq: 100}}
+    - sb3_mpq.callbacks.FixedStartTest: {{seeds: 2}}
+    - kill_at_step.KillAtStep
+    - sb3_mpq.callbacks.ResumableCheckpoint: {{save_freq: 100}}
+"""
+KILL_AT_STEP = """import os
+from stable_baselines3.common.callbacks import BaseCallback
+
+class KillAtStep(BaseCallback):
+    def _on_step(self):
+        if self.num_timesteps == int(os.environ.get("KILL_AT_STEP", -1)):
+            os._exit(3)
+        return True
+"""
+
+
+def zoo_protocol_run(tmp_path: Path, logs: Path, *flags: str, kill_at: int | None = None, returncode: int = 0) -> Path:
+    (tmp_path / "protocol.yml").write_text(PROTOCOL)
+    (tmp_path / "kill_at_step.py").write_text(KILL_AT_STEP)
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(tmp_path), os.environ.get("PYTHONPATH", "")])}
+    env.pop("KILL_AT_STEP", None)
+    if kill_at is not None:
+        env["KILL_AT_STEP"] = str(kill_at)
+    command = [*ZOO, "train", "--algo", "mpq", "--env", ENV_ID, "-f", str(logs), "--seed", "0",
+               "-conf", str(tmp_path / "protocol.yml"), *flags]  # fmt: skip
+    finished = subprocess.run(command, env=env, capture_output=True, text=True, timeout=300)
+    assert finished.returncode == (3 if kill_at is not None else returncode), finished.stderr[-3000:]
+    zoo_protocol_run.stderr = finished.stderr
+    return logs / "mpq" / RUN_FOLDER
+
+
+def monitor_rows(run: Path) -> list[list[str]]:
+    """The monitor file's episodes, return and length (not their wall-clock times)."""
+    return [row.split(",")[:2] for row in (run / "0.monitor.csv").read_text().splitlines()[2:]]
+
+
+def test_a_zoo_run_keeps_the_papers_protocol_in_its_folder_and_resumes_bit_for_bit(tmp_path):
+    """The callbacks of sb3_mpq.callbacks declared in a hyperparameters file write into the zoo's run folder, in place
+    of rl-zoo3's evaluation; a run killed mid-episode continues with --resume from its newest checkpoint and ends as
+    the run straight through: the same episodes, evaluations, test and final model."""
+    straight = zoo_protocol_run(tmp_path, tmp_path / "straight")
+    evaluations = np.load(straight / "evaluations.npz")
+    assert evaluations["timesteps"].tolist() == [0, 100, 200, 300, 400, 500]
+    assert evaluations["seeds"].tolist() == [1000]  # the fixed starts, not rl-zoo3's evaluation's
+    test = json.loads((straight / "test.json").read_text())
+    assert test["timesteps"] == 500 and test["seeds"] == [2000, 2001] and len(test["episode_costs"]) == 2
+    assert (straight / "rl_model_500_steps.zip").is_file() and (straight / "best_model.zip").is_file()
+    assert len(monitor_rows(straight)) == 2
+
+    killed = zoo_protocol_run(tmp_path, tmp_path / "resumed", kill_at=350)  # past the checkpoint of step 300
+    assert not (killed / "test.json").exists() and len(monitor_rows(killed)) == 1
+    zoo_protocol_run(tmp_path, tmp_path / "resumed", "--resume", "-params", "horizon:5", returncode=1)
+    assert "other values of horizon" in zoo_protocol_run.stderr  # the file's settings, or a new run
+    resumed = zoo_protocol_run(tmp_path, tmp_path / "resumed", "--resume")
+    assert resumed == killed  # the same folder, not a new run
+    assert monitor_rows(resumed) == monitor_rows(straight)
+    assert json.loads((resumed / "test.json").read_text()) == test
+    for key, value in np.load(resumed / "evaluations.npz").items():
+        np.testing.assert_array_equal(value, evaluations[key], err_msg=key)
+    final = [MPQ.load(run / "MPQ-PendulumSwingup-v0.zip").policy.state_dict() for run in (straight, resumed)]
+    for name, tensor in final[0].items():
+        assert th.equal(tensor, final[1][name]), name
+
+    again = zoo_protocol_run(tmp_path, tmp_path / "resumed", "--resume")  # finished: nothing is trained again
+    assert json.loads((again / "test.json").read_text()) == test and monitor_rows(again) == monitor_rows(straight)
 
 
 def test_the_fixed_start_evaluation_runs_from_a_zoo_hyperparameters_file(tmp_path):
