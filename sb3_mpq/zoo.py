@@ -15,9 +15,9 @@ after rl-zoo3's own parser has read the command line, so every spelling it accep
 
 Callbacks of the hyperparameters file that have a ``join_zoo_run`` method (those of :mod:`sb3_mpq.callbacks`) get
 the run's folder and eval env; a declared :class:`~sb3_mpq.callbacks.FixedStartEvalCallback` takes the place of
-rl-zoo3's own evaluation. ``train --resume`` (this project's flag) continues the newest run of the same algorithm,
-env and ``--seed`` from its newest :class:`~sb3_mpq.callbacks.ResumableCheckpoint`, with the same hyperparameters
-(``-n`` may grow), and leaves a finished run as it is::
+rl-zoo3's own evaluation. ``train --resume`` (this project's flag) continues the newest run of the same command
+(``-n`` may grow) from its newest :class:`~sb3_mpq.callbacks.ResumableCheckpoint`, refuses one whose hyperparameters
+file has changed since, and leaves a finished run as it is; without such a run it starts one::
 
     python -m sb3_mpq.zoo train --algo mpq --env MPQ/BallInCupSparse-v0 --seed 3 -conf paper.yml --resume
 """
@@ -47,6 +47,7 @@ from sb3_mpq.callbacks import FixedStartEvalCallback, ResumableCheckpoint, ZooRu
 ZOO_ALGOS = {"mpq": MPQ, "mppi": MPPI, "softq": SoftQ}
 DEFAULT_GYM_PACKAGE = "mpq_envs"
 ZOO_SCRIPTS = {"train": "rl_zoo3.train", "enjoy": "rl_zoo3.enjoy"}
+FLAGS_A_RESUME_MAY_CHANGE = {"n_timesteps", "progress", "verbose", "log_interval", "device"}
 # zoo_hyperparams/ of the source tree, mapped to this name by pyproject.toml: a folder in editable and wheel installs.
 HYPERPARAMS_FOLDER = Path(str(importlib.resources.files("sb3_mpq.hyperparams")))
 
@@ -156,13 +157,14 @@ class ZooExperimentManager(ExperimentManager):
         return resumed, saved
 
     def previous_run(self) -> Path | None:
-        """The newest run folder of this algorithm and env trained with this seed, None if none."""
+        """The newest run folder of this command: the same flags but those a resumed run may change (``-n``, output)."""
+        wanted = {key: value for key, value in vars(self.args).items() if key not in FLAGS_A_RESUME_MAY_CHANGE}
         runs = []
         for args_file in Path(self.log_path).glob(f"{self.env_name}_*/{self.env_name}/args.yml"):
             run = args_file.parent.parent
             number = run.name.removeprefix(f"{self.env_name}_")
-            args = yaml.load(args_file.read_text(), Loader=yaml.UnsafeLoader)
-            if number.isdigit() and dict(args).get("seed") == self.seed:
+            args = dict(yaml.load(args_file.read_text(), Loader=yaml.UnsafeLoader))
+            if number.isdigit() and {key: args.get(key) for key in wanted} == wanted:
                 runs.append((int(number), run))
         return max(runs)[1] if runs else None
 
@@ -195,8 +197,8 @@ class ZooExperimentManager(ExperimentManager):
         if self.log_interval != -1:
             kwargs["log_interval"] = self.log_interval if self.log_interval > -1 else None
         try:
-            if remaining > 0:
-                model.learn(remaining, **kwargs)
+            if remaining > 0 or model.num_timesteps == 0:  # n_timesteps 0: a planner's test alone, at training end
+                model.learn(max(remaining, 0), **kwargs)
         except KeyboardInterrupt:
             for callback in self.callbacks:
                 if isinstance(callback, ProgressBarCallback) and hasattr(callback, "pbar"):

@@ -253,13 +253,13 @@ def test_zoo_optimize_records_trials_in_an_rdb_storage(tmp_path, monkeypatch, al
 # callback that kills the process at the step that $KILL_AT_STEP names (it is in every run's file, so the resumed run's
 # hyperparameters are the killed one's).
 PROTOCOL = f"""{ENV_ID}:
-  n_timesteps: 500
+  n_timesteps: 400
   policy: MlpPolicy
   horizon: 4
   n_samples: 8
   learning_starts: 50
   callback:
-    - sb3_mpq.callbacks.FixedStartEvalCallback: {{seeds: 1, eval_freq: 100}}
+    - sb3_mpq.callbacks.FixedStartEvalCallback: {{seeds: 1, eval_freq: 200}}
     - sb3_mpq.callbacks.FixedStartTest: {{seeds: 2}}
     - kill_at_step.KillAtStep
     - sb3_mpq.callbacks.ResumableCheckpoint: {{save_freq: 100}}
@@ -275,19 +275,26 @@ class KillAtStep(BaseCallback):
 """
 
 
-def zoo_protocol_run(tmp_path: Path, logs: Path, *flags: str, kill_at: int | None = None, returncode: int = 0) -> Path:
-    (tmp_path / "protocol.yml").write_text(PROTOCOL)
-    (tmp_path / "kill_at_step.py").write_text(KILL_AT_STEP)
-    env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(tmp_path), os.environ.get("PYTHONPATH", "")])}
-    env.pop("KILL_AT_STEP", None)
-    if kill_at is not None:
-        env["KILL_AT_STEP"] = str(kill_at)
-    command = [*ZOO, "train", "--algo", "mpq", "--env", ENV_ID, "-f", str(logs), "--seed", "0",
-               "-conf", str(tmp_path / "protocol.yml"), *flags]  # fmt: skip
-    finished = subprocess.run(command, env=env, capture_output=True, text=True, timeout=300)
-    assert finished.returncode == (3 if kill_at is not None else returncode), finished.stderr[-3000:]
-    zoo_protocol_run.stderr = finished.stderr
-    return logs / "mpq" / RUN_FOLDER
+class ZooProtocolRun:
+    """``python -m sb3_mpq.zoo train`` of :data:`PROTOCOL` in a process of its own, started at once (runs side by side
+    on two cores); :meth:`wait` returns its run folder once it has ended with ``returncode``."""
+
+    def __init__(self, tmp_path: Path, logs: Path, *flags: str, kill_at: int | None = None, protocol: str = PROTOCOL):
+        (tmp_path / f"protocol_{logs.name}.yml").write_text(protocol)
+        (tmp_path / "kill_at_step.py").write_text(KILL_AT_STEP)
+        env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(tmp_path), os.environ.get("PYTHONPATH", "")])}
+        env.pop("KILL_AT_STEP", None)
+        if kill_at is not None:
+            env["KILL_AT_STEP"] = str(kill_at)
+        command = [*ZOO, "train", "--algo", "mpq", "--env", ENV_ID, "-f", str(logs), "--seed", "0",
+                   "-conf", str(tmp_path / f"protocol_{logs.name}.yml"), *flags]  # fmt: skip
+        self.process = subprocess.Popen(command, env=env, stderr=subprocess.PIPE, stdout=subprocess.DEVNULL, text=True)
+        self.folder = logs / "mpq" / RUN_FOLDER
+
+    def wait(self, returncode: int = 0) -> Path:
+        _, self.stderr = self.process.communicate(timeout=300)
+        assert self.process.returncode == returncode, self.stderr[-3000:]
+        return self.folder
 
 
 def monitor_rows(run: Path) -> list[list[str]]:
@@ -295,25 +302,36 @@ def monitor_rows(run: Path) -> list[list[str]]:
     return [row.split(",")[:2] for row in (run / "0.monitor.csv").read_text().splitlines()[2:]]
 
 
-def test_a_zoo_run_keeps_the_papers_protocol_in_its_folder_and_resumes_bit_for_bit(tmp_path):
+def test_a_zoo_run_keeps_the_papers_protocol_in_its_folder_and_resumes_bit_for_bit(tmp_path, monkeypatch):
     """The callbacks of sb3_mpq.callbacks declared in a hyperparameters file write into the zoo's run folder, in place
     of rl-zoo3's evaluation; a run killed mid-episode continues with --resume from its newest checkpoint and ends as
     the run straight through: the same episodes, evaluations, test and final model."""
-    straight = zoo_protocol_run(tmp_path, tmp_path / "straight")
+    from sb3_mpq import zoo
+
+    straight_run = ZooProtocolRun(tmp_path, tmp_path / "straight")
+    killed = ZooProtocolRun(tmp_path, tmp_path / "resumed", kill_at=250).wait(returncode=3)  # past step 200's checkpoint
+    assert not (killed / "test.json").exists() and len(monitor_rows(killed)) == 1
+    conf = tmp_path / "protocol_resumed.yml"  # the killed run's file
+    in_this_process = ["train", "--algo", "mpq", "--env", ENV_ID, "-f", str(tmp_path / "resumed"), "--seed", "0",
+                       "--resume", "-conf", str(conf)]  # fmt: skip
+    conf.write_text(PROTOCOL.replace("horizon: 4", "horizon: 5"))
+    monkeypatch.syspath_prepend(tmp_path)
+    with pytest.raises(SystemExit, match="other values of horizon"):  # the file's settings, or a new run
+        zoo.main(in_this_process)
+    conf.write_text(PROTOCOL)
+    zoo.main([*in_this_process, "-params", "horizon:5", "-n", "1"])  # another command: not the killed run, a new one
+    assert json.loads((killed.with_name("MPQ-PendulumSwingup-v0_2") / "test.json").read_text())["timesteps"] == 1
+    resumed = ZooProtocolRun(tmp_path, tmp_path / "resumed", "--resume").wait()
+    assert resumed == killed  # the same folder, not a new run
+
+    straight = straight_run.wait()
     evaluations = np.load(straight / "evaluations.npz")
-    assert evaluations["timesteps"].tolist() == [0, 100, 200, 300, 400, 500]
+    assert evaluations["timesteps"].tolist() == [0, 200, 400]
     assert evaluations["seeds"].tolist() == [1000]  # the fixed starts, not rl-zoo3's evaluation's
     test = json.loads((straight / "test.json").read_text())
-    assert test["timesteps"] == 500 and test["seeds"] == [2000, 2001] and len(test["episode_costs"]) == 2
-    assert (straight / "rl_model_500_steps.zip").is_file() and (straight / "best_model.zip").is_file()
+    assert test["timesteps"] == 400 and test["seeds"] == [2000, 2001] and len(test["episode_costs"]) == 2
+    assert (straight / "rl_model_400_steps.zip").is_file() and (straight / "best_model.zip").is_file()
     assert len(monitor_rows(straight)) == 2
-
-    killed = zoo_protocol_run(tmp_path, tmp_path / "resumed", kill_at=350)  # past the checkpoint of step 300
-    assert not (killed / "test.json").exists() and len(monitor_rows(killed)) == 1
-    zoo_protocol_run(tmp_path, tmp_path / "resumed", "--resume", "-params", "horizon:5", returncode=1)
-    assert "other values of horizon" in zoo_protocol_run.stderr  # the file's settings, or a new run
-    resumed = zoo_protocol_run(tmp_path, tmp_path / "resumed", "--resume")
-    assert resumed == killed  # the same folder, not a new run
     assert monitor_rows(resumed) == monitor_rows(straight)
     assert json.loads((resumed / "test.json").read_text()) == test
     for key, value in np.load(resumed / "evaluations.npz").items():
@@ -321,8 +339,7 @@ def test_a_zoo_run_keeps_the_papers_protocol_in_its_folder_and_resumes_bit_for_b
     final = [MPQ.load(run / "MPQ-PendulumSwingup-v0.zip").policy.state_dict() for run in (straight, resumed)]
     for name, tensor in final[0].items():
         assert th.equal(tensor, final[1][name]), name
-
-    again = zoo_protocol_run(tmp_path, tmp_path / "resumed", "--resume")  # finished: nothing is trained again
+    again = ZooProtocolRun(tmp_path, tmp_path / "resumed", "--resume").wait()  # finished: nothing is trained again
     assert json.loads((again / "test.json").read_text()) == test and monitor_rows(again) == monitor_rows(straight)
 
 
