@@ -1,20 +1,26 @@
-"""Learning curves from rl-zoo3 log folders: success rate and episode cost against training episodes and wall-clock.
+"""Learning curves and the test table from rl-zoo3 log folders.
 
     python -m sb3_mpq.zoo plot -f logs --env MPQ/BallInCupSparse-v0 --algos mpq mppi softq sac -o curves.png
 
-Reads rl-zoo3's own files of every run ``<folder>/<algo>/<env>_<n>/``: ``evaluations.npz`` (EvalCallback: the
-evaluation returns and, when the env reports ``info["is_success"]``, the successes) and ``*.monitor.csv`` (the
-training episodes, their lengths and end times), which map each evaluation's timestep to the number of training
-episodes and the wall-clock before it. Runs of one algorithm (seeds) are drawn as their mean with a min-max band.
+Reads rl-zoo3's own files of every run ``<folder>/<algo>/<env>_<n>/``: ``evaluations.npz`` (the evaluation returns
+and, when the env reports ``info["is_success"]``, the successes), ``*.monitor.csv`` (the training episodes, their
+lengths and end times), which map each evaluation's timestep to the number of training episodes and the wall-clock
+before it, ``test.json`` (:class:`~sb3_mpq.callbacks.FixedStartTest`) and ``<env>/args.yml``. Runs are grouped into
+agents by their command: the algorithm and its ``-params`` and ``--env-kwargs`` (``mpq horizon=1``); the seeds of an
+agent are drawn as their mean with a min-max band, and the table (printed, and with ``--table`` written as markdown)
+gives each agent's test per seed.
 """
 
 from __future__ import annotations
 
 import argparse
+import json
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import numpy as np
+import yaml
 
 
 @dataclass
@@ -54,10 +60,48 @@ def read_run(run: Path) -> EvalCurve:
     )
 
 
-def find_runs(folder: Path, algo: str, env_id: str) -> list[Path]:
-    """rl-zoo3 names runs ``<env id with / and : as ->_<n>``."""
+def find_runs(folder: Path, algo: str, env_id: str, file: str = "evaluations.npz") -> list[Path]:
+    """rl-zoo3 names runs ``<env id with / and : as ->_<n>``; those that have ``file``."""
     name = env_id.replace("/", "-").replace(":", "-")
-    return sorted(p for p in (folder / algo).glob(f"{name}_*") if (p / "evaluations.npz").is_file())
+    return sorted(p for p in (folder / algo).glob(f"{name}_*") if (p / file).is_file())
+
+
+def run_args(run: Path) -> dict[str, Any]:
+    """The command line rl-zoo3 kept of a run (``<env>/args.yml``)."""
+    (args_file,) = run.glob("*/args.yml")
+    return dict(yaml.load(args_file.read_text(), Loader=yaml.UnsafeLoader))
+
+
+def agent_of(run: Path) -> str:
+    """A run's agent: its algorithm and the ``-params`` and ``--env-kwargs`` it was given, seeds aside."""
+    args = run_args(run)
+    given = {**(args.get("hyperparams") or {}), **(args.get("env_kwargs") or {})}
+    return " ".join([args["algo"], *(f"{key}={value}" for key, value in sorted(given.items()))])
+
+
+def agents(folder: Path, env_id: str, algos: list[str], file: str) -> dict[str, list[Path]]:
+    """The runs with ``file`` of each agent, in the order of ``algos``, the seeds in order."""
+    grouped: dict[str, list[Path]] = {}
+    for algo in algos:
+        runs = sorted(find_runs(folder, algo, env_id, file), key=lambda run: run_args(run)["seed"])
+        for run in runs:
+            grouped.setdefault(agent_of(run), []).append(run)
+    return grouped
+
+
+def test_table(folder: Path, env_id: str, algos: list[str]) -> str:
+    """Markdown: per agent, the test success rate (or cost) of each seed, their median, and the starts won."""
+    lines = ["| agent | seeds | test success per seed | median | starts won | median cost |", "|---|---|---|---|---|---|"]
+    for agent, runs in agents(folder, env_id, algos, "test.json").items():
+        tests = [json.loads((run / "test.json").read_text()) for run in runs]
+        success = [float(np.mean(test["episode_successes"])) for test in tests]
+        won = sum(int(np.sum(test["episode_successes"])) for test in tests)
+        starts = sum(len(test["episode_successes"]) for test in tests)
+        cost = float(np.median([np.mean(test["episode_costs"]) for test in tests]))
+        seeds = ", ".join(str(run_args(run)["seed"]) for run in runs)
+        per_seed = ", ".join(f"{value:.2f}" for value in success)
+        lines.append(f"| {agent} | {seeds} | {per_seed} | {np.median(success):.2f} | {won}/{starts} | {cost:.1f} |")
+    return "\n".join(lines) + "\n"
 
 
 def plot_curves(folder: Path, env_id: str, algos: list[str], out: Path) -> Path:
@@ -66,8 +110,9 @@ def plot_curves(folder: Path, env_id: str, algos: list[str], out: Path) -> Path:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    curves = {algo: [read_run(run) for run in find_runs(folder, algo, env_id)] for algo in algos}
-    curves = {algo: runs for algo, runs in curves.items() if runs}
+    curves = {
+        agent: [read_run(run) for run in runs] for agent, runs in agents(folder, env_id, algos, "evaluations.npz").items()
+    }
     if not curves:
         raise FileNotFoundError(f"No rl-zoo3 runs with evaluations.npz for {env_id} under {folder}/{{{','.join(algos)}}}")
     has_success = any(run.success is not None for runs in curves.values() for run in runs)
@@ -102,6 +147,12 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--env", required=True, help="the env id the runs were trained on (as given to train)")
     parser.add_argument("--algos", nargs="+", default=["mpq", "mppi", "softq", "sac"])
     parser.add_argument("-o", "--out", type=Path, default=None, help="PNG path (default: <folder>/<env>_curves.png)")
+    parser.add_argument("--table", type=Path, default=None, help="also write the test table to this markdown file")
     args = parser.parse_args(argv)
-    out = args.out or args.folder / f"{args.env.replace('/', '-')}_curves.png"
-    print(f"Wrote {plot_curves(args.folder, args.env, args.algos, out)}")
+    table = test_table(args.folder, args.env, args.algos)
+    print(table)
+    if args.table is not None:
+        args.table.write_text(table)
+    if any(agents(args.folder, args.env, args.algos, "evaluations.npz").values()):
+        out = args.out or args.folder / f"{args.env.replace('/', '-')}_curves.png"
+        print(f"Wrote {plot_curves(args.folder, args.env, args.algos, out)}")

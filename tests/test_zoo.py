@@ -342,6 +342,12 @@ def test_a_zoo_run_keeps_the_papers_protocol_in_its_folder_and_resumes_bit_for_b
     again = ZooProtocolRun(tmp_path, tmp_path / "resumed", "--resume").wait()  # finished: nothing is trained again
     assert json.loads((again / "test.json").read_text()) == test and monitor_rows(again) == monitor_rows(straight)
 
+    from sb3_mpq.zoo_plot import test_table
+
+    rows = test_table(tmp_path / "resumed", ENV_ID, ["mpq"]).splitlines()[2:]  # an agent a command, its seeds pooled
+    assert [row.split(" | ")[:2] for row in rows] == [["| mpq", "0"], ["| mpq horizon=5", "0"]]
+    assert rows[0].split(" | ")[4] == f"{sum(test['episode_successes'])}/2"
+
 
 def test_the_fixed_start_evaluation_runs_from_a_zoo_hyperparameters_file(tmp_path):
     from sb3_mpq import zoo
