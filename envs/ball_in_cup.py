@@ -31,7 +31,7 @@ import mujoco
 import numpy as np
 from gymnasium import spaces
 
-from mpq_envs.mujoco_model import PER_EPISODE_SCHEDULE, MujocoModel, TaskLayout, divergence_count, get_state, reset_data
+from mpq_envs.mujoco_model import MujocoModel, TaskLayout, divergence_count, get_state, reset_data
 from mpq_envs.mujoco_task import MujocoTaskEnv, frame_skip_of
 from mpq_envs.parameters import Parameter
 
@@ -154,7 +154,10 @@ class BallInCupSparseEnv(MujocoTaskEnv):
     # starts, in a ninth of the time (docs/results/q_targets/RULE.md).
     mpq_settings: ClassVar[dict[str, Any]] = dict(
         horizon=4, n_samples=36, noise_cov=4.0, temperature=0.15, step_size=0.55, gamma=0.9, n_iters=1, n_target_iters=3,
-        q_targets="replay", planner_kwargs={"clip_samples": False}, **PER_EPISODE_SCHEDULE,
+        q_targets="replay", planner_kwargs={"clip_samples": False},
+        # Algorithm 1: M minibatches of K after every episode (the paper gives no M and K) from the first one's end; a
+        # Q target is an MPPI run, so SB3's gradient step per env step would train 10 to 100 times slower
+        train_freq=(1, "episode"), gradient_steps=20, batch_size=64, learning_starts=80,
     )  # fmt: skip
 
     model_class = BallInCupModel

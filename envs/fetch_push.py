@@ -23,7 +23,6 @@ from gymnasium_robotics.envs.fetch.push import MODEL_XML_PATH, MujocoFetchPushEn
 from gymnasium_robotics.utils import mujoco_utils, rotations
 
 from mpq_envs.mujoco_model import (
-    PER_EPISODE_SCHEDULE,
     MujocoModel,
     TaskLayout,
     add_sensors,
@@ -261,7 +260,9 @@ class FetchPushBlockEnv(MujocoTaskEnv):
     # docs/results/fetch_mppi_options).
     mpq_settings: ClassVar[dict[str, Any]] = dict(
         horizon=10, n_samples=36, noise_cov=3.0, temperature=0.01, step_size=0.5, gamma=0.9, n_iters=1, n_target_iters=3,
-        **PER_EPISODE_SCHEDULE,
+        # Algorithm 1: M minibatches of K after every episode (the paper gives no M and K) from the first one's end; a
+        # Q target is an MPPI run, so SB3's gradient step per env step would train 10 to 100 times slower
+        train_freq=(1, "episode"), gradient_steps=20, batch_size=64, learning_starts=100,
     )  # fmt: skip
 
     def __init__(self, model_substeps: int = FRAME_SKIP, model_contacts: str = "task", **kwargs: Any):

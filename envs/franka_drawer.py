@@ -26,7 +26,6 @@ import numpy as np
 from gymnasium import spaces
 
 from mpq_envs.mujoco_model import (
-    PER_EPISODE_SCHEDULE,
     MujocoModel,
     TaskLayout,
     add_sensors,
@@ -240,7 +239,9 @@ class FrankaDrawerOpenEnv(MujocoTaskEnv):
     # appendix), Algorithm 1's schedule.
     mpq_settings: ClassVar[dict[str, Any]] = dict(
         horizon=10, n_samples=36, noise_cov=4.0, temperature=0.05, step_size=0.55, gamma=0.9, n_iters=1, n_target_iters=1,
-        **PER_EPISODE_SCHEDULE,
+        # Algorithm 1: M minibatches of K after every episode (the paper gives no M and K) from the first one's end; a
+        # Q target is an MPPI run, so SB3's gradient step per env step would train 10 to 100 times slower
+        train_freq=(1, "episode"), gradient_steps=20, batch_size=64, learning_starts=100,
     )  # fmt: skip
 
     def __init__(

@@ -21,11 +21,6 @@ from mpq_envs.parameters import EnvDynamics, ModelPool, Parameter, parse_dynamic
 
 STATE_SPEC = mujoco.mjtState.mjSTATE_FULLPHYSICS
 
-# Algorithm 1's training schedule for a MuJoCo task (its mpq_settings): M minibatches of K after every episode (the
-# paper gives no M and K). A Q target is an MPPI run on the model, so a minibatch costs about as much as acting for a
-# whole episode: SB3's one gradient step per env step would make training 10 to 100 times slower.
-PER_EPISODE_SCHEDULE = dict(train_freq=(1, "episode"), gradient_steps=20, batch_size=64)
-
 
 class MujocoWarnings:
     """MuJoCo's warnings counted instead of printed: by default MuJoCo writes each to the terminal and appends it to

@@ -75,7 +75,6 @@ from gymnasium.wrappers import FilterObservation, FlattenObservation  # noqa: E4
 from stable_baselines3 import SAC  # noqa: E402
 
 import mpq_envs  # noqa: E402, F401
-from mpq_envs.mujoco_model import PER_EPISODE_SCHEDULE  # noqa: E402
 from sb3_mpq import MPPI, MPQ, SoftQ  # noqa: E402
 from sb3_mpq.calibration import ModelCalibration, Windows  # noqa: E402
 from sb3_mpq.callbacks import FixedStartEvalCallback, ResumableCheckpoint  # noqa: E402
@@ -212,7 +211,7 @@ class Run:
         args = self.args
         schedule = dict(
             # Algorithm 1 on every task, the pendulum's too, unless --train-freq asks for SB3's every-n-steps schedule
-            train_freq=args.train_freq or PER_EPISODE_SCHEDULE["train_freq"],
+            train_freq=args.train_freq or (1, "episode"),
             gradient_steps=args.minibatches,
             batch_size=args.batch_size,
             learning_starts=self.episode_steps,
@@ -751,9 +750,9 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--agents", nargs="+", default=None, help="some of the experiment's agents (default: all)")
     parser.add_argument("--horizons", type=int, nargs="+", default=None, help="table2 / fig3 (default: the paper's H, 1)")
     parser.add_argument("--long-horizon", type=int, default=64)
-    parser.add_argument("--minibatches", type=int, default=PER_EPISODE_SCHEDULE["gradient_steps"],
+    parser.add_argument("--minibatches", type=int, default=20,
                         help="gradient steps after every episode (M)")  # fmt: skip
-    parser.add_argument("--batch-size", type=int, default=PER_EPISODE_SCHEDULE["batch_size"], help="minibatch size (K)")
+    parser.add_argument("--batch-size", type=int, default=64, help="minibatch size (K)")
     parser.add_argument("--train-freq", type=int, default=None, help="MPQ's and SoftQ's --minibatches every this "
                         "many env steps, not after every episode (SB3: --train-freq 1 --minibatches 1)")  # fmt: skip
     parser.add_argument("--n-target-iters", type=int, default=None, help="default: the paper's for the task")

@@ -28,6 +28,7 @@ GENERIC_SETTINGS: dict[str, Any] = dict(
     train_freq=1,
     gradient_steps=1,
     batch_size=128,
+    learning_starts=100,
 )
 
 

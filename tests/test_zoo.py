@@ -130,12 +130,16 @@ def test_every_zoo_config_builds_its_algorithm(config, env_id):
     assert model.action_space == env.action_space
     if config == "mpq_dr":  # domain randomization: the training env redraws its biased parameters every step
         assert env.unwrapped.dynamics == "biased" and env.unwrapped.resample == "step"
-    if config != "sac":  # one source of settings: the zoo plans with what the task declares, as the constructor does
-        from sb3_mpq.defaults import task_settings
+    if config != "sac":  # one home for the settings: the zoo builds what the constructor builds from the task alone
+        from sb3_mpq.defaults import GENERIC_SETTINGS
 
-        settings = task_settings(env_id)
-        for name in ("n_samples", "noise_cov", "temperature", "step_size", "gamma", "planner_kwargs"):
-            assert getattr(model, name) == settings[name], name
+        direct = ALGOS[config.removesuffix("_dr")]("MlpPolicy", env_id, seed=0)
+        for name in GENERIC_SETTINGS:
+            if hasattr(direct, name):
+                np.testing.assert_equal(getattr(model, name), getattr(direct, name), err_msg=name)
+        assert model.planner.horizon == direct.planner.horizon
+        for name, tensor in direct.policy.state_dict().items():
+            assert th.equal(model.policy.state_dict()[name], tensor), name
 
 
 def test_zoo_dr_config_trains_on_randomized_dynamics_and_evaluates_on_the_true_system(tmp_path, monkeypatch):

@@ -13,7 +13,6 @@ MPQ/PendulumSwingup-v0: &domain-randomization
 MPQ/BallInCupSparse-v0:
   <<: *domain-randomization
   n_timesteps: 28000  # 350 episodes of 80 steps
-  learning_starts: 80
 
 MPQ/FetchPushBlock-v0:
   <<: *domain-randomization

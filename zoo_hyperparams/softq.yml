@@ -7,7 +7,6 @@ MPQ/PendulumSwingup-v0: &softq
 MPQ/BallInCupSparse-v0:
   <<: *softq
   n_timesteps: 28000  # 350 episodes of 80 steps
-  learning_starts: 80
 
 MPQ/FetchPushBlock-v0:
   <<: *softq

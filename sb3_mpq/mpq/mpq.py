@@ -93,7 +93,8 @@ def _check_arguments(arguments: dict[str, Any]) -> None:
     if arguments["q_targets"] is not None and arguments["q_targets"] not in Q_TARGETS:
         choices = "; ".join(f"{name!r}: {meaning}" for name, meaning in Q_TARGETS.items())
         raise ValueError(f"q_targets must be one of {list(Q_TARGETS)} ({choices}), got {arguments['q_targets']!r}")
-    check_count(arguments["learning_starts"], "learning_starts", "env steps before the first gradient step", minimum=0)
+    if arguments["learning_starts"] is not None:
+        check_count(arguments["learning_starts"], "learning_starts", "env steps before the first gradient step", minimum=0)
     if arguments["gradient_steps"] not in (None, -1):
         meaning = "gradient steps after each rollout; or -1: as many as the env steps collected"
         check_count(arguments["gradient_steps"], "gradient_steps", meaning, minimum=0)
@@ -158,7 +159,8 @@ class MPQ(OffPolicyAlgorithm):
         task's
     :param learning_rate: Adam learning rate of the Q-network, constant or a schedule of the remaining progress
     :param buffer_size: replay buffer size
-    :param learning_starts: env steps to collect before the first gradient step (actions are planned from the start)
+    :param learning_starts: env steps to collect before the first gradient step (actions are planned from the start;
+        None: the task's, one episode for the MuJoCo tasks, else 100)
     :param batch_size: minibatch size K of each gradient step (None: 64 for the MuJoCo tasks, else
         128)
     :param tau: Polyak coefficient of the target network (only with ``use_target_network``)
@@ -214,7 +216,7 @@ class MPQ(OffPolicyAlgorithm):
         planner_kwargs: dict[str, Any] | None = None,
         learning_rate: float | Schedule = 1e-3,
         buffer_size: int = 1_000_000,
-        learning_starts: int = 100,
+        learning_starts: int | None = None,
         batch_size: int | None = None,
         tau: float = 0.005,
         train_freq: int | tuple[int, str] | None = None,
@@ -263,7 +265,7 @@ class MPQ(OffPolicyAlgorithm):
             env,
             learning_rate,
             buffer_size=buffer_size,
-            learning_starts=learning_starts,
+            learning_starts=defaults["learning_starts"] if learning_starts is None else learning_starts,
             batch_size=defaults["batch_size"] if batch_size is None else batch_size,
             tau=tau,
             gamma=defaults["gamma"] if gamma is None else gamma,
