@@ -81,8 +81,8 @@ def test_model_env_with_another_action_space():
         MPQ("MlpPolicy", ENV_ID, model_env="MPQTest/WeakPendulum-v0")
 
 
-def test_unknown_model_env_id():
-    with pytest.raises(ValueError, match="Unknown model env id 'MPQ/NoSuchEnv-v0'"):
+def test_unknown_model_env_id_says_what_to_do():
+    with pytest.raises(ValueError, match="Unknown model env id 'MPQ/NoSuchEnv-v0'.*Register it first"):
         MPQ("MlpPolicy", ENV_ID, model_env="MPQ/NoSuchEnv-v0")
 
 
@@ -191,10 +191,25 @@ def test_a_model_env_with_unphysical_parameters_is_refused_before_training():
 
 
 def test_zero_damping_and_friction_are_physical():
-    env = gym.make("MPQ/FrankaDrawerOpen-v0", dynamics={"frictionloss": 0.0, "damping": 0.0})
-    env.reset(seed=0)
-    _, reward, *_ = env.step(env.action_space.sample())
-    assert np.isfinite(reward)
+    """Zero is a valid value of both (a frictionless joint): the task's joints lose them, the fingers keep theirs, and
+    under the same actions from the same start the arm moves otherwise than at the true values, its states and
+    rewards finite throughout."""
+    positions = {}
+    for name, dynamics in {"zero": {"frictionloss": 0.0, "damping": 0.0}, "true": "true"}.items():
+        env = gym.make("MPQ/FrankaDrawerOpen-v0", dynamics=dynamics)
+        env.reset(seed=0)
+        actions = np.random.default_rng(0).uniform(env.action_space.low, env.action_space.high, (10, *env.action_space.shape))
+        for action in actions:
+            _, reward, *_ = env.step(action)
+            assert np.isfinite(reward) and np.isfinite(env.unwrapped.data.qvel).all()
+        model, fingers = env.unwrapped.model, [7, 8]
+        arm_and_drawer = [i for i in range(model.nv) if i not in fingers]
+        expected = 0.0 if name == "zero" else 0.1
+        np.testing.assert_array_equal(model.dof_damping[arm_and_drawer], expected)
+        np.testing.assert_array_equal(model.dof_frictionloss[arm_and_drawer], expected)
+        np.testing.assert_array_equal(model.dof_damping[fingers], 100.0)
+        positions[name] = env.unwrapped.data.qpos.copy()
+    assert np.abs(positions["zero"] - positions["true"]).max() > 1e-3
 
 
 def test_mppi_refuses_the_training_arguments_it_has_no_use_for():

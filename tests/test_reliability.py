@@ -281,11 +281,6 @@ def test_vec_normalize_without_normalization_is_accepted():
     assert MPQ("MlpPolicy", env, **SMALL).learn(60).num_timesteps == 60
 
 
-def test_unknown_model_env_id_says_what_to_do():
-    with pytest.raises(ValueError, match="Register it first"):
-        MPQ("MlpPolicy", ENV_ID, model_env="MPQ/NoSuchTask-v0")
-
-
 # 5. Numerical faults
 
 
