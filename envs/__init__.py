@@ -1,8 +1,10 @@
 """Gymnasium envs of the MPQ paper with true vs biased dynamics and batched models (import name: ``mpq_envs``)."""
 
+import gymnasium as gym
 from gymnasium.envs.registration import register, registry
 
 from mpq_envs.pendulum import PendulumModel, PendulumSwingupEnv
+from mpq_envs.stock_tasks import STOCK_TASKS
 
 __all__ = ["PendulumModel", "PendulumSwingupEnv"]
 
@@ -19,3 +21,11 @@ if "MPQ/FetchPushBlock-v0" not in registry:
 if "MPQ/FrankaDrawerOpen-v0" not in registry:
     # 4 s episodes at any control_step, truncated by the env (episode_steps), as BallInCupSparse's.
     register(id="MPQ/FrankaDrawerOpen-v0", entry_point="mpq_envs.franka_drawer:FrankaDrawerOpenEnv")
+for stock_id, task in STOCK_TASKS.items():  # the stock suite: MPQ/Hopper-v5 is Hopper-v5 with its uncertain parameters
+    if f"MPQ/{stock_id}" not in registry:
+        register(
+            id=f"MPQ/{stock_id}",
+            entry_point="mpq_envs.gym_mujoco:MujocoStateObservation",
+            kwargs={"env_id": stock_id, "uncertain": task.uncertain},
+            max_episode_steps=gym.spec(stock_id).max_episode_steps,
+        )

@@ -142,6 +142,39 @@ def test_every_zoo_config_builds_its_algorithm(config, env_id):
             assert th.equal(model.policy.state_dict()[name], tensor), name
 
 
+def experiment_entries():
+    import yaml
+
+    for config in sorted((Path(__file__).resolve().parents[1] / "results").glob("*/*.yml")):
+        for env_id in yaml.safe_load(config.read_text()):
+            yield f"{config.parent.name}/{config.name}", env_id
+
+
+@pytest.mark.parametrize("config, env_id", list(experiment_entries()))
+def test_every_experiment_file_names_real_arguments_callbacks_and_envs(config, env_id):
+    """results/<experiment>/<algo>.yml: its env is registered, its callbacks build, the algorithm takes its keys."""
+    import inspect
+
+    import gymnasium as gym
+    import yaml
+    from rl_zoo3.utils import ALGOS, get_callback_list, get_wrapper_class
+
+    import mpq_envs  # noqa: F401
+    from sb3_mpq.zoo import register_algorithms
+
+    register_algorithms()
+    path = Path(__file__).resolve().parents[1] / "results" / config
+    hyperparams = dict(yaml.safe_load(path.read_text())[env_id])
+    assert hyperparams.pop("n_timesteps") >= 0 and gym.spec(env_id) is not None
+    assert get_callback_list({"callback": hyperparams.pop("callback")})  # every experiment tests its agent
+    get_wrapper_class({"env_wrapper": hyperparams.pop("env_wrapper", None)})
+    assert isinstance(eval(hyperparams.pop("monitor_kwargs", "{}")), dict)
+    taken = inspect.signature(ALGOS[path.stem].__init__).parameters
+    accepts_any = any(p.kind is inspect.Parameter.VAR_KEYWORD for p in taken.values())
+    arguments = getattr(ALGOS[path.stem], "ARGUMENTS", None)  # MPPI's: the ones it passes on to MPQ
+    assert all(key in taken or (accepts_any and (arguments is None or key in arguments)) for key in hyperparams)
+
+
 def test_zoo_dr_config_trains_on_randomized_dynamics_and_evaluates_on_the_true_system(tmp_path, monkeypatch):
     from rl_zoo3.exp_manager import ExperimentManager
 
