@@ -240,6 +240,7 @@ class FixedStartTest(FixedStarts):
     """
 
     first_seed = TEST_SEED
+    file_name = "test.json"
     records: EpisodeRecords | None = None  # the test's, once played
 
     def _on_step(self) -> bool:
@@ -250,10 +251,28 @@ class FixedStartTest(FixedStarts):
         if self.log_path is not None:
             os.makedirs(self.log_path, exist_ok=True)
             saved = {"timesteps": self.num_timesteps, "seeds": self.seeds, **self.records.to_dict()}
-            (Path(self.log_path) / "test.json").write_text(json.dumps(saved))
+            (Path(self.log_path) / self.file_name).write_text(json.dumps(saved))
         if self.verbose:
             print(f"Test at {self.num_timesteps} steps: success {self.records.successes.mean():.2f}, "
                   f"cost {self.records.costs.mean():.2f}")  # fmt: skip
+
+
+class CalibratedPlannerTest(FixedStartTest):
+    """The test of what model calibration gives a planner alone: at the end of training, MPPI at the trained MPQ's
+    planner settings and seed on its model as calibrated (``calibrate_model=True``: its ``calibrated_ranges``), no
+    Q-function, played from the test starts as :class:`FixedStartTest` plays the MPQ; ``test_calibrated_mppi.json``.
+    """
+
+    file_name = "test_calibrated_mppi.json"
+
+    def play(self) -> EpisodeRecords:
+        from sb3_mpq.mppi import MPPI
+
+        settings = {name: getattr(self.model, name) for name in MPPI.PLANNING if hasattr(self.model, name)}
+        mppi = MPPI("MlpPolicy", self.eval_env, seed=self.model.seed, **settings)
+        if getattr(self.model, "calibrated_ranges", None) is not None:
+            mppi.planner.model.set_parameter_ranges(self.model.calibrated_ranges)
+        return evaluate_records(mppi, self.eval_env, self.seeds)
 
 
 class ResumableCheckpoint(CheckpointCallback):
