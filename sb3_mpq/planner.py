@@ -6,6 +6,7 @@ through the model in one call and moves each state's mean. Nothing here knows ab
 
 from __future__ import annotations
 
+import warnings
 from collections.abc import Callable
 from dataclasses import dataclass
 from typing import NamedTuple, Protocol
@@ -159,7 +160,6 @@ class MPPIPlanner:
     :param noise_smoothing: beta in [0, 1): the noise of each sequence is an AR(1) process along the horizon,
         eps_t = beta eps_{t-1} + sqrt(1 - beta^2) w_t, with the same per-step covariance Sigma. 0 (the default) is
         the paper's white noise; smooth noise explores sparse-cost tasks better
-        (git show e71174f:docs/RESULTS.md, BallInCupSparse)
     :param seed: seed of the sampling noise
 
     Four details of the paper's authors' public MPPI (mohakbhardwaj/mjmpc), each off by default (the paper's
@@ -257,9 +257,30 @@ class MPPIPlanner:
         self.weighted_inv_cov = control_weights[:, None] * self.inv_cov  # (H, A)
         self.fresh_free_energy = bool(fresh_free_energy)
         self.rng = np.random.default_rng(seed)
+        # Samples whose cost or terminal value was inf / NaN (given zero weight): acting, and planning Q targets
+        self.n_nonfinite_samples = {"rollout": 0, "train": 0}
 
     def seed(self, seed: int | None = None) -> None:
         self.rng = np.random.default_rng(seed)
+
+    def count_nonfinite(self, n_nonfinite: int, where: str) -> None:
+        """Add ``n_nonfinite`` samples with an inf or NaN cost or Q-value to ``n_nonfinite_samples[where]``
+        ("rollout" or "train"), warning at the first of all."""
+        n_nonfinite = int(n_nonfinite)
+        if n_nonfinite:
+            if sum(self.n_nonfinite_samples.values()) == 0:
+                warnings.warn(
+                    f"{n_nonfinite} planner samples had an inf or NaN cost or Q-value ({where}); they get zero weight. "
+                    f"Counted in {where}/n_nonfinite_samples. Check the model env and the Q-network if this persists.",
+                    RuntimeWarning,
+                    stacklevel=3,
+                )
+            self.n_nonfinite_samples[where] += n_nonfinite
+
+    @property
+    def n_model_warnings(self) -> int:
+        """The model's simulations that diverged (a MuJoCo model's ``n_warnings``; 0 for a model without)."""
+        return int(getattr(self.model, "n_warnings", 0))
 
     def initial_mean(self, n_states: int) -> np.ndarray:
         """The cold start: zero mean, the prior's, shape (E, H, A)."""

@@ -92,12 +92,21 @@ def test_env_without_spec_needs_model_env():
     MPQ("MlpPolicy", PendulumSwingupEnv(), model_env=ENV_ID)  # fine with an explicit model env
 
 
-def test_a_policy_without_its_algorithms_planner_says_so():
-    model = MPQ("MlpPolicy", ENV_ID, horizon=2, n_samples=4)
-    policy = type(model.policy)(model.observation_space, model.action_space, lambda _: 1e-3)
+def test_a_policy_plans_on_its_own_once_saved_and_loaded(tmp_path):
+    """The policy builds its planner from the settings it was made with, so MPQPolicy.load plans as its algorithm
+    does, seeded alike; one made without them says what to do."""
+    from sb3_mpq.mpq.policies import MPQPolicy
+
+    model = MPQ("MlpPolicy", ENV_ID, horizon=2, n_samples=4, seed=3)
+    model.policy.save(tmp_path / "policy")
+    policy = MPQPolicy.load(tmp_path / "policy")
     obs, _ = gym.make(ENV_ID).reset(seed=0)
-    with pytest.raises(RuntimeError, match="has no planner: the algorithm attaches it"):
-        policy.predict(obs)
+    model.set_random_seed(7)
+    policy.seed_planner(7)
+    np.testing.assert_array_equal(policy.predict(obs)[0], model.predict(obs)[0])
+    bare = MPQPolicy(model.observation_space, model.action_space, lambda _: 1e-3)
+    with pytest.raises(RuntimeError, match="has no planner: it was made without planning settings"):
+        bare.predict(obs)
 
 
 # Every argument checked at construction, every predict input, every physical parameter (issue 24)

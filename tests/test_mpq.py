@@ -166,36 +166,40 @@ def test_predict_episode_start_resets_the_warm_start():
     model = MPQ("MlpPolicy", ENV_ID, seed=0, horizon=4, n_samples=8)
     obs, _ = gym.make(ENV_ID).reset(seed=0)
     model.set_random_seed(5)
-    fresh, _ = model.predict(obs, episode_start=np.array([True]))
-    model.predict(obs)
-    model.predict(obs)  # a warm mean now
+    fresh, _ = model.predict(obs)
+    _, state = model.predict(obs)
+    _, state = model.predict(obs, state=state)  # a warm mean now
     model.set_random_seed(5)
-    warm, _ = model.predict(obs)
+    warm, _ = model.predict(obs, state=state)
     model.set_random_seed(5)
-    reset, _ = model.predict(obs, episode_start=np.array([True]))
+    reset, _ = model.predict(obs, state=state, episode_start=np.array([True]))
     np.testing.assert_array_equal(fresh, reset)
     assert not np.array_equal(fresh, warm)
 
 
 def test_warm_start_travels_in_the_returned_state():
+    """As RecurrentPPO's RNNStates: the state predict returns is the next call's warm start, and only that; without
+    it every call plans cold (the policy keeps nothing between calls)."""
+    from sb3_mpq.mpq.policies import PlannerState
+
     model = MPQ("MlpPolicy", ENV_ID, seed=0, horizon=4, n_samples=8)
     obs, _ = gym.make(ENV_ID).reset(seed=0)
-    action, state = model.predict(obs, episode_start=np.array([True]))
-    assert state[0].shape == (1, 4, 1)
-    np.testing.assert_array_equal(state[0][0, -1], 0.0)  # shifted: the prior's zero appended
-    kept = model.policy._means.copy()
     model.set_random_seed(1)
-    explicit, _ = model.predict(obs, state=state)
-    np.testing.assert_array_equal(model.policy._means, kept)  # an explicit state leaves the model's own alone
+    cold, state = model.predict(obs, episode_start=np.array([True]))
+    assert isinstance(state, PlannerState) and state.means.shape == (1, 4, 1)
+    np.testing.assert_array_equal(state.means[0, -1], 0.0)  # shifted: the prior's zero appended
     model.set_random_seed(1)
-    implicit, _ = model.predict(obs)
-    np.testing.assert_array_equal(explicit, implicit)
+    again, _ = model.predict(obs)  # no state: cold again, whatever was planned before
+    np.testing.assert_array_equal(cold, again)
+    model.set_random_seed(1)
+    warm, _ = model.predict(obs, state=state)
+    assert not np.array_equal(cold, warm)
 
 
 def test_many_envs_and_evaluate_policy():
     env = make_vec_env(ENV_ID, n_envs=2, seed=0)
     model = MPQ("MlpPolicy", env, seed=0, **SMALL).learn(200)
-    assert model.num_timesteps == 200 and model._rollout_mean.shape == (2, 4, 1)
+    assert model.num_timesteps == 200 and model._rollout_state.means.shape == (2, 4, 1)
     mean_reward, std_reward = evaluate_policy(model, make_vec_env(ENV_ID, n_envs=2, seed=1), n_eval_episodes=2)
     assert np.isfinite(mean_reward) and mean_reward < 0
 

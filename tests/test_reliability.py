@@ -183,8 +183,8 @@ def test_each_envs_warm_start_resets_when_its_episode_ends():
     model = MPQ("MlpPolicy", DummyVecEnv([short, long]), seed=0, **SMALL)
     warm_starts = []
     original = model.policy.plan
-    model.policy.plan = lambda states, mean, *args, **kwargs: (
-        warm_starts.append(np.copy(mean)) or original(states, mean, *args, **kwargs)
+    model.policy.plan = lambda states, state, *args, **kwargs: (
+        warm_starts.append(None if state is None else np.copy(state.means)) or original(states, state, *args, **kwargs)
     )
     model.learn(10)  # 5 steps of 2 envs: env 0 ends its episode at the last step, and the next actions are planned
     assert np.all(warm_starts[-1][0] == 0)

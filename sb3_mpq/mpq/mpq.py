@@ -13,8 +13,7 @@ import gymnasium as gym
 import numpy as np
 import torch as th
 from gymnasium import spaces
-from gymnasium.envs.mujoco import MujocoEnv
-from gymnasium.envs.registration import EnvSpec, load_env_creator
+from gymnasium.envs.registration import EnvSpec
 from stable_baselines3.common.base_class import maybe_make_env
 from stable_baselines3.common.buffers import DictReplayBuffer, ReplayBuffer
 from stable_baselines3.common.noise import ActionNoise
@@ -27,8 +26,8 @@ from torch.nn import functional as F
 
 from sb3_mpq.buffers import PlannedReplayBuffer
 from sb3_mpq.calibration import ModelCalibration, Windows, check_calibratable
-from sb3_mpq.defaults import default_noise_cov, task_settings
-from sb3_mpq.mpq.policies import MlpPolicy, MPQPolicy, PlanningPolicy, count_nonfinite
+from sb3_mpq.defaults import task_settings
+from sb3_mpq.mpq.policies import MlpPolicy, MPQPolicy, PlannerState, PlanningPolicy
 from sb3_mpq.planner import PLANNER_OPTIONS, MPPIPlanner, check_count, check_flag
 from sb3_mpq.saving import ctrl_c_after_writing, save_replay_buffer
 
@@ -307,12 +306,9 @@ class MPQ(OffPolicyAlgorithm):
         self.n_epochs = n_epochs
         if issubclass(self.policy_class, MPQPolicy):  # a planning-only policy (MPPI's) has no network to copy
             self.policy_kwargs["use_target_network"] = use_target_network
-        self.planner: MPPIPlanner | None = None
-        self._model_env: gym.Env | None = None
-        # (n_envs, H, A) warm-started means of the training rollouts (the policy keeps predict()'s own)
-        self._rollout_mean: np.ndarray | None = None
-        # Planner samples whose cost or Q value was inf / NaN (given zero weight), while acting and in the targets
-        self.n_nonfinite_samples = {"rollout": 0, "train": 0}
+        self.planner: MPPIPlanner | None = None  # the policy's, once built
+        self._rollout_state: PlannerState | None = None  # the training rollouts' warm start, apart from predict()'s
+        self._planner_counts: dict[str, int] = {}  # filled by save(): the planner's fault counts a loaded model keeps
         self.n_dropped_targets = 0
         self.algorithm_name = type(self).__name__  # saved: load() refuses a file of another of these algorithms
         self._generator_states: dict[str, dict] = {}  # filled by save(): the streams a loaded model continues
@@ -329,8 +325,38 @@ class MPQ(OffPolicyAlgorithm):
 
     def _setup_model(self) -> None:
         self._check_spaces()
+        self.policy_kwargs["planning"] = self.planning_settings()
         super()._setup_model()
-        self._build_planner()
+        self.planner = self.policy.planner
+        self._check_time_step(self.planner.model)
+        if self.calibration is not None:
+            check_calibratable(self.planner.model)
+        self._seed_planner(self.seed)
+
+    def planning_settings(self) -> dict[str, Any]:
+        """The picklable settings the policy builds its model env and planner from (:class:`PlanningPolicy`)."""
+        return dict(
+            model_env=self.model_env_spec if self.model_env_spec is not None else self.model_env,
+            model_env_kwargs=self.model_env_kwargs,
+            horizon=self.horizon,
+            n_samples=self.n_samples,
+            noise_cov=self.noise_cov,
+            temperature=self.temperature,
+            step_size=self.step_size,
+            gamma=self.gamma,
+            n_iters=self.n_iters,
+            noise_smoothing=self.noise_smoothing,
+            planner_kwargs=self.planner_kwargs,
+            parameter_ranges=self.calibrated_ranges,
+            seed=self.seed,
+        )
+
+    @property
+    def n_nonfinite_samples(self) -> dict[str, int]:
+        """Planner samples whose cost or Q value was inf / NaN (given zero weight), acting ("rollout") and in the
+        Q targets ("train"); counted by the planner."""
+        assert self.planner is not None
+        return self.planner.n_nonfinite_samples
 
     def _check_spaces(self) -> None:
         name = type(self).__name__
@@ -380,73 +406,6 @@ class MPQ(OffPolicyAlgorithm):
         super().set_env(env, force_reset)
         self._check_vec_normalize(self._vec_normalize_env)
 
-    def _build_planner(self) -> None:
-        """Build the model env and the planner from picklable settings (at creation and on load)."""
-        try:
-            spec = self.model_env_spec if self.model_env_spec is not None else gym.spec(self.model_env)
-        except gym.error.Error as error:
-            raise ValueError(
-                f"Unknown model env id {self.model_env!r} ({error}). Register it first, e.g. `import mpq_envs` "
-                "for the MPQ/... envs, or pass model_env='<registered env id>'."
-            ) from error
-        entry_point = spec.entry_point if callable(spec.entry_point) else load_env_creator(spec.entry_point)
-        stock = isinstance(entry_point, type) and issubclass(entry_point, MujocoEnv)
-        no_model = TypeError(
-            f"The model env {self.model_env!r} has no batched model: its unwrapped env must define "
-            "make_model(seed) returning a model with rollout(states, actions) -> (costs, features, terminated)."
-            + (
-                f" {self.model_env!r} is a Gymnasium MuJoCo env: plan on its MPQ wrapper, model_env='MPQ/GymMujoco-v0', "
-                f"model_env_kwargs={{'env_id': {self.model_env!r}, 'dynamics': 'biased', 'uncertain': {{...}}}} (or "
-                f"'dynamics': 'true' without uncertain), or make the real env as gym.make('MPQ/GymMujoco-v0', "
-                f"env_id={self.model_env!r}, uncertain=...), whose id the model then takes"
-                if stock
-                else ""
-            )
-        )
-        if isinstance(entry_point, type) and not hasattr(entry_point, "make_model"):
-            raise no_model  # before making it: such an env would fail on the model's kwargs (dynamics=...) instead
-        self._model_env = gym.make(spec, disable_env_checker=True, **self.model_env_kwargs)
-        try:  # on the env or on a wrapper of it (mpq_envs.gym_mujoco.MujocoStateObservation)
-            make_model = self._model_env.get_wrapper_attr("make_model")
-        except AttributeError:
-            raise no_model from None
-        model = make_model()
-        if not isinstance(model.action_space, spaces.Box) or (
-            model.action_space.shape != self.action_space.shape
-            or not np.allclose(model.action_space.low, self.action_space.low)
-            or not np.allclose(model.action_space.high, self.action_space.high)
-        ):
-            raise ValueError(
-                f"The model env {self.model_env!r} acts in {model.action_space}, the real env in {self.action_space}. "
-                "Planned actions are executed on the real env, so both must have the same action space."
-            )
-        for key, dim in (("state", model.state_dim), ("observation", model.feature_dim)):
-            if self.observation_space[key].shape != (dim,):
-                raise ValueError(
-                    f"The model env {self.model_env!r} expects {key} of size {dim}, the real env's "
-                    f"observation['{key}'] has shape {self.observation_space[key].shape}. Use a model of the same task."
-                )
-        self._check_time_step(model)
-        if getattr(self, "calibration", None) is not None:  # getattr: models saved before calibration existed
-            check_calibratable(model)
-            if self.calibrated_ranges is not None:  # a loaded model plans on the distribution it had calibrated
-                model.set_parameter_ranges(self.calibrated_ranges)
-        noise_cov = default_noise_cov(self.action_space) if self.noise_cov is None else self.noise_cov
-        self.planner = MPPIPlanner(
-            model,
-            self.horizon,
-            self.n_samples,
-            noise_cov,
-            self.temperature,
-            self.step_size,
-            self.gamma,
-            # getattr: models saved before this setting existed load with the paper's white noise
-            noise_smoothing=getattr(self, "noise_smoothing", 0.0),
-            **getattr(self, "planner_kwargs", {}),
-        )
-        self.policy.attach_planner(self.planner, self.n_iters, self.n_nonfinite_samples)
-        self._seed_planner(self.seed)
-
     def _check_time_step(self, model) -> None:
         """Refuse a model whose env step lasts another time than the real env's (a ``control_step`` given to one)."""
         model_dt = getattr(model, "dt", None)
@@ -464,11 +423,8 @@ class MPQ(OffPolicyAlgorithm):
             )
 
     def _seed_planner(self, seed: int | None) -> None:
-        planner_seed, model_seed, calibration_seed = np.random.SeedSequence(seed).spawn(3)  # the first two as before
-        assert self.planner is not None
-        self.planner.seed(planner_seed)
-        self.planner.model.seed(model_seed)
-        if getattr(self, "calibration", None) is not None:
+        calibration_seed = self.policy.seed_planner(seed)
+        if self.calibration is not None:
             self.calibration.rng = np.random.default_rng(calibration_seed)
 
     def set_random_seed(self, seed: int | None = None) -> None:
@@ -478,13 +434,13 @@ class MPQ(OffPolicyAlgorithm):
 
     def _excluded_save_params(self) -> list[str]:
         # Kept: the rollouts' warm start and the actions planned ahead, which a resumed run continues from
-        return [*super()._excluded_save_params(), "planner", "_model_env"]
+        return [*super()._excluded_save_params(), "planner", "n_nonfinite_samples"]
 
     def _generators(self) -> dict[str, Any]:
         """The generators a run draws from besides the process's own: the planner's noise, the model's parameter
         draws and calibration's windows (those a user's model has as ``rng``)."""
         assert self.planner is not None
-        generators = {"planner": self.planner, "model": self.planner.model, "calibration": getattr(self, "calibration", None)}
+        generators = {"planner": self.planner, "model": self.planner.model, "calibration": self.calibration}
         return {
             name: owner for name, owner in generators.items() if isinstance(getattr(owner, "rng", None), np.random.Generator)
         }
@@ -497,6 +453,7 @@ class MPQ(OffPolicyAlgorithm):
     ) -> None:
         # Their states go into the file, so a loaded model continues their streams instead of replaying them
         self._generator_states = {name: owner.rng.bit_generator.state for name, owner in self._generators().items()}
+        self._planner_counts = dict(self.n_nonfinite_samples)
         with ctrl_c_after_writing():
             super().save(path, exclude, include)
 
@@ -528,9 +485,10 @@ class MPQ(OffPolicyAlgorithm):
         saved_as = model.__dict__.get("algorithm_name")
         if saved_as is not None and saved_as != cls.__name__:
             raise TypeError(f"{path} was saved by {saved_as}: load it with {saved_as}.load, not {cls.__name__}.load")
-        for name, owner in model._generators().items():  # files before 2026-12-25 keep none: re-seeded from seed
-            if name in model.__dict__.get("_generator_states", {}):
+        for name, owner in model._generators().items():  # trained_agents/'s files keep none: re-seeded from seed
+            if name in model._generator_states:
                 owner.rng.bit_generator.state = model._generator_states[name]
+        model.planner.n_nonfinite_samples.update(model._planner_counts)
         return model
 
     def _get_torch_save_params(self) -> tuple[list[str], list[str]]:
@@ -545,11 +503,10 @@ class MPQ(OffPolicyAlgorithm):
         action, self._planned_actions = self._planned_actions, None
         if action is None:  # no transition awaits its plan: the first step, or after every env's episode ended
             started = time.perf_counter()
-            action, self._rollout_mean, _ = self.policy.plan(self.policy.states_of(self._last_obs), self._rollout_mean)
+            action, self._rollout_state, _ = self.policy.plan(self.policy.states_of(self._last_obs), self._rollout_state)
             self._timers.add("acting", time.perf_counter() - started)
-        self.logger.record("rollout/n_nonfinite_samples", self.n_nonfinite_samples["rollout"])
-        if hasattr(self.planner.model, "n_warnings"):  # MuJoCo models: simulations that diverged, acting and training
-            self.logger.record("rollout/n_model_warnings", self.planner.model.n_warnings)
+        self.logger.record("rollout/n_nonfinite_samples", self.planner.n_nonfinite_samples["rollout"])
+        self.logger.record("rollout/n_model_warnings", self.planner.n_model_warnings)  # acting and training
         buffer_action = self.policy.scale_action(action)
         if action_noise is not None:
             buffer_action = np.clip(buffer_action + action_noise(), -1, 1)
@@ -564,8 +521,8 @@ class MPQ(OffPolicyAlgorithm):
         keeps_plans = isinstance(replay_buffer, PlannedReplayBuffer)
         if keeps_plans:
             self._plan_truncated(replay_buffer, dones, infos)
-        if self._rollout_mean is not None:
-            self._rollout_mean[dones] = 0.0  # a new episode starts from the cold mean
+        if self._rollout_state is not None:
+            self._rollout_state.means[dones] = 0.0  # a new episode starts from the cold mean
         if self.calibration is not None and np.any(dones):  # after each real episode, before its gradient steps
             started = time.perf_counter()
             self._calibrate()
@@ -616,8 +573,8 @@ class MPQ(OffPolicyAlgorithm):
         is trained on, and no target is planned for it; the price is that the next action is planned with the Q
         before those gradient steps (one gradient step older under the per-step schedule)."""
         started = time.perf_counter()
-        action, self._rollout_mean, result = self.policy.plan(
-            self.policy.states_of(self._last_obs), self._rollout_mean, keep_samples=True
+        action, self._rollout_state, result = self.policy.plan(
+            self.policy.states_of(self._last_obs), self._rollout_state, keep_samples=True
         )
         envs = np.flatnonzero(~dones)  # an ended episode's s' is not acted from: the next state is a reset
         assert result.samples is not None
@@ -629,11 +586,11 @@ class MPQ(OffPolicyAlgorithm):
         """Plan from the last state of each episode cut by its time limit, as the agent would have acted there, and
         keep the plan with its transition: the agent never acts from that s', and its target still needs F(s')."""
         envs = [i for i in np.flatnonzero(dones) if infos[i].get("TimeLimit.truncated", False)]
-        if not envs or self._rollout_mean is None:
+        if not envs or self._rollout_state is None:
             return
         started = time.perf_counter()
         states = self.policy.states_of({"state": np.stack([infos[i]["terminal_observation"]["state"] for i in envs])})
-        _, _, result = self.policy.plan(states, self._rollout_mean[envs], keep_samples=True)
+        _, _, result = self.policy.plan(states, PlannerState(self._rollout_state.means[envs]), keep_samples=True)
         assert result.samples is not None
         buffer.add_plans(np.array(envs), result.samples, result.mean)
         self._timers.add("acting", time.perf_counter() - started)
@@ -679,7 +636,7 @@ class MPQ(OffPolicyAlgorithm):
 
     def _setup_learn(self, total_timesteps: int, callback=None, reset_num_timesteps: bool = True, *args, **kwargs):
         if reset_num_timesteps or self._last_obs is None:  # SB3 resets the env: the next plan is from a fresh start
-            self._rollout_mean = None
+            self._rollout_state = None
             self._planned_actions = None
         self._timers = StepTimers()
         return super()._setup_learn(total_timesteps, callback, reset_num_timesteps, *args, **kwargs)
@@ -759,7 +716,7 @@ class MPQ(OffPolicyAlgorithm):
         next_states = data.next_observations["state"].cpu().numpy()  # (K, state_dim)
         if self.q_targets == "replan":  # all K next states in one batched planner call: K * N rollouts per iteration
             result = self.planner.plan(next_states, None, target_cost, self.n_target_iters, for_value=True)
-            count_nonfinite(self.n_nonfinite_samples, result.n_nonfinite.sum(), "train")
+            self.planner.count_nonfinite(result.n_nonfinite.sum(), "train")
             return result.free_energy, result.invalid_free_energy
         free_energy, invalid = np.zeros(len(next_states)), np.zeros(len(next_states), dtype=bool)
         needed = data.dones.cpu().numpy()[:, 0] == 0
@@ -769,23 +726,23 @@ class MPQ(OffPolicyAlgorithm):
             if self.q_targets == "replay":
                 soft = self.planner.softmin_of(plans, target_cost)
                 free_energy[replayed], invalid[replayed] = soft.free_energy, soft.invalid
-                count_nonfinite(self.n_nonfinite_samples, soft.nonfinite.sum(), "train")
+                self.planner.count_nonfinite(soft.nonfinite.sum(), "train")
             else:
                 result = self.planner.plan(next_states[replayed], data.means[replayed], target_cost, 1, for_value=True)
                 free_energy[replayed], invalid[replayed] = result.free_energy, result.invalid_free_energy
-                count_nonfinite(self.n_nonfinite_samples, result.n_nonfinite.sum(), "train")
+                self.planner.count_nonfinite(result.n_nonfinite.sum(), "train")
         if planned.any():
             result = self.planner.plan(next_states[planned], None, target_cost, self.n_target_iters, for_value=True)
             free_energy[planned], invalid[planned] = result.free_energy, result.invalid_free_energy
-            count_nonfinite(self.n_nonfinite_samples, result.n_nonfinite.sum(), "train")
+            self.planner.count_nonfinite(result.n_nonfinite.sum(), "train")
         return free_energy, invalid
 
     def close(self) -> None:
         """Stop the planner's model (its rollout threads) and close the model env (planning again restarts them)."""
         if self.planner is not None and hasattr(self.planner.model, "close"):
             self.planner.model.close()
-        if self._model_env is not None:
-            self._model_env.close()
+        if self.policy.model_env is not None:
+            self.policy.model_env.close()
 
     def learn(
         self: SelfMPQ,

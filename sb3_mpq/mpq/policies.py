@@ -1,33 +1,33 @@
 from __future__ import annotations
 
 import copy
-import warnings
-from typing import Any
+from typing import Any, NamedTuple
 
+import gymnasium as gym
 import numpy as np
 import torch as th
 from gymnasium import spaces
+from gymnasium.envs.mujoco import MujocoEnv
+from gymnasium.envs.registration import EnvSpec, load_env_creator
 from stable_baselines3.common.policies import BasePolicy
 from stable_baselines3.common.torch_layers import create_mlp
 from stable_baselines3.common.type_aliases import PyTorchObs, Schedule
 from torch import nn
 
+from sb3_mpq.defaults import default_noise_cov
 from sb3_mpq.planner import MPPIPlanner, PlanResult, TerminalCost, check_real
 
 
-def count_nonfinite(counts: dict[str, int], n_nonfinite: int, where: str) -> None:
-    """Add ``n_nonfinite`` planner samples whose cost or Q-value was inf / NaN (they got zero weight) to
-    ``counts[where]`` ("rollout": acting, "train": targets), warning at the first of all."""
-    n_nonfinite = int(n_nonfinite)
-    if n_nonfinite:
-        if sum(counts.values()) == 0:
-            warnings.warn(
-                f"{n_nonfinite} planner samples had an inf or NaN cost or Q-value ({where}); they get zero weight. "
-                f"Counted in {where}/n_nonfinite_samples. Check the model env and the Q-network if this persists.",
-                RuntimeWarning,
-                stacklevel=3,
-            )
-        counts[where] += n_nonfinite
+class PlannerState(NamedTuple):
+    """What a planning policy carries from one step to the next, as RecurrentPPO's ``RNNStates``: each env's
+    warm-started control means (n_envs, H, A), the plan the next step starts from."""
+
+    means: np.ndarray
+
+
+def unused_schedule(progress_remaining: float) -> float:
+    """The learning rate of a policy loaded on its own (it plans; training goes through its algorithm)."""
+    return 0.0
 
 
 class QNetwork(nn.Module):
@@ -68,31 +68,120 @@ def feature_scale_of(space: spaces.Box) -> th.Tensor:
 class PlanningPolicy(BasePolicy):
     """A policy that acts by planning: infinite-horizon MPPI (:class:`~sb3_mpq.planner.MPPIPlanner`) from each env's
     ``observation["state"]``, with the policy's terminal cost (none here: plain MPPI; :class:`MPQPolicy`'s learned
-    Q). The algorithm builds the planner on its model env and attaches it (:meth:`attach_planner`), at creation and
-    on load.
+    Q). The policy builds its model env and planner from ``planning``, picklable settings that its algorithm puts in
+    ``policy_kwargs``, as sb3-contrib's policies build their critics, so ``MPQPolicy.load(path)`` plans on its own.
 
-    As sb3-contrib's recurrent policies, the policy owns each env's state, here the warm-started control means
-    (n_envs, H, A): :meth:`predict` returns them as ``state``, takes them back, and restarts env i from the cold mean
-    where ``episode_start[i]``. Called without ``state``, it keeps them itself between calls. MPPI is stochastic
-    through its samples: ``deterministic`` changes nothing.
+    As RecurrentPPO's policies, :meth:`predict` returns each env's warm start as ``state`` (a :class:`PlannerState`),
+    takes it back, and restarts env i from the cold mean where ``episode_start[i]``; without ``state`` every env starts
+    cold (``evaluate_policy`` and rl-zoo3's ``enjoy`` pass it back). MPPI is stochastic through its samples:
+    ``deterministic`` changes nothing.
 
     :param observation_space: Dict space with ``"observation"`` and ``"state"`` entries
     :param action_space: Box action space
     :param lr_schedule: learning rate schedule (unused: nothing to learn)
+    :param planning: the planner's settings: ``model_env`` (a registered id or an ``EnvSpec``), ``model_env_kwargs``,
+        ``horizon``, ``n_samples``, ``noise_cov`` (None: a sixteenth of each action's range), ``temperature``,
+        ``step_size``, ``gamma``, ``n_iters`` (iterations per step), ``noise_smoothing``, ``planner_kwargs``,
+        ``parameter_ranges`` (a calibrated model's, or None) and ``seed``; None: no planner (only a network)
     """
 
-    def __init__(self, observation_space: spaces.Dict, action_space: spaces.Box, lr_schedule: Schedule, **kwargs: Any):
+    def __init__(
+        self,
+        observation_space: spaces.Dict,
+        action_space: spaces.Box,
+        lr_schedule: Schedule,
+        planning: dict[str, Any] | None = None,
+        **kwargs: Any,
+    ):
         super().__init__(observation_space, action_space, normalize_images=False, **kwargs)
+        self.planning = None if planning is None else dict(planning)
         self.planner: MPPIPlanner | None = None
+        self.model_env: gym.Env | None = None
         self.n_iters = 1
-        self.nonfinite_counts = {"rollout": 0, "train": 0}
-        self._means: np.ndarray | None = None  # predict()'s own warm starts, for calls without state
+        if self.planning is not None:
+            self._build_planner(self.planning)
 
-    def attach_planner(self, planner: MPPIPlanner, n_iters: int, nonfinite_counts: dict[str, int]) -> None:
-        """Plan with ``planner`` and ``n_iters`` iterations per call, counting faulty samples in ``nonfinite_counts``
-        (the algorithm's, saved with it)."""
-        self.planner, self.n_iters, self.nonfinite_counts = planner, int(n_iters), nonfinite_counts
-        self._means = None
+    def _build_planner(self, planning: dict[str, Any]) -> None:
+        """The model env and the planner on its batched model, checked against this policy's spaces."""
+        model_env = planning["model_env"]
+        try:
+            spec = model_env if isinstance(model_env, EnvSpec) else gym.spec(model_env)
+        except gym.error.Error as error:
+            raise ValueError(
+                f"Unknown model env id {model_env!r} ({error}). Register it first, e.g. `import mpq_envs` "
+                "for the MPQ/... envs, or pass model_env='<registered env id>'."
+            ) from error
+        name = spec.id
+        entry_point = spec.entry_point if callable(spec.entry_point) else load_env_creator(spec.entry_point)
+        stock = isinstance(entry_point, type) and issubclass(entry_point, MujocoEnv)
+        no_model = TypeError(
+            f"The model env {name!r} has no batched model: its unwrapped env must define "
+            "make_model(seed) returning a model with rollout(states, actions) -> (costs, features, terminated)."
+            + (
+                f" {name!r} is a Gymnasium MuJoCo env: plan on its MPQ wrapper, model_env='MPQ/GymMujoco-v0', "
+                f"model_env_kwargs={{'env_id': {name!r}, 'dynamics': 'biased', 'uncertain': {{...}}}} (or "
+                f"'dynamics': 'true' without uncertain), or make the real env as gym.make('MPQ/GymMujoco-v0', "
+                f"env_id={name!r}, uncertain=...), whose id the model then takes"
+                if stock
+                else ""
+            )
+        )
+        if isinstance(entry_point, type) and not hasattr(entry_point, "make_model"):
+            raise no_model  # before making it: such an env would fail on the model's kwargs (dynamics=...) instead
+        self.model_env = gym.make(spec, disable_env_checker=True, **planning["model_env_kwargs"])
+        try:  # on the env or on a wrapper of it (mpq_envs.gym_mujoco.MujocoStateObservation)
+            make_model = self.model_env.get_wrapper_attr("make_model")
+        except AttributeError:
+            raise no_model from None
+        model = make_model()
+        if not isinstance(model.action_space, spaces.Box) or (
+            model.action_space.shape != self.action_space.shape
+            or not np.allclose(model.action_space.low, self.action_space.low)
+            or not np.allclose(model.action_space.high, self.action_space.high)
+        ):
+            raise ValueError(
+                f"The model env {name!r} acts in {model.action_space}, the real env in {self.action_space}. "
+                "Planned actions are executed on the real env, so both must have the same action space."
+            )
+        for key, dim in (("state", model.state_dim), ("observation", model.feature_dim)):
+            if self.observation_space[key].shape != (dim,):
+                raise ValueError(
+                    f"The model env {name!r} expects {key} of size {dim}, the real env's "
+                    f"observation['{key}'] has shape {self.observation_space[key].shape}. Use a model of the same task."
+                )
+        if planning.get("parameter_ranges") is not None:  # a calibrated model plans on the distribution it found
+            model.set_parameter_ranges(planning["parameter_ranges"])
+        noise_cov = default_noise_cov(self.action_space) if planning["noise_cov"] is None else planning["noise_cov"]
+        self.planner = MPPIPlanner(
+            model,
+            planning["horizon"],
+            planning["n_samples"],
+            noise_cov,
+            planning["temperature"],
+            planning["step_size"],
+            planning["gamma"],
+            noise_smoothing=planning["noise_smoothing"],
+            **planning["planner_kwargs"],
+        )
+        self.n_iters = int(planning["n_iters"])
+        self.seed_planner(planning.get("seed"))
+
+    def seed_planner(self, seed: int | None) -> np.random.SeedSequence:
+        """Seed the planner's noise and its model's parameter draws from ``seed``; returns a third child seed, for
+        the algorithm's own draws (calibration's windows)."""
+        planner_seed, model_seed, rest = np.random.SeedSequence(seed).spawn(3)
+        planner = self._attached_planner()
+        planner.seed(planner_seed)
+        planner.model.seed(model_seed)
+        return rest
+
+    def _get_constructor_parameters(self) -> dict[str, Any]:
+        return dict(
+            observation_space=self.observation_space,
+            action_space=self.action_space,
+            lr_schedule=unused_schedule,
+            planning=self.planning,
+        )
 
     def terminal_cost(self, use_target: bool = False) -> TerminalCost | None:
         """The planner's cost-to-go at s_{H-1}: none for plain MPPI."""
@@ -120,29 +209,28 @@ class PlanningPolicy(BasePolicy):
     def _attached_planner(self) -> MPPIPlanner:
         if self.planner is None:
             raise RuntimeError(
-                f"This {type(self).__name__} has no planner: the algorithm attaches it (MPQ(...) or MPQ.load(...)); "
-                "a policy loaded on its own has only its network."
+                f"This {type(self).__name__} has no planner: it was made without planning settings (planning=None). "
+                "Make it through its algorithm (MPQ(...)), or load one saved with them (MPQPolicy.load)."
             )
         return self.planner
 
     def plan(
         self,
         states: np.ndarray,
-        mean: np.ndarray | None,
+        state: PlannerState | None,
         episode_start: np.ndarray | None = None,
         keep_samples: bool = False,
-    ) -> tuple[np.ndarray, np.ndarray, PlanResult]:
-        """First actions (n_envs, A) from ``n_iters`` iterations warm-started at ``mean`` (None, or another number
-        of envs: cold), the means shifted for the next step, and the planner's result (with its last iteration's
-        samples where ``keep_samples``: MPQ keeps them for its replayed targets)."""
+    ) -> tuple[np.ndarray, PlannerState, PlanResult]:
+        """First actions (n_envs, A) from ``n_iters`` iterations warm-started at ``state`` (None, or another number
+        of envs: cold), the state for the next step, and the planner's result (with its last iteration's samples
+        where ``keep_samples``: MPQ keeps them for its replayed targets)."""
         planner = self._attached_planner()
-        if mean is None or mean.shape[0] != len(states):
-            mean = planner.initial_mean(len(states))
+        mean = planner.initial_mean(len(states)) if state is None or len(state.means) != len(states) else state.means
         if episode_start is not None:
             mean = np.where(np.asarray(episode_start, dtype=bool).reshape(-1, 1, 1), 0.0, mean)
         result = planner.plan(states, mean, self.terminal_cost(), self.n_iters, keep_samples=keep_samples)
-        count_nonfinite(self.nonfinite_counts, result.n_nonfinite.sum(), "rollout")
-        return result.mean[:, 0].astype(self.action_space.dtype), planner.shift(result.mean), result
+        planner.count_nonfinite(result.n_nonfinite.sum(), "rollout")
+        return result.mean[:, 0].astype(self.action_space.dtype), PlannerState(planner.shift(result.mean)), result
 
     def predict(
         self,
@@ -150,9 +238,9 @@ class PlanningPolicy(BasePolicy):
         state: tuple[np.ndarray, ...] | None = None,
         episode_start: np.ndarray | None = None,
         deterministic: bool = False,
-    ) -> tuple[np.ndarray, tuple[np.ndarray, ...] | None]:
+    ) -> tuple[np.ndarray, PlannerState]:
         """Plan from ``observation["state"]`` and return the first action of each env's updated mean, and the
-        means as ``state`` (``evaluate_policy`` and rl-zoo3 pass it back)."""
+        means as ``state`` (``evaluate_policy`` and rl-zoo3 pass it back; None: every env starts cold)."""
         states = self.states_of(observation)
         if not np.all(np.isfinite(states)):  # the planner would return its warm start, as if it had planned
             bad = sorted({int(i) for i in np.argwhere(~np.isfinite(states))[:, 1]})
@@ -161,15 +249,13 @@ class PlanningPolicy(BasePolicy):
                 "Pass the state the env returned; a real system whose sensors fail needs a fallback of its own."
             )
         single = np.asarray(observation["state"]).ndim == 1  # type: ignore[index]
-        mean = self._means if state is None else self._warm_start(state, len(states))
+        warm = None if state is None else PlannerState(self._warm_start(state, len(states)))
         if episode_start is not None:
             episode_start = np.asarray(episode_start)
             if episode_start.size != len(states):
                 raise ValueError(f"episode_start must have one flag per env ({len(states)}), got shape {episode_start.shape}")
-        actions, next_mean, _ = self.plan(states, mean, episode_start)
-        if state is None:
-            self._means = next_mean
-        return (actions[0] if single else actions), (next_mean,)
+        actions, next_state, _ = self.plan(states, warm, episode_start)
+        return (actions[0] if single else actions), next_state
 
     def _warm_start(self, state: Any, n_envs: int) -> np.ndarray:
         """The warm-started means of a ``state`` given back to :meth:`predict`, checked."""
@@ -219,6 +305,7 @@ class MPQPolicy(PlanningPolicy):
         untrained agent plans on the model's costs alone instead of adding a random terminal value
     :param optimizer_class: optimizer (the paper: Adam)
     :param optimizer_kwargs: extra optimizer arguments
+    :param planning: the planner's settings (:class:`PlanningPolicy`)
     """
 
     def __init__(
@@ -234,9 +321,15 @@ class MPQPolicy(PlanningPolicy):
         zero_init_output: bool = False,
         optimizer_class: type[th.optim.Optimizer] = th.optim.Adam,
         optimizer_kwargs: dict[str, Any] | None = None,
+        planning: dict[str, Any] | None = None,
     ):
         super().__init__(
-            observation_space, action_space, lr_schedule, optimizer_class=optimizer_class, optimizer_kwargs=optimizer_kwargs
+            observation_space,
+            action_space,
+            lr_schedule,
+            planning,
+            optimizer_class=optimizer_class,
+            optimizer_kwargs=optimizer_kwargs,
         )
         self.net_arch = [100, 100] if net_arch is None else list(net_arch)
         self.activation_fn = activation_fn
