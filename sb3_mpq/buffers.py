@@ -61,7 +61,40 @@ class PlannedReplayBufferSamples(NamedTuple):
     means: np.ndarray  # (K, H, A) float64: the mean planned at s' when the agent acted there
 
 
-class PlannedReplayBuffer(DictReplayBuffer):
+class EpisodeReplayBuffer(DictReplayBuffer):
+    """SB3's ``DictReplayBuffer`` that also hands out runs of consecutive real transitions of one episode: what model
+    calibration fits its parameter ranges to (:meth:`windows`)."""
+
+    def windows(
+        self, k_steps: int, n_windows: int, rng: np.random.Generator, newest: bool = False
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
+        """``n_windows`` runs of ``k_steps`` consecutive transitions of one episode, drawn from the whole buffer, or
+        with ``newest`` from the episodes that have just ended: their start states (W, state_dim), the scaled
+        actions (W, k, A) and the states reached (W, k, state_dim); None while there are none."""
+        size = self.buffer_size if self.full else self.pos
+        if size < k_steps:
+            return None
+        order = (np.arange(size) + (self.pos if self.full else 0)) % self.buffer_size  # oldest first
+        ends = np.concatenate([np.zeros((1, self.n_envs)), np.cumsum(self.dones[order] > 0, axis=0)])
+        # A window may end with its episode, not run across one: no episode end among its first k - 1 steps.
+        valid = np.argwhere(ends[k_steps - 1 : size] - ends[: size - k_steps + 1] == 0)  # (start, env) pairs
+        if newest:  # starts in an episode that ended at the newest row: as many ends before them as before that row
+            just_ended = self.dones[order[size - 1]] > 0
+            envs = valid[:, 1]
+            valid = valid[just_ended[envs] & (ends[valid[:, 0], envs] == ends[size - 1, envs])]
+        if len(valid) == 0:
+            return None
+        chosen = valid[rng.choice(len(valid), size=n_windows)]
+        steps = order[chosen[:, :1] + np.arange(k_steps)]  # (W, k) buffer rows
+        envs = chosen[:, 1:]
+        return (
+            self.observations["state"][steps[:, 0], envs[:, 0]],
+            self.actions[steps, envs],
+            self.next_observations["state"][steps, envs],
+        )
+
+
+class PlannedReplayBuffer(EpisodeReplayBuffer):
     """SB3's ``DictReplayBuffer`` with the planner's samples at each transition's next state (module docstring).
 
     :param buffer_size: capacity in transitions (per env)

@@ -24,7 +24,7 @@ from stable_baselines3.common.utils import polyak_update
 from stable_baselines3.common.vec_env import VecEnv, VecNormalize
 from torch.nn import functional as F
 
-from sb3_mpq.buffers import PlannedReplayBuffer
+from sb3_mpq.buffers import EpisodeReplayBuffer, PlannedReplayBuffer
 from sb3_mpq.calibration import ModelCalibration, Windows, check_calibratable
 from sb3_mpq.defaults import task_settings
 from sb3_mpq.mpq.policies import MlpPolicy, MPQPolicy, PlannerState, PlanningPolicy
@@ -173,7 +173,8 @@ class MPQ(OffPolicyAlgorithm):
     :param use_target_network: compute targets with a Polyak-averaged Q-network; MPQ does not (the paper), SoftQ does
     :param action_noise: optional extra exploration noise on the planned (scaled) actions
     :param replay_buffer_class: replay buffer class (None: :class:`~sb3_mpq.buffers.PlannedReplayBuffer` where the
-        targets replay acting plans, else ``DictReplayBuffer``)
+        targets replay acting plans, else :class:`~sb3_mpq.buffers.EpisodeReplayBuffer` to calibrate with, else
+        ``DictReplayBuffer``)
     :param replay_buffer_kwargs: keyword arguments of the replay buffer
     :param policy_kwargs: keyword arguments of the policy (``net_arch``, ``activation_fn``, ...)
     :param calibrate_model: after every real episode, refit the planner model's biased parameter ranges to k-step
@@ -248,6 +249,15 @@ class MPQ(OffPolicyAlgorithm):
         q_targets = defaults["q_targets"] if q_targets is None else q_targets
         horizon = defaults["horizon"] if horizon is None else horizon
         n_samples = defaults["n_samples"] if n_samples is None else n_samples
+        if calibrate_model and q_targets == "replan":  # calibration draws runs of real transitions from the buffer
+            if replay_buffer_class is None:
+                replay_buffer_class = EpisodeReplayBuffer
+            elif not issubclass(replay_buffer_class, EpisodeReplayBuffer):
+                raise ValueError(
+                    "calibrate_model fits the model to runs of consecutive real transitions, which an EpisodeReplayBuffer "
+                    f"(sb3_mpq.buffers) hands out; got replay_buffer_class={replay_buffer_class.__name__}. Subclass "
+                    "EpisodeReplayBuffer."
+                )
         if q_targets != "replan":  # the targets read the acting plans that the buffer keeps
             if replay_buffer_class is None:
                 replay_buffer_class = PlannedReplayBuffer
@@ -607,32 +617,14 @@ class MPQ(OffPolicyAlgorithm):
             self.logger.record(f"calibration/{name}", value)
 
     def _calibration_windows(self, newest: bool = False) -> Windows | None:
-        """``n_windows`` runs of ``k_steps`` consecutive real transitions of one episode, drawn from the whole replay
-        buffer, or with ``newest`` from the episodes that have just ended (None while there are none)."""
-        assert self.calibration is not None and isinstance(self.replay_buffer, DictReplayBuffer)
-        buffer, k = self.replay_buffer, self.calibration.k_steps
-        size = buffer.buffer_size if buffer.full else buffer.pos
-        if size < k:
+        """Windows of real transitions from the replay buffer (:meth:`EpisodeReplayBuffer.windows`), in env units."""
+        assert self.calibration is not None and isinstance(self.replay_buffer, EpisodeReplayBuffer)
+        drawn = self.replay_buffer.windows(self.calibration.k_steps, self.calibration.n_windows, self.calibration.rng, newest)
+        if drawn is None:
             return None
-        order = (np.arange(size) + (buffer.pos if buffer.full else 0)) % buffer.buffer_size  # oldest first
-        ends = np.concatenate([np.zeros((1, buffer.n_envs)), np.cumsum(buffer.dones[order] > 0, axis=0)])
-        # A window may end with its episode, not run across one: no episode end among its first k - 1 steps.
-        valid = np.argwhere(ends[k - 1 : size] - ends[: size - k + 1] == 0)  # (start, env) pairs
-        if newest:  # starts in an episode that ended at the newest row: as many ends before them as before that row
-            just_ended = buffer.dones[order[size - 1]] > 0
-            envs = valid[:, 1]
-            valid = valid[just_ended[envs] & (ends[valid[:, 0], envs] == ends[size - 1, envs])]
-        if len(valid) == 0:
-            return None
-        chosen = valid[self.calibration.rng.choice(len(valid), size=self.calibration.n_windows)]
-        steps = order[chosen[:, :1] + np.arange(k)]  # (W, k) buffer rows
-        envs = chosen[:, 1:]
-        actions = self.policy.unscale_action(buffer.actions[steps, envs].reshape(-1, buffer.actions.shape[-1]))
-        return Windows(
-            states=buffer.observations["state"][steps[:, 0], envs[:, 0]],
-            actions=actions.reshape(len(chosen), k, -1),
-            next_states=buffer.next_observations["state"][steps, envs],
-        )
+        states, actions, next_states = drawn
+        unscaled = self.policy.unscale_action(actions.reshape(-1, actions.shape[-1])).reshape(actions.shape)
+        return Windows(states=states, actions=unscaled, next_states=next_states)
 
     def _setup_learn(self, total_timesteps: int, callback=None, reset_num_timesteps: bool = True, *args, **kwargs):
         if reset_num_timesteps or self._last_obs is None:  # SB3 resets the env: the next plan is from a fresh start
