@@ -259,7 +259,7 @@ class FixedStartTest(FixedStarts):
 
 class CalibratedPlannerTest(FixedStartTest):
     """The test of what model calibration gives a planner alone: at the end of training, MPPI at the trained MPQ's
-    planner settings and seed on its model as calibrated (``calibrate_model=True``: its ``calibrated_ranges``), no
+    planning arguments and seed on its model as calibrated (``calibrate_model=True``: its ``calibrated_ranges``), no
     Q-function, played from the test starts as :class:`FixedStartTest` plays the MPQ; ``test_calibrated_mppi.json``.
     """
 
@@ -267,8 +267,9 @@ class CalibratedPlannerTest(FixedStartTest):
 
     def play(self) -> EpisodeRecords:
         from sb3_mpq.mppi import MPPI
+        from sb3_mpq.mpq.policies import PLANNING_ARGUMENTS
 
-        settings = {name: getattr(self.model, name) for name in MPPI.PLANNING if hasattr(self.model, name)}
+        settings = {name: getattr(self.model, name) for name in PLANNING_ARGUMENTS}
         mppi = MPPI("MlpPolicy", self.eval_env, seed=self.model.seed, **settings)
         if getattr(self.model, "calibrated_ranges", None) is not None:
             mppi.planner.model.set_parameter_ranges(self.model.calibrated_ranges)

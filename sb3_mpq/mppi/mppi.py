@@ -6,7 +6,7 @@ from stable_baselines3.common.policies import BasePolicy
 from stable_baselines3.common.type_aliases import GymEnv
 
 from sb3_mpq.mpq.mpq import MPQ
-from sb3_mpq.mpq.policies import PlanningPolicy
+from sb3_mpq.mpq.policies import PLANNING_ARGUMENTS, PlanningPolicy
 
 
 class MPPI(MPQ):
@@ -43,12 +43,8 @@ class MPPI(MPQ):
     policy_aliases: ClassVar[dict[str, type[BasePolicy]]] = {"MlpPolicy": PlanningPolicy, "MultiInputPolicy": PlanningPolicy}
 
     # The arguments MPPI shares with MPQ: how it plans, and SB3's; the training ones (learning_rate, ...) it does not take.
-    PLANNING: ClassVar[tuple[str, ...]] = (
-        "model_env", "model_env_kwargs", "horizon", "n_samples", "noise_cov", "temperature", "step_size", "gamma",
-        "n_iters", "noise_smoothing", "planner_kwargs",
-    )  # fmt: skip
     ARGUMENTS: ClassVar[tuple[str, ...]] = (
-        *PLANNING, "stats_window_size", "tensorboard_log", "verbose", "seed", "device", "_init_setup_model"
+        *PLANNING_ARGUMENTS, "stats_window_size", "tensorboard_log", "verbose", "seed", "device", "_init_setup_model"
     )  # fmt: skip
 
     def __init__(self, policy: str | type[PlanningPolicy], env: GymEnv | str, n_iters: int = 1, **kwargs: Any):

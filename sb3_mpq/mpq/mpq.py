@@ -27,7 +27,7 @@ from torch.nn import functional as F
 from sb3_mpq.buffers import EpisodeReplayBuffer, PlannedReplayBuffer
 from sb3_mpq.calibration import ModelCalibration, Windows, check_calibratable
 from sb3_mpq.defaults import task_settings
-from sb3_mpq.mpq.policies import MlpPolicy, MPQPolicy, PlannerState, PlanningPolicy
+from sb3_mpq.mpq.policies import PLANNING_ARGUMENTS, MlpPolicy, MPQPolicy, PlannerState, PlanningPolicy
 from sb3_mpq.planner import PLANNER_OPTIONS, MPPIPlanner, check_count, check_flag
 from sb3_mpq.saving import ctrl_c_after_writing, save_replay_buffer
 
@@ -345,21 +345,10 @@ class MPQ(OffPolicyAlgorithm):
 
     def planning_settings(self) -> dict[str, Any]:
         """The picklable settings the policy builds its model env and planner from (:class:`PlanningPolicy`)."""
-        return dict(
-            model_env=self.model_env_spec if self.model_env_spec is not None else self.model_env,
-            model_env_kwargs=self.model_env_kwargs,
-            horizon=self.horizon,
-            n_samples=self.n_samples,
-            noise_cov=self.noise_cov,
-            temperature=self.temperature,
-            step_size=self.step_size,
-            gamma=self.gamma,
-            n_iters=self.n_iters,
-            noise_smoothing=self.noise_smoothing,
-            planner_kwargs=self.planner_kwargs,
-            parameter_ranges=self.calibrated_ranges,
-            seed=self.seed,
-        )
+        settings = {name: getattr(self, name) for name in PLANNING_ARGUMENTS}
+        if self.model_env_spec is not None:  # the real env's own spec: no registry needed on load
+            settings["model_env"] = self.model_env_spec
+        return {**settings, "parameter_ranges": self.calibrated_ranges, "seed": self.seed}
 
     @property
     def n_nonfinite_samples(self) -> dict[str, int]:

@@ -25,6 +25,13 @@ class PlannerState(NamedTuple):
     means: np.ndarray
 
 
+# The algorithm's arguments that say how its policy plans (all but the model's calibrated ranges and the seed)
+PLANNING_ARGUMENTS = (
+    "model_env", "model_env_kwargs", "horizon", "n_samples", "noise_cov", "temperature", "step_size", "gamma",
+    "n_iters", "noise_smoothing", "planner_kwargs",
+)  # fmt: skip
+
+
 def unused_schedule(progress_remaining: float) -> float:
     """The learning rate of a policy loaded on its own (it plans; training goes through its algorithm)."""
     return 0.0
