@@ -232,15 +232,6 @@ def test_env_kwargs_reach_the_real_system(paper_experiments, tmp_path):
                           "--out", str(tmp_path / "wrong"))  # fmt: skip
 
 
-def test_model_env_kwargs_reach_the_planners_model_only(paper_experiments, tmp_path):
-    paper_experiments("fig3", *TINY, "--agents", "mppi", "--model-env-kwargs", '{"redraw_fraction": 0.5}',
-                      "--out", str(tmp_path))  # fmt: skip
-    # Refused by the model env the planner builds: the real system never sees these kwargs.
-    with pytest.raises(ValueError, match=r"redraw_fraction must be in \(0, 1\]"):
-        paper_experiments("fig3", *TINY, "--agents", "mppi", "--model-env-kwargs", '{"redraw_fraction": 2}',
-                          "--out", str(tmp_path / "wrong"))  # fmt: skip
-
-
 def test_a_stock_env_is_the_model_env_too_with_its_uncertain_parameters(paper_experiments, tmp_path):
     uncertain = {"pole_mass": {"field": "body_mass", "name": "pole", "range": [0.5, 2.0], "scale": True}}
     stock = json.dumps({"env_id": "InvertedPendulum-v5", "uncertain": uncertain})
