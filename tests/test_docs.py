@@ -1,5 +1,5 @@
-"""The docs users read: README at most 8 KB and RESULTS.md at most 29 KB, both what the committed result files give
-(docs/make_results.py), and the README's first example runs as written."""
+"""The docs users read: README at most 8 KB, RESULTS.md one hardware line a section and no history, both what the
+committed result files give (docs/make_results.py), and the README's first example runs as written."""
 
 from __future__ import annotations
 
@@ -13,9 +13,20 @@ import pytest
 ROOT = Path(__file__).resolve().parents[1]
 
 
-def test_readme_and_results_are_short_and_generated_from_the_result_files():
+def test_readme_is_short_and_results_say_what_was_measured_not_when():
+    """The README fits 8 KB; each section of RESULTS.md names its hardware in one line, and no section tells the
+    history of a number (dates, commits): that goes in the commit messages."""
     assert (ROOT / "README.md").stat().st_size <= 8 * 1024
-    assert (ROOT / "docs" / "RESULTS.md").stat().st_size <= 29 * 1024
+    sections = (ROOT / "docs" / "RESULTS.md").read_text().split("\n## ")[1:]
+    assert sections
+    for section in sections:
+        title = section.splitlines()[0]
+        assert len(re.findall(r"^Machine: ", section, flags=re.MULTILINE)) == 1, title
+        assert not re.search(r"\b20\d\d-\d\d-\d\d\b", section), f"{title}: a date"
+        assert not re.search(r"\b[0-9a-f]{7,40}\b|git show", section), f"{title}: a commit"
+
+
+def test_results_are_generated_from_the_result_files():
     checked = subprocess.run(
         [sys.executable, str(ROOT / "docs" / "make_results.py"), "--check"], capture_output=True, text=True
     )

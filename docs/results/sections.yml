@@ -3,7 +3,7 @@
 machines:
   xeon: "the Xeon box, one core per run"
   amd: "the first EPYC box"
-  epyc32: "an EPYC box, 2026-12-16/17"
+  epyc32: "an EPYC box"
 # Defaults of earlier versions, for commands that reproduce old runs today: FetchPushBlock's and FrankaDrawerOpen's
 # biased ranges by Table 1's caption (until 2026-12-18), BallInCupSparse's clipped samples (until 01:00 on 2026-12-18),
 # FetchPushBlock's planner model with every contact (until 07:00 on 2026-12-18).
@@ -29,7 +29,7 @@ sections:
       The demo (re-planned targets) at 1 MPPI iteration per step and at 2, on its seeds and on seeds and starts never
       used to choose: 2 is better held out, worse on the demo's seeds: 1 stays. `n_epochs` 2 and 4: worse
       ([runs](results/pendulum_epochs/run.log)).
-    machine: "the Xeon box (seeds 500-502) and EPYC boxes (0-2), one core per run, 2026-12-18/25"
+    machine: "the Xeon box (seeds 500-502) and EPYC boxes (0-2), one core per run"
     commands:
       - ".venv/bin/python examples/pendulum_demo.py --timesteps 4000 --seeds 0 1 2 --config '{}' '{\"n_iters\": 2}' --eval-episodes 10 --out runs/pendulum_niters"
       - ".venv/bin/python examples/pendulum_demo.py --timesteps 4000 --seeds 500 501 502 --config '{}' '{\"n_iters\": 2}' --eval-episodes 10 --test-seed 5000 --eval-freq 800 --validation-episodes 5 --out runs/pendulum_heldout"
@@ -41,7 +41,7 @@ sections:
     text: >-
       20 training episodes, 3 seeds, 10 test starts each. The paper's ordering: MPQ at a short H far below MPPI at the
       same H and at H = 64 on the same biased model, near MPPI at H = 64 on the true model; soft Q (H = 1) does not
-      learn. SAC's test here sampled its actions (before 277947d); later tests play its mean action.
+      learn. SAC's test here sampled its actions; tests now play its mean action.
     machine: "{epyc32}"
     files: ["fig2_pendulum3"]
     figure: pendulum_fig2.png
@@ -63,7 +63,7 @@ sections:
       MPQ at H = 1, 2, 4 and 8 (re-planned targets), 100 episodes, 100 test starts a seed, against MPPI at the same H
       and model; curves: 40 validation starts. The paper: H = 4 best, worse beyond. Here H = 8 learns the swing-up
       sooner than H = 4 and catches sooner in twice the time; H = 1 and 2 keep nothing.
-    machine: "an EPYC box, one core per run, 2026-12-22"
+    machine: "an EPYC box, one core per run"
     files: ["fig3_bic100"]
     paper: {"mpq H=4": "the best H (Fig. 3)"}
     figure: ballincup_fig3.png
@@ -72,7 +72,7 @@ sections:
       One seed, 100 episodes each, on the 40 validation starts. At 0.02 s a step nothing learns; at 0.05 s MPQ at H = 4
       learns swing-up catches while MPPI at H = 4 and soft Q (H = 1) do not: the three conditions for the default (0.05
       s).
-    machine: "{xeon}, 2026-12-17"
+    machine: "{xeon}"
     files: ["bic_timescale/dt0.02", "bic_timescale/dt0.04", "bic_timescale/dt0.05"]
     leave_out: ["mppi H=1"]
     file_labels:
@@ -102,7 +102,7 @@ sections:
     text: >-
       MPPI at H = 10 on the true parameters, 10 validation starts, the model at 20, 10 and 5 physics steps per 0.04 s
       env step (the env: 20), colliding with table and block only (the default). Each wins the same starts but one.
-    machine: "the Xeon box, 2026-12-18, one core beside a training run"
+    machine: "the Xeon box, one core beside a training run"
     files: ["fetch_contacts/s20_task", "fetch_contacts/s10_task", "fetch_contacts/s5_task"]
     file_labels:
       "fetch_contacts/s20_task": "20 substeps"
@@ -115,7 +115,7 @@ sections:
       same model, 50 test starts a seed; at H = 1, 100 episodes. MPQ-DR is below MPQ-REAL, as in the paper, by 1.1
       s.e.; MPPI wins more: this drawer is easier than the paper's for a greedy planner
       ([traces](results/t2_franka200/drawer_traces.log)).
-    machine: "H = 10: EPYC boxes, one core per run, 2026-12-22 (MPPI seed 0: 2026-12-21); H = 1: {amd}, 2026-12-13/14"
+    machine: "H = 10: EPYC boxes, one core per run; H = 1: {amd}"
     files: ["t2_franka200", "franka_mppi_h10", "t2_franka_h1"]
     file_labels: {"t2_franka200": "200 episodes", "franka_mppi_h10": "no learning",
                   "t2_franka_h1": "100 episodes, caption convention"}
@@ -185,7 +185,7 @@ sections:
       MPQ with `calibrate_model=True` (re-planned targets) for 10 real episodes (the pendulum: 20); MPPI at the task's
       H on each model. It finds all but the string's stiffness and the block's mass and frictions (each range: the
       result files). Last table: against MPQ without (Fig. 2 or Table 2 runs), paired by seed and start.
-    machine: "EPYC boxes, beside one other run, 2026-12-22/23/24 (Fetch at 30: seed 2 alone on both cores)"
+    machine: "EPYC boxes, beside one other run (Fetch at 30: seed 2 alone on both cores)"
     files: ["cal_pendulum", "cal_bic10", "cal_fetch10", "cal_franka10"]
     file_labels: {"cal_pendulum": "PendulumSwingup", "cal_bic10": "BallInCupSparse", "cal_fetch10": "FetchPushBlock",
                   "cal_franka10": "FrankaDrawerOpen", "cal_fetch30": "FetchPushBlock", "cal_franka200": "FrankaDrawerOpen",
