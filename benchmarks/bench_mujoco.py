@@ -215,7 +215,7 @@ def main() -> None:
         "--torch-threads",
         type=int,
         default=1,
-        help="threads of the Q-network (1: more slowed the rollouts beside them, git show e71174f:docs/RESULTS.md)",
+        help="threads of the Q-network (1: more slowed the rollouts beside them)",
     )
     parser.add_argument(
         "--max-model-copies",

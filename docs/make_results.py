@@ -455,7 +455,7 @@ def calibration_table(section: Section, checked_episode: int = 10) -> list[str]:
             lines.append(f"| {run_label} | {parameter} | {runs[0]['calibration']['true'][parameter]:.3g} | {low:.3g} "
                          f"to {high:.3g} | {values} |")  # fmt: skip
         validation = results.get("calibration_validation")
-        if validation:  # older files have none
+        if validation:  # some archived files have none
             shares = ", ".join(f"{share:.2g}" for share in validation["shares"].values())
             true_share = validation["true_share"] if validation["true_share"] > 1e-9 else 0  # 1e-30: rounding
             lines.append(f"| {run_label} | {validation['episodes']} fresh episodes' error / prior's | {true_share:.2g} | "

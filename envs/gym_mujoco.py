@@ -358,6 +358,3 @@ class MujocoStateObservation(gym.ObservationWrapper):
         for model in list(self._models):
             model.close()
         super().close()
-
-
-GymMujocoStateEnv = MujocoStateObservation  # the name models saved before 2026-12-18 refer to

@@ -141,7 +141,7 @@ class Protocol(FixedStartEvalCallback):
     def load_state_dict(self, state: dict[str, Any]) -> None:
         super().load_state_dict(state)
         self.train_success, self.eval_wall_s, self.wall_offset = state["train_success"], state["eval_wall_s"], state["wall_s"]
-        self.train_returns = [tuple(row) for row in state.get("train_returns", [])]  # checkpoints before 2026-12-25: none
+        self.train_returns = [tuple(row) for row in state["train_returns"]]
 
     def _on_training_start(self) -> None:
         self.start = time.perf_counter()
@@ -395,9 +395,7 @@ def _pin_worker(core_groups: multiprocessing.Queue) -> None:
     cores = core_groups.get()
     if hasattr(os, "sched_setaffinity"):
         os.sched_setaffinity(0, cores)
-    torch.set_num_threads(
-        1
-    )  # the rollouts use the cores; a second torch thread slowed them (git show e71174f:docs/RESULTS.md)
+    torch.set_num_threads(1)  # the rollouts use the cores; a second torch thread slowed them
 
 
 def _run_in_worker(args: argparse.Namespace, agent: str, horizon: int | None, seed: int) -> dict[str, Any]:
@@ -616,7 +614,7 @@ def plot_calibration(results: list[dict], path: Path) -> Path | None:
     axes[0][0].legend(fontsize=7)
     ax = axes[0][-1]
     for index, result in enumerate(calibrated):
-        history = [h for h in result["calibration"]["history"] if "heldout_error" in h]  # older files have none
+        history = [h for h in result["calibration"]["history"] if "heldout_error" in h]  # some archived files lack it
         episodes = np.arange(1, len(history) + 1)
         ax.plot(episodes, [h["heldout_error"] for h in history], color=f"C{index}")
         ax.plot(episodes, [h["prior_heldout_error"] for h in history], color=f"C{index}", ls=":")

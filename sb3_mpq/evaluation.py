@@ -69,7 +69,7 @@ class EpisodeRecords:
         start_infos = [dict(zip(flags, values, strict=True)) for values in zip(*flags.values(), strict=True)]
         traces = np.array(saved["traces"], dtype=float).reshape(len(saved["episode_successes"]), -1)
         successes, first = np.array(saved["episode_successes"], dtype=bool), np.array(saved["first_success_steps"])
-        lengths = np.array(saved["episode_lengths"]) if "episode_lengths" in saved else None  # older files: none
+        lengths = np.array(saved["episode_lengths"]) if "episode_lengths" in saved else None  # some archived files lack them
         return cls(traces, successes, first, start_infos or [{} for _ in successes], lengths)
 
 
