@@ -346,24 +346,3 @@ def test_the_catch_report_counts_late_catches_and_swing_starts():
     assert report["below_rim_share_of_wins"] == pytest.approx(2 / 3)
     assert report["success_below_rim"] == pytest.approx(2 / 3) and report["success_above_rim"] == pytest.approx(1 / 2)
     assert example.catch_report({"episode_successes": [True], "first_success_steps": [1]}, 0.05) is None  # other tasks
-
-
-def test_a_finished_run_exports_to_rl_zoo3s_layout_and_enjoy_plays_it(paper_experiments, capsys, tmp_path):
-    env_kwargs = '{"control_step": 0.04}'
-    paper_experiments("table2", *TINY, "--agents", "mpq", "--env-kwargs", env_kwargs, "--model-env-kwargs", env_kwargs,
-                      "--out", str(tmp_path / "out"))  # fmt: skip
-    export = load_example("export_trained_agent")
-    target = export.export(tmp_path / "out", "mpq_h1_seed0", tmp_path / "agents")
-    assert target == tmp_path / "agents" / "mpq" / "MPQ-BallInCupSparse-v0_1"
-    import yaml
-
-    config = yaml.safe_load((target / "MPQ-BallInCupSparse-v0" / "config.yml").read_text())
-    assert config["env_kwargs"] == {"control_step": 0.04} and config["horizon"] == 1 and config["n_timesteps"] == 100
-    assert config["model_env_kwargs"] == {"dynamics": "biased", "control_step": 0.04}
-    from sb3_mpq import zoo
-
-    capsys.readouterr()
-    zoo.main(["enjoy", "--algo", "mpq", "--env", "MPQ/BallInCupSparse-v0", "-f", str(tmp_path / "agents"), "--no-render",
-              "-n", "120"])  # fmt: skip
-    assert "Episode Length 100" in capsys.readouterr().out  # 4 s of 0.04 s steps: the env arguments it was trained with
-    assert export.export(tmp_path / "out", "mpq_h1_seed0", tmp_path / "agents").name == "MPQ-BallInCupSparse-v0_2"

@@ -1,5 +1,5 @@
 """trained_agents/: the committed headline models load as rl-zoo3's enjoy loads them, with the settings their config
-records, and plan on the env they were trained on (the enjoy command itself: tests/test_paper_experiments.py)."""
+records, and plan on the env they were trained on; enjoy plays one."""
 
 from __future__ import annotations
 
@@ -37,3 +37,12 @@ def test_a_committed_model_loads_with_its_recorded_settings_and_plans(run):
     action, _ = model.predict(obs, episode_start=np.ones(1, dtype=bool))
     assert model.action_space.contains(action.astype(model.action_space.dtype))
     assert 0 <= result["test_success"] <= 1 and result["test_episodes"] >= 10
+
+
+def test_enjoy_plays_a_committed_agent_on_the_env_it_was_trained_on(capsys):
+    from sb3_mpq import zoo
+
+    capsys.readouterr()
+    zoo.main(["enjoy", "--algo", "mpq", "--env", "MPQ/BallInCupSparse-v0", "-f", str(AGENTS), "--exp-id", "1",
+              "--no-render", "-n", "81"])  # fmt: skip
+    assert "Episode Length 80" in capsys.readouterr().out  # 4 s of 0.05 s steps
