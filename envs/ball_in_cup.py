@@ -128,22 +128,43 @@ def action_space() -> spaces.Box:
 
 
 class BallInCupSparseEnv(MujocoTaskEnv):
-    """Catch the ball in the cup: cost 1 per step, 0 while the ball is in the cup (reward = -cost).
+    """The MPQ paper's BallInCupSparse: swing a ball on a string into a cup (module docstring: the model).
 
-    Observations: ``"observation"`` the paper's 12 features, ``"state"`` MuJoCo's full physics state.
-    ``info["is_success"]``: the ball is in the cup (read at the last step of an episode: success at its end).
-    ``info["ball_below_rim"]`` at reset: the ball starts below the cup's rim, so a catch needs a swing up (unless it
-    starts inside the cup: :meth:`BallInCupLayout.below_rim`).
-    Episodes end (truncated) after 4 s, ``episode_steps`` env steps.
+    ## Description
+    A cup on two motorized slide joints (x, z) swings a ball hanging from it on a 0.3 m string; the task is to catch
+    the ball in the cup. The cost is sparse: nothing tells how close a miss was.
 
+    ## Action Space
+    ``Box(-1, 1, (2,), float32)``: the cup's x and z actuators.
+
+    ## Observation Space
+    ``Dict``: ``"observation"`` (12,), the paper's Q-features (ball and target positions and velocities, their
+    offset, the cos and sin of its angle); ``"state"`` (11,), MuJoCo's full physics state, float64, which the
+    planner resets its model to.
+
+    ## Rewards
+    -1 every step, 0 while the ball is in the cup.
+
+    ## Starting State
+    The Control Suite's: the ball anywhere in a box below the cup, not touching it, the cup at rest.
+    ``info["ball_below_rim"]`` at reset: the ball starts below the rim, so a catch needs a swing up.
+
+    ## Episode End
+    Never terminated; truncated after 4 s (80 steps of 0.05 s; ``episode_steps`` at another ``control_step``).
+    ``info["is_success"]``: the ball is in the cup; a test reads it at the episode's last step.
+
+    ## Arguments
     :param control_step: seconds per env step, a multiple of the 0.01 s physics step (default 0.05: 80 steps)
-
     :param dynamics: ``"true"`` (the paper's true parameters, the default), ``"biased"`` (ball mass, inertia and
         string stiffness drawn from Table 1's biased ranges at every reset) or a dict such as ``{"ball_mass": 0.1}``
     :param resample: when ``"biased"`` parameters are drawn: ``"reset"`` (once per episode) or ``"step"`` (every
         step: domain randomization, the simulated experience of the paper's MPQ-DR)
     :param render_mode: ``"rgb_array"`` or None
     :param redraw_fraction: the planner's model's share of new parameter draws per call (:class:`MujocoTaskEnv`)
+
+    ## Version History
+    - v0: the control step's default is 0.05 s (earlier 0.02 s; the committed results say which they ran at), the
+      planner's samples unclipped (only the actuator clips).
     """
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": round(1 / CONTROL_STEP)}

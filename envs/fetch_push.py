@@ -233,14 +233,31 @@ class _FetchPushWithSensors(MujocoFetchPushEnv):
 
 
 class FetchPushBlockEnv(MujocoTaskEnv):
-    """Push the block to the goal: cost = block-to-goal distance per step (reward = -cost).
+    """The MPQ paper's FetchPushBlock: gymnasium-robotics' FetchPush with the block's physics uncertain (Table 1).
 
-    Observations: ``"observation"`` the paper's 33 features, ``"state"`` MuJoCo's full physics state followed by the
-    goal (3). ``info["is_success"]``: the block within 5 cm of the goal (read at the last step: success at 4 s).
-    Block and goal are randomized every episode (gymnasium-robotics' ranges: 15 cm about the gripper). As there,
-    nothing keeps the goal off the block: 6 % of the test starts (seeds 2000-2299) and 9 % of the validation starts
+    ## Description
+    The Fetch arm's gripper, moved in Cartesian space, pushes a block across a table to a goal.
+
+    ## Action Space
+    ``Box(-1, 1, (3,), float32)``: the gripper's x, y and z displacement targets (gymnasium-robotics' scale).
+
+    ## Observation Space
+    ``Dict``: ``"observation"`` (33,), the paper's Q-features; ``"state"`` (47,), MuJoCo's full physics state
+    followed by the goal (3), float64.
+
+    ## Rewards
+    Minus the block-to-goal distance every step.
+
+    ## Starting State
+    Block and goal drawn every episode within gymnasium-robotics' ranges (15 cm about the gripper). As there, nothing
+    keeps the goal off the block: 6 % of the test starts (seeds 2000-2299) and 9 % of the validation starts
     (1000-1299) begin with the block within 5 cm of it, so doing nothing wins them.
 
+    ## Episode End
+    Never terminated; truncated after 100 steps of 0.04 s (4 s, the registered ``max_episode_steps``).
+    ``info["is_success"]``: the block within 5 cm of the goal, read at the episode's last step.
+
+    ## Arguments
     :param dynamics: ``"true"`` (gymnasium-robotics' block, the default), ``"biased"`` (the block's mass, inertia,
         friction and size drawn from Table 1's biased distribution, read by ``bias_convention``, at every reset) or a
         dict such as ``{"block_mass": 1.0}``
@@ -252,6 +269,11 @@ class FetchPushBlockEnv(MujocoTaskEnv):
     :param model_contacts: the planner's model's contacts: ``"task"`` (the default: the robot's with the table and the
         block only: faster physics, the same plans at true parameters, docs/RESULTS.md) or
         ``"all"`` (gymnasium-robotics'); the env itself keeps them all
+
+    ## Version History
+    - v0: the planner's model collides with the table and block only (``model_contacts="task"``), the biased ranges
+      read as the authors' code reads Table 1 (``bias_convention="code"``); the earliest committed runs had every
+      contact and the caption's reading.
     """
 
     model_class = FetchPushModel

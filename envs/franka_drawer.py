@@ -218,11 +218,32 @@ class FrankaDrawerModel(MujocoModel):
 
 
 class FrankaDrawerOpenEnv(MujocoTaskEnv):
-    """Open the drawer to 0.15 m: the paper's dense cost per step (reward = -cost).
+    """The MPQ paper's FrankaDrawerOpen: a velocity-controlled Franka Panda opens a drawer to 0.15 m (module
+    docstring: the model and the cost).
 
-    Observations: ``"observation"`` the 39 features, ``"state"`` MuJoCo's full physics state.
-    ``info["is_success"]``: the drawer within 1 cm of the target opening (read at the last step).
+    ## Description
+    The arm starts facing a cabinet and must grasp the drawer's bar handle and pull it open to the target opening.
+    What the planner does not know is the joints' damping and frictionloss (Table 1).
 
+    ## Action Space
+    ``Box(-1, 1, (7,), float32)``: the arm's joint velocity targets in rad/s, tracked by velocity servos.
+
+    ## Observation Space
+    ``Dict``: ``"observation"`` (39,), the Q-features after the paper's list (end effector and handle positions,
+    velocities and quaternions, the drawer's opening and remaining distance, their distances and relative angle);
+    ``"state"`` (21,), MuJoCo's full physics state, float64.
+
+    ## Rewards
+    Minus the paper's dense cost (Table 3): ``d(ee, handle) + 0.08 d_ang(ee, handle) - 1 + d_drawer / d_max``.
+
+    ## Starting State
+    Each arm joint uniform within ``start_noise`` rad of the pose facing the drawer, at rest; the drawer closed.
+
+    ## Episode End
+    Never terminated; truncated after 4 s (100 steps of 0.04 s). ``info["is_success"]``: the drawer within 1 cm of
+    the target opening, read at the episode's last step.
+
+    ## Arguments
     :param dynamics: ``"true"`` (damping and frictionloss 0.1, the default), ``"biased"`` (both drawn from Table 1's
         distribution, read by ``bias_convention``, at every reset) or a dict such as ``{"damping": 0.5}``
     :param resample: when ``"biased"`` parameters are drawn: ``"reset"`` or ``"step"`` (domain randomization)
@@ -232,6 +253,10 @@ class FrankaDrawerOpenEnv(MujocoTaskEnv):
     :param redraw_fraction: the planner's model's share of new parameter draws per call (:class:`MujocoTaskEnv`)
     :param control_step: seconds per env step, a multiple of the 4 ms physics step (default 0.04: 100 steps per 4 s
         episode, which the env truncates itself); the planner's model steps the same
+
+    ## Version History
+    - v0: the biased ranges read as the authors' code reads Table 1 (``bias_convention="code"``; ``"caption"``, the
+      paper's caption, was the default of the earliest committed runs).
     """
 
     model_class = FrankaDrawerModel

@@ -148,16 +148,39 @@ class PendulumModel:
 
 
 class PendulumSwingupEnv(gym.Env):
-    """Swing a pendulum up and hold it, from a random start state every episode (10 s, 200 steps of 0.05 s).
+    """The MPQ paper's PendulumSwingup: swing a torque-limited pendulum up and hold it there.
 
-    Reward is minus the paper's cost theta^2 + 0.1 theta_dot^2. Observations are a Dict with
-    ``"observation"`` = [cos, sin, theta_dot] (the Q-function input) and ``"state"`` = [theta, theta_dot]
-    (what a planner resets its model to).
+    ## Description
+    A pendulum of mass m and length l (the real system: m = l = 1) hangs from a motor too weak to lift it straight
+    up: it must swing up. The constants are Gymnasium's Pendulum's (g = 10, 0.05 s steps, torque within 2, speed
+    within 8); the env and its batched model share one numpy step.
 
+    ## Action Space
+    ``Box(-2, 2, (1,), float32)``: the motor's torque.
+
+    ## Observation Space
+    ``Dict``: ``"observation"`` (3,), [cos theta, sin theta, theta_dot] (the Q-function input, theta_dot within
+    +-8); ``"state"`` (2,), [theta, theta_dot], float64 (what the planner resets its model to).
+
+    ## Rewards
+    Minus the paper's cost theta^2 + 0.1 theta_dot^2 (theta 0 upright).
+
+    ## Starting State
+    theta uniform in [-pi, pi], theta_dot in [-1, 1].
+
+    ## Episode End
+    Never terminated; truncated after 10 s (200 steps of 0.05 s, the registered ``max_episode_steps``). No
+    ``info["is_success"]``: the mean episode cost is the measure.
+
+    ## Arguments
     :param dynamics: ``"true"`` (m = l = 1, the default: the real system), ``"biased"`` (m, l ~ U[0.9, 1.5]
         drawn at every reset) or a dict of explicit values such as ``{"m": 1.2}``.
     :param resample: when ``"biased"`` parameters are drawn: ``"reset"`` (once per episode) or ``"step"`` (every
         step: domain randomization, the simulated experience of the paper's MPQ-DR)
+    :param render_mode: ``"rgb_array"`` or None
+
+    ## Version History
+    - v0: the paper's task.
     """
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": int(1 / DT)}
