@@ -110,8 +110,8 @@ def bench(
     is_task = hasattr(env.unwrapped, "make_model")  # an mpq_envs task: its own model (biased: a draw per rollout)
     model = env.unwrapped.make_model(seed=0) if is_task else ForwardProgressModel(env, n_threads)
     model.n_threads = n_threads
-    if max_model_copies is not None and model.pool is not None:  # a task's parameter draws: how many copies per call
-        model.pool.max_models = max_model_copies
+    if max_model_copies is not None and model.model_pool is not None:  # a task's parameter draws: how many copies per call
+        model.model_pool.max_models = max_model_copies
     start = env.unwrapped._obs()["state"] if is_task else get_state(model.model, env.unwrapped.data)
     states = np.repeat(start[None], n_states, axis=0)  # (E, state_dim)
     n_rollouts, n_physics_steps = n_states * n_samples, horizon * model.frame_skip
@@ -161,7 +161,7 @@ def bench(
     if is_task and model.dynamics == "biased":
         # The C part of the draws: the mj_setConst that a new mass or inertia needs, once per model redrawn in a call.
         distinct = list({id(m): m for m in models}.values())
-        redrawn = distinct[: math.ceil(model.pool.redraw_fraction * len(distinct))]
+        redrawn = distinct[: math.ceil(model.model_pool.redraw_fraction * len(distinct))]
         scratch = mujoco.MjData(model.model)
         timed["set_const"] = lambda: [mujoco.mj_setConst(m, scratch) for m in redrawn]
     timed["q_network"] = lambda: terminal_cost(sample_features, actions[:, -1])

@@ -199,7 +199,7 @@ class BallInCupSparseEnv(MujocoTaskEnv):
 
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
         super().reset(seed=seed)
-        if not reset_data(self.model, self.data, self.parameters, self.np_random, options):
+        if not reset_data(self.model, self.data, self.env_dynamics, self.np_random, options):
             # The Control Suite's start: the ball anywhere in a box below the cup, not touching it.
             while True:
                 self.data.qpos[self.layout.ball - 1] = self.np_random.uniform([-0.2, 0.2], [0.2, 0.5])
@@ -213,7 +213,7 @@ class BallInCupSparseEnv(MujocoTaskEnv):
         }
 
     def step(self, action):
-        self.parameters.before_step(self.np_random)
+        self.env_dynamics.before_step(self.np_random)
         diverged = divergence_count(self.data)
         self.data.ctrl[:] = np.asarray(action, dtype=np.float64)
         mujoco.mj_step(self.model, self.data, nstep=self.frame_skip)

@@ -310,7 +310,7 @@ class FetchPushBlockEnv(MujocoTaskEnv):
 
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
         super().reset(seed=seed)
-        self.parameters.draw(self.np_random)
+        self.env_dynamics.draw(self.np_random)
         self.fetch.reset(seed=seed)
         if options is not None and "state" in options:
             state = np.asarray(options["state"], dtype=np.float64)
@@ -320,7 +320,7 @@ class FetchPushBlockEnv(MujocoTaskEnv):
         return obs, self._info(obs["state"])
 
     def step(self, action):
-        self.parameters.before_step(self.np_random)
+        self.env_dynamics.before_step(self.np_random)
         diverged = divergence_count(self.data)
         self.fetch.step(np.append(np.asarray(action, dtype=np.float64), 0.0))  # the blocked gripper's action
         obs = self._obs()

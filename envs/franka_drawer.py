@@ -302,7 +302,7 @@ class FrankaDrawerOpenEnv(MujocoTaskEnv):
 
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
         super().reset(seed=seed)
-        self.parameters.draw(self.np_random)
+        self.env_dynamics.draw(self.np_random)
         mujoco.mj_resetData(self.model, self.data)
         self.data.ctrl[:] = joint_controls(np.zeros(len(ARM_JOINTS)))
         if options is not None and "state" in options:
@@ -319,7 +319,7 @@ class FrankaDrawerOpenEnv(MujocoTaskEnv):
         return obs, self._info(obs["state"])
 
     def step(self, action):
-        self.parameters.before_step(self.np_random)
+        self.env_dynamics.before_step(self.np_random)
         diverged = divergence_count(self.data)
         self.data.ctrl[:] = joint_controls(np.asarray(action, dtype=np.float64))
         mujoco.mj_step(self.model, self.data, nstep=self.frame_skip)

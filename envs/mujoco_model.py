@@ -78,11 +78,11 @@ def set_state(model: mujoco.MjModel, data: mujoco.MjData, state: np.ndarray) -> 
 
 
 def reset_data(
-    model: mujoco.MjModel, data: mujoco.MjData, parameters: EnvDynamics, rng: np.random.Generator, options: dict | None
+    model: mujoco.MjModel, data: mujoco.MjData, env_dynamics: EnvDynamics, rng: np.random.Generator, options: dict | None
 ) -> bool:
     """A task env's reset of its physics: the parameters drawn for the episode, MuJoCo's reset, then the start state
     ``options["state"]`` where one is given (a chosen start). Returns whether it was; if not, the env draws its own."""
-    parameters.draw(rng)
+    env_dynamics.draw(rng)
     mujoco.mj_resetData(model, data)
     if options is not None and "state" in options:
         set_state(model, data, options["state"])
@@ -205,13 +205,13 @@ class MujocoModel:
         self.n_threads = default_thread_count() if n_threads is None else int(n_threads)
         self.rng = np.random.default_rng(seed)
         self.parameters, self.dynamics = tuple(parameters), parse_dynamics(dynamics, parameters)
-        self.pool = ModelPool(model, parameters, max_model_copies, redraw_fraction) if parameters else None
+        self.model_pool = ModelPool(model, parameters, max_model_copies, redraw_fraction) if parameters else None
         self._calibration_pool: ModelPool | None = None
         if self.dynamics != "true":  # explicit values (and a first draw for "biased"): in the shared model
             values = sample_parameters(self.dynamics, parameters, self.rng, 1)
             write_parameters(model, parameters, {name: v[0] for name, v in values.items()}, mujoco.MjData(model))
         self._datas: list[mujoco.MjData] = []
-        self._pool: rollout.Rollout | None = None
+        self._rollout_threads: rollout.Rollout | None = None
         self._outputs: dict[tuple[int, int], tuple[np.ndarray, np.ndarray]] = {}
         self._checked_shapes: set[tuple[int, ...]] = set()
         self.n_warnings = 0  # MuJoCo warnings (diverged rollouts) raised during this model's rollouts
@@ -248,8 +248,8 @@ class MujocoModel:
         """The model of each rollout: the shared model, or under ``"biased"`` dynamics a fresh draw per rollout."""
         if self.dynamics != "biased":
             return self.model
-        assert self.pool is not None  # "biased" needs parameters
-        return self.pool.models(self.dynamics, self.rng, n_rollouts)
+        assert self.model_pool is not None  # "biased" needs parameters
+        return self.model_pool.models(self.dynamics, self.rng, n_rollouts)
 
     # Calibration: the parameter distribution and predictions at given parameters (sb3_mpq.calibration) ------------
 
@@ -260,8 +260,8 @@ class MujocoModel:
     def set_parameter_ranges(self, ranges: dict[str, tuple[float, float]]) -> None:
         """Draw ``"biased"`` parameters from these ranges from now on (a calibrated distribution)."""
         self.parameters = tuple(dataclasses.replace(p, biased_range=tuple(ranges[p.name])) for p in self.parameters)
-        if self.pool is not None:
-            self.pool.parameters = list(self.parameters)
+        if self.model_pool is not None:
+            self.model_pool.parameters = list(self.parameters)
 
     def parameter_floors(self) -> dict[str, float]:
         """Each parameter's physical floor: a value below it simulates as the floor (a calibration refits on that)."""
@@ -289,10 +289,10 @@ class MujocoModel:
     def seed(self, seed: int | None = None) -> None:
         self.rng = np.random.default_rng(seed)
 
-    def _ensure_pool(self) -> None:
-        if self._pool is None:
+    def _ensure_rollout_threads(self) -> None:
+        if self._rollout_threads is None:
             self._datas = [mujoco.MjData(self.model) for _ in range(max(1, self.n_threads))]
-            self._pool = rollout.Rollout(nthread=self.n_threads if self.n_threads > 1 else 0)
+            self._rollout_threads = rollout.Rollout(nthread=self.n_threads if self.n_threads > 1 else 0)
 
     def _output_arrays(self, n_rollouts: int, n_physics_steps: int) -> tuple[np.ndarray, np.ndarray]:
         key = (n_rollouts, n_physics_steps)
@@ -309,8 +309,8 @@ class MujocoModel:
         (B, T, .) of each physics step (``models``: one per rollout, default :meth:`models_for`). MuJoCo computes
         sensors before it integrates, so ``sensordata[:, k]`` belongs to ``states[:, k - 1]`` (k = 0: the start
         state). The output arrays are reused by the next call of the same shape."""
-        self._ensure_pool()
-        assert self._pool is not None
+        self._ensure_rollout_threads()
+        assert self._rollout_threads is not None
         n_rollouts, n_physics_steps = controls.shape[:2]
         models = self.models_for(n_rollouts) if models is None else models
         if isinstance(models, mujoco.MjModel):
@@ -319,7 +319,7 @@ class MujocoModel:
         # mujoco.rollout's argument checks cost about 0.3 ms a call (two mj_stateSize per model): done once per shape.
         shape = (n_rollouts, n_physics_steps, controls.shape[2], states.shape[1])
         warnings_before = MujocoWarnings.count
-        self._pool.rollout(
+        self._rollout_threads.rollout(
             models,
             self._datas,
             np.ascontiguousarray(states, dtype=np.float64),
@@ -404,12 +404,12 @@ class MujocoModel:
         return np.maximum.accumulate(late, axis=1)
 
     def close(self) -> None:
-        if self._pool is not None:
-            self._pool.close()
-            self._pool = None
+        if self._rollout_threads is not None:
+            self._rollout_threads.close()
+            self._rollout_threads = None
 
     def __getstate__(self) -> dict:
         # MjData and the thread pool are rebuilt where the model is used (after a copy or in a worker process).
         state = self.__dict__.copy()
-        state.update(_datas=[], _pool=None, _outputs={}, _checked_shapes=set(), _calibration_pool=None)
+        state.update(_datas=[], _rollout_threads=None, _outputs={}, _checked_shapes=set(), _calibration_pool=None)
         return state

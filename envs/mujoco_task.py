@@ -79,8 +79,9 @@ class MujocoTaskEnv(gym.Env):
         self.redraw_fraction = check_redraw_fraction(redraw_fraction)
         self.model, self.data = model, data
         self.bias_convention = bias_convention
-        self.parameters = EnvDynamics(model, with_convention(parameters, bias_convention), dynamics, resample)
-        self.dynamics, self.resample = self.parameters.dynamics, self.parameters.resample
+        self.env_dynamics = EnvDynamics(model, with_convention(parameters, bias_convention), dynamics, resample)
+        self.parameters = self.env_dynamics.parameters  # the task's Parameter list, as MujocoStateObservation's
+        self.dynamics, self.resample = self.env_dynamics.dynamics, self.env_dynamics.resample
         state_dim = len(get_state(model, data)) if state_dim is None else state_dim
         self.observation_space = spaces.Dict(
             {
@@ -113,7 +114,7 @@ class MujocoTaskEnv(gym.Env):
 
     def true_parameters(self) -> dict[str, float]:
         """The real system's value of each dynamics parameter (what a calibration should find)."""
-        return {p.name: p.true for p in self.parameters.parameters}
+        return {p.name: p.true for p in self.parameters}
 
     def model_kwargs(self) -> dict[str, Any]:
         """The task's own arguments of its model (a time scale, a parameter convention)."""

@@ -120,7 +120,7 @@ class MujocoPendulumEnv(gym.Env):
     def __init__(self, dynamics: str | dict[str, float] = "true", resample: str = "reset"):
         self.model = build_model()
         self.data = mujoco.MjData(self.model)
-        self.parameters = EnvDynamics(self.model, PARAMETERS, dynamics, resample)
+        self.env_dynamics = EnvDynamics(self.model, PARAMETERS, dynamics, resample)
         self.layout = PendulumLayout(self.model)
         self.action_space = action_space()
         state_dim = mujoco.mj_stateSize(self.model, mujoco.mjtState.mjSTATE_FULLPHYSICS)
@@ -133,7 +133,7 @@ class MujocoPendulumEnv(gym.Env):
 
     def make_model(self, seed: int | None = None) -> MujocoPendulumModel:
         """What the planner rolls out: this env's dynamics setting (``"biased"`` in MPQ's model env)."""
-        return MujocoPendulumModel(self.parameters.dynamics, seed=seed)
+        return MujocoPendulumModel(self.env_dynamics.dynamics, seed=seed)
 
     def _obs(self) -> dict[str, np.ndarray]:
         state = get_state(self.model, self.data)
@@ -142,14 +142,14 @@ class MujocoPendulumEnv(gym.Env):
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
         super().reset(seed=seed)
         # Parameters drawn for the episode ("biased" dynamics), then options["state"] or a start of the env's own.
-        if not reset_data(self.model, self.data, self.parameters, self.np_random, options):  # anywhere, slowly turning
+        if not reset_data(self.model, self.data, self.env_dynamics, self.np_random, options):  # anywhere, slowly turning
             self.data.qpos[0] = self.np_random.uniform(-np.pi, np.pi)
             self.data.qvel[0] = self.np_random.uniform(-1, 1)
             mujoco.mj_forward(self.model, self.data)
         return self._obs(), {}
 
     def step(self, action):
-        self.parameters.before_step(self.np_random)
+        self.env_dynamics.before_step(self.np_random)
         self.data.ctrl[:] = np.asarray(action, dtype=np.float64)
         mujoco.mj_step(self.model, self.data, nstep=FRAME_SKIP)
         obs = self._obs()

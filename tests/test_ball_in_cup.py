@@ -176,8 +176,8 @@ def test_a_redraw_fraction_renews_that_share_of_each_call_and_reuses_the_rest_at
 
 @pytest.mark.parametrize("env_id", ["MPQ/BallInCupSparse-v0", "MPQ/FetchPushBlock-v0", "MPQ/FrankaDrawerOpen-v0"])
 def test_every_task_passes_its_redraw_fraction_to_its_model_and_refuses_a_bad_one(env_id):
-    assert gym.make(env_id, dynamics="biased", redraw_fraction=0.5).unwrapped.make_model().pool.redraw_fraction == 0.5
-    assert gym.make(env_id).unwrapped.make_model().pool.redraw_fraction == 1.0  # fresh draws unless asked
+    assert gym.make(env_id, dynamics="biased", redraw_fraction=0.5).unwrapped.make_model().model_pool.redraw_fraction == 0.5
+    assert gym.make(env_id).unwrapped.make_model().model_pool.redraw_fraction == 1.0  # fresh draws unless asked
     for bad in (0.0, 1.5):
         with pytest.raises(ValueError, match=r"redraw_fraction must be in \(0, 1\]"):
             gym.make(env_id, redraw_fraction=bad)

@@ -77,7 +77,7 @@ def test_a_mujoco_tasks_model_predicts_the_real_states_at_the_true_parameters():
     windows = real_windows("MPQ/BallInCupSparse-v0", lambda t, rng: rng.uniform(-1, 1, size=2), n_steps=60, n_windows=8)
     env = gym.make("MPQ/BallInCupSparse-v0").unwrapped
     model = gym.make("MPQ/BallInCupSparse-v0", dynamics="biased").unwrapped.make_model(seed=0)
-    true = {p.name: np.array([p.true]) for p in env.parameters.parameters}
+    true = {p.name: np.array([p.true]) for p in env.parameters}
     predicted = model.predict_states(true, windows.states, windows.actions)  # (1, W, k, state_dim)
     np.testing.assert_allclose(predicted[0], windows.next_states, rtol=0, atol=1e-10)
     calibration = ModelCalibration(population=16, n_iters=1, seed=0)

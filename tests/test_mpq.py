@@ -392,7 +392,7 @@ def test_model_env_kwargs_reach_the_planners_model_only():
     """model_env_kwargs configure the env the planner's model is built from, never the real system it acts on."""
     real = gym.make("MPQ/BallInCupSparse-v0")
     model = MPQ("MlpPolicy", real, model_env_kwargs={"dynamics": "biased", "redraw_fraction": 0.5}, horizon=2, n_samples=4)
-    assert model.planner.model.pool.redraw_fraction == 0.5
+    assert model.planner.model.model_pool.redraw_fraction == 0.5
     acted_on = model.get_env().envs[0].unwrapped
     assert acted_on is real.unwrapped and acted_on.redraw_fraction == 1.0 and acted_on.dynamics == "true"
     with pytest.raises(ValueError, match=r"redraw_fraction must be in \(0, 1\]"):  # refused where it goes

@@ -185,11 +185,11 @@ def test_every_mujoco_task_shares_the_base_env(env_id, task_kwargs):
     env = gym.make(env_id, dynamics="biased", redraw_fraction=0.5, **task_kwargs).unwrapped
     assert isinstance(env, MujocoTaskEnv)
     model = env.make_model(seed=0)
-    assert model.dynamics == "biased" and model.pool.redraw_fraction == 0.5
+    assert model.dynamics == "biased" and model.model_pool.redraw_fraction == 0.5
     if "control_step" in task_kwargs:
         assert model.dt == env.dt == 0.04
     else:  # the model draws from the env's reading of Table 1
-        assert [p.biased_range for p in model.pool.parameters] == [p.biased_range for p in env.parameters.parameters]
+        assert [p.biased_range for p in model.model_pool.parameters] == [p.biased_range for p in env.parameters]
     assert env.render() is None
     with pytest.raises(ValueError, match="render_mode must be None or one of"):
         type(env)(render_mode="human")  # (gym.make would wrap it in its HumanRendering)
@@ -212,18 +212,18 @@ def test_closing_the_model_or_its_env_stops_the_rollout_threads():
     model = MPQ("MlpPolicy", "MPQ/BallInCupSparse-v0", horizon=2, n_samples=4)
     obs, _ = gym.make("MPQ/BallInCupSparse-v0").reset(seed=0)
     model.predict(obs)
-    assert model.planner.model._pool is not None  # the persistent thread pool
+    assert model.planner.model._rollout_threads is not None  # the persistent thread pool
     model.close()
-    assert model.planner.model._pool is None
+    assert model.planner.model._rollout_threads is None
     env = gym.make("MPQ/FrankaDrawerOpen-v0").unwrapped
     franka = env.make_model()
     start = env.reset(seed=0)[0]["state"]
     franka.rollout(np.stack([start, start]), np.zeros((2, 1, *env.action_space.shape)))
     env.close()
-    assert franka._pool is None
+    assert franka._rollout_threads is None
     for env_id in (GYM_ENV, "InvertedDoublePendulum-v5"):  # vectorized, and clone-and-step
         wrapped = gym.make("MPQ/GymMujoco-v0", env_id=env_id, n_threads=2)
         stock = wrapped.get_wrapper_attr("make_model")()
         stock.rollout(np.zeros((2, stock.state_dim)), np.zeros((2, 1, *wrapped.action_space.shape)))
         wrapped.close()
-        assert (stock._pool if isinstance(stock, GymMujocoModel) else stock._executor) is None
+        assert (stock._rollout_threads if isinstance(stock, GymMujocoModel) else stock._executor) is None
