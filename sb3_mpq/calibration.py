@@ -27,16 +27,43 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Protocol
 
 import numpy as np
 
-from sb3_mpq.planner import check_count, check_real
+from sb3_mpq.planner import BatchedModel, check_count, check_real
 
-CALIBRATABLE = ("parameter_ranges", "set_parameter_ranges", "dynamics_state", "predict_states")
+
+class CalibratableModel(BatchedModel, Protocol):
+    """What calibration needs of the planner's model beyond planning (the MuJoCo tasks', the pendulum's, the stock
+    envs' with a vectorized reward): its biased ranges read and set, and its predictions at given parameters."""
+
+    dynamics: str | dict[str, float]
+
+    def parameter_ranges(self) -> dict[str, tuple[float, float]]:
+        """The uniform ranges that ``"biased"`` draws come from, by parameter name."""
+        ...
+
+    def set_parameter_ranges(self, ranges: dict[str, tuple[float, float]]) -> None:
+        """Draw ``"biased"`` parameters from these ranges from now on."""
+        ...
+
+    def dynamics_state(self, states: np.ndarray) -> np.ndarray:
+        """The part of states (..., state_dim) that the dynamics move and a calibration compares."""
+        ...
+
+    def predict_states(self, values: dict[str, np.ndarray], states: np.ndarray, actions: np.ndarray) -> np.ndarray:
+        """The states (P, W, k, state_dim) that P draws (``values``: (P,) per parameter) predict from W real states
+        (W, state_dim) under the real actions that followed them (W, k, A)."""
+        ...
+
+
+CALIBRATABLE = ("parameter_ranges", "set_parameter_ranges", "dynamics_state", "predict_states")  # its methods
 
 
 def check_calibratable(model: object) -> None:
-    missing = [name for name in CALIBRATABLE if not hasattr(model, name)]
+    """Refuse a model that is not a :class:`CalibratableModel` with ``"biased"`` dynamics, saying what it lacks."""
+    missing = [name for name in CALIBRATABLE if not callable(getattr(model, name, None))]
     if missing:
         raise TypeError(
             f"calibrate_model needs a planner model with {CALIBRATABLE}; {type(model).__name__} lacks {missing} "
@@ -163,7 +190,7 @@ class ModelCalibration:
         would make a mean the error of those draws alone."""
         return float(np.median(self.errors(model, self.draw(ranges, self.population, physical_floors(model)), windows)))
 
-    def update(self, model, windows: Windows, heldout: Windows | None = None) -> dict[str, float]:
+    def update(self, model: CalibratableModel, windows: Windows, heldout: Windows | None = None) -> dict[str, float]:
         """Refit the model's ranges to ``windows`` and set them; returns what to log: each parameter's mean and
         standard deviation under the new ranges and the elites' prediction error, and, given ``heldout`` windows
         that no earlier update has seen (the newest episode's), the prediction errors on them of the ranges before

@@ -26,7 +26,8 @@ PLANNER_OPTIONS = ("clip_samples", "noise_filter", "discount_control_cost", "fre
 
 
 class BatchedModel(Protocol):
-    """What the planner needs from a model of the system (implemented by the envs, duck-typed)."""
+    """What the planner needs from a model of the system (the envs' ``make_model()``; duck-typed). A MuJoCo model
+    also counts its diverged simulations as ``n_warnings`` (:attr:`MPPIPlanner.n_model_warnings`)."""
 
     action_space: spaces.Box
     state_dim: int
