@@ -100,7 +100,7 @@ def features_only(env: gym.Env) -> gym.Env:
     return FlattenObservation(FilterObservation(env, ["observation"]))
 
 
-class Protocol(FixedStartEvalCallback):
+class RunEvaluations(FixedStartEvalCallback):
     """One run's evaluations on the fixed validation starts, with its best model kept (the library's callback), and
     what its result file keeps besides: each training episode's ``info["is_success"]`` at its end (NaN where the env
     reports none; on a sparse task a handful of fixed starts can stay flat while the training episodes show the
@@ -235,12 +235,12 @@ class Run:
         # The real system's env (its control step checked against the model's), the task's model env.
         return MPPI("MlpPolicy", self.true_env, model_env=args.env, seed=self.seed, **self.planner_kwargs())
 
-    def checkpoints(self, protocol: Protocol | None = None) -> ResumableCheckpoint:
+    def checkpoints(self, protocol: RunEvaluations | None = None) -> ResumableCheckpoint:
         """Every ``--checkpoint-every`` episodes: the model, its replay buffer and ``protocol``'s evaluations."""
         every = self.args.checkpoint_every * self.episode_steps
         return ResumableCheckpoint(every, self.checkpoint_dir, "model", [protocol] if protocol else [])
 
-    def test_best(self, protocol: Protocol) -> dict[str, Any]:
+    def test_best(self, protocol: RunEvaluations) -> dict[str, Any]:
         """The test of the model saved at the run's best evaluation (the paper's "best theta on validation")."""
         steps, eval_success, eval_cost = protocol.best
         model = LEARNER_CLASSES[self.agent].load(protocol.best_model_path, env=self.training_env())
@@ -272,9 +272,9 @@ class Run:
             **records.fields("mppi_test_"),
         }
 
-    def learn(self) -> tuple[Any, Protocol]:
+    def learn(self) -> tuple[Any, RunEvaluations]:
         """Train to ``--episodes``, from the newest checkpoint if there is one."""
-        protocol = Protocol(self)
+        protocol = RunEvaluations(self)
         checkpoints = self.checkpoints(protocol)
         model = checkpoints.resume(LEARNER_CLASSES[self.agent], self.training_env())
         if model is None:
