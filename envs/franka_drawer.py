@@ -34,7 +34,8 @@ from mpq_envs.mujoco_model import (
     set_state,
 )
 from mpq_envs.mujoco_task import MujocoTaskEnv, frame_skip_of
-from mpq_envs.parameters import Parameter, with_convention, write_parameters
+from mpq_envs.parameter_writing import write_parameters
+from mpq_envs.parameters import Parameter, with_convention
 
 FRANKA_ASSETS = os.path.join(os.path.dirname(gymnasium_robotics.envs.__file__), "assets", "kitchen_franka", "franka_assets")
 CONTROL_STEP = 0.04  # s: 10 physics steps of 4 ms, 100 steps per 4 s episode

@@ -4,7 +4,7 @@ and a batched model of it with cost = -reward.
     env = gym.make("MPQ/GymMujoco-v0", env_id="InvertedPendulum-v5")
     model = MPQ("MlpPolicy", env, model_env_kwargs={"dynamics": "true"}, horizon=5)
 
-Name the parameters you are unsure of (:func:`mpq_envs.parameters.uncertain_parameters`) and the env takes biased
+Name the parameters you are unsure of (:func:`mpq_envs.uncertain.uncertain_parameters`) and the env takes biased
 dynamics, domain randomization and per-rollout draws, as the paper's tasks do:
 
     uncertain = {"pole_mass": {"field": "body_mass", "name": "pole", "range": [0.5, 2.0], "scale": True},
@@ -47,14 +47,9 @@ from mpq_envs.mujoco_model import (
     sensor_slices,
     set_state,
 )
-from mpq_envs.parameters import (
-    EnvDynamics,
-    Parameter,
-    ParameterWriter,
-    parse_dynamics,
-    sample_parameters,
-    uncertain_parameters,
-)
+from mpq_envs.parameter_writing import EnvDynamics, ParameterWriter
+from mpq_envs.parameters import Parameter, parse_dynamics, sample_parameters
+from mpq_envs.uncertain import uncertain_parameters
 
 
 def mujoco_env_of(env: gym.Env, env_id: str) -> MujocoEnv:
@@ -263,7 +258,7 @@ class MujocoStateObservation(gym.ObservationWrapper):
     :param env: a Gymnasium MuJoCo env (made from a registered id: the model makes copies of it by that id), or its id
     :param env_id: instead of ``env``, a registered Gymnasium MuJoCo env id, e.g. ``"InvertedPendulum-v5"``
     :param env_kwargs: with ``env_id``, its keyword arguments
-    :param uncertain: the parameters you are unsure of, by name (:func:`mpq_envs.parameters.uncertain_parameters`);
+    :param uncertain: the parameters you are unsure of, by name (:func:`mpq_envs.uncertain.uncertain_parameters`);
         None: the env's own physics only
     :param dynamics: ``"true"`` (the env's own values), ``"biased"`` (a draw from the uncertain ranges per episode or
         step; the model: per rollout) or a dict of explicit values; anything but ``"true"`` needs ``uncertain``
@@ -299,7 +294,7 @@ class MujocoStateObservation(gym.ObservationWrapper):
             raise ValueError(
                 f"{env_id!r} has no biased parameter distribution, so dynamics must be 'true', got {dynamics!r}. "
                 "Name the parameters you are unsure of with uncertain={'pole_mass': {'field': 'body_mass', 'name': "
-                "'pole', 'range': [0.5, 2.0], 'scale': True}, ...} (mpq_envs.parameters.uncertain_parameters), or plan "
+                "'pole', 'range': [0.5, 2.0], 'scale': True}, ...} (mpq_envs.uncertain.uncertain_parameters), or plan "
                 "on the true model with MPQ(..., model_env_kwargs={'dynamics': 'true'})."
             )
         super().__init__(env)

@@ -17,7 +17,8 @@ import numpy as np
 from gymnasium import spaces
 from mujoco import rollout
 
-from mpq_envs.parameters import EnvDynamics, ModelPool, Parameter, parse_dynamics, sample_parameters, write_parameters
+from mpq_envs.parameter_writing import EnvDynamics, ModelPool, write_parameters
+from mpq_envs.parameters import Parameter, parse_dynamics, sample_parameters
 
 STATE_SPEC = mujoco.mjtState.mjSTATE_FULLPHYSICS
 
@@ -173,7 +174,7 @@ class MujocoModel:
     :param dynamics: ``"true"``, ``"biased"`` (a fresh draw for every rollout of every call) or explicit values
     :param max_model_copies: MjModel copies kept for per-rollout draws (larger batches share the call's draws)
     :param redraw_fraction: under ``"biased"`` dynamics, the fraction of each call's draws that are new, in (0, 1]; the
-        others are earlier draws reused at random (:class:`~mpq_envs.parameters.ModelPool`). 1, the default, draws
+        others are earlier draws reused at random (:class:`~mpq_envs.parameter_writing.ModelPool`). 1, the default, draws
         afresh for every rollout; less saves ``mj_setConst`` work where it rivals the physics (BallInCupSparse)
     :param extra_state_dim: entries the task appends to the physics state that the physics does not change (a goal):
         the state is then [full physics state, extra], and costs and features see the extra entries unchanged

@@ -14,7 +14,8 @@ import numpy as np
 from gymnasium import spaces
 
 from mpq_envs.mujoco_model import MujocoModel, get_state
-from mpq_envs.parameters import EnvDynamics, Parameter, check_redraw_fraction, with_convention
+from mpq_envs.parameter_writing import EnvDynamics
+from mpq_envs.parameters import Parameter, check_redraw_fraction, with_convention
 
 RENDER_SIZE = (240, 320)  # height, width
 EPISODE_SECONDS = 4.0  # the paper's MuJoCo tasks' episodes, at any control step
@@ -50,7 +51,7 @@ class MujocoTaskEnv(gym.Env):
     :param resample: ``"reset"`` (a draw per episode) or ``"step"`` (per step: domain randomization)
     :param render_mode: ``"rgb_array"`` or None
     :param redraw_fraction: for the planner's model under ``"biased"`` dynamics, the fraction of each planning call's
-        parameter draws that are new, in (0, 1] (:class:`mpq_envs.parameters.ModelPool`)
+        parameter draws that are new, in (0, 1] (:class:`mpq_envs.parameter_writing.ModelPool`)
     :param bias_convention: how Table 1's bias and sigma give a parameter's biased range, for the env and (through
         :meth:`model_kwargs`) its model: ``"code"`` (the default, the authors') or ``"caption"``
         (:func:`mpq_envs.parameters.scaled_range`); parameters given as a range are unchanged

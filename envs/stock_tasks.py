@@ -1,5 +1,5 @@
 """The stock-task suite: five Gymnasium MuJoCo v5 envs, each with the physical parameters a user of that robot would
-be unsure of, named as ``MPQ/GymMujoco-v0`` takes them (:func:`mpq_envs.parameters.uncertain_parameters`), and the
+be unsure of, named as ``MPQ/GymMujoco-v0`` takes them (:func:`mpq_envs.uncertain.uncertain_parameters`), and the
 real steps each is trained for.
 
 Every range is a factor of 0.65 to 1.35 on the MJCF's own values (35 % either way), so the biased model is a

@@ -4,7 +4,7 @@ Three pieces make an MJCF a task MPQ can plan on, the same three every ``MPQ/...
 
 1. its **uncertain parameters**, named as the paper's Table 1 names its own: which MjModel field of which body, geom,
    joint, tendon or actuator, and the biased range the planner's model draws from
-   (:func:`mpq_envs.parameters.uncertain_parameters`; the real system's values are the MJCF's);
+   (:func:`mpq_envs.uncertain.uncertain_parameters`; the real system's values are the MJCF's);
 2. a **batched model**, a subclass of :class:`mpq_envs.mujoco_model.MujocoModel` that says, vectorized over the batch,
    what an env step costs and what the Q-features of a state are (the rollouts, threads and parameter draws are the
    base class's);
@@ -34,8 +34,9 @@ import numpy as np
 from gymnasium import spaces
 
 from mpq_envs.mujoco_model import MujocoModel, TaskLayout, get_state, reset_data
-from mpq_envs.parameters import EnvDynamics, uncertain_parameters
+from mpq_envs.parameter_writing import EnvDynamics
 from mpq_envs.pendulum import pendulum_cost, pendulum_features
+from mpq_envs.uncertain import uncertain_parameters
 from sb3_mpq import MPPI, MPQ
 from sb3_mpq.evaluation import evaluate_records
 

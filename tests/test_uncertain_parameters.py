@@ -13,7 +13,8 @@ from task_checks import TINY
 
 import mpq_envs  # noqa: F401
 from mpq_envs.gym_mujoco import EnvStepModel, GymMujocoModel, make_mujoco_env
-from mpq_envs.parameters import EnvDynamics, ParameterWriter, uncertain_parameters
+from mpq_envs.parameter_writing import EnvDynamics, ParameterWriter
+from mpq_envs.uncertain import uncertain_parameters
 from sb3_mpq import MPQ
 
 GYM_ENV = "InvertedPendulum-v5"
