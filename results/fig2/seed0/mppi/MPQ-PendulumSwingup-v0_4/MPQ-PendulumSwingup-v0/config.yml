@@ -1,0 +1,12 @@
+!!python/object/apply:collections.OrderedDict
+- - - callback
+    - - sb3_mpq.callbacks.FixedStartTest:
+          seeds: 10
+  - - horizon
+    - 64
+  - - model_env_kwargs
+    - dynamics: 'true'
+  - - n_timesteps
+    - 0
+  - - policy
+    - MlpPolicy

@@ -1,0 +1,10 @@
+!!python/object/apply:collections.OrderedDict
+- - - callback
+    - - sb3_mpq.callbacks.FixedStartTest:
+          seeds: 100
+  - - horizon
+    - 4
+  - - n_timesteps
+    - 0
+  - - policy
+    - MlpPolicy

@@ -1,0 +1,15 @@
+!!python/object/apply:collections.OrderedDict
+- - - callback
+    - - sb3_mpq.callbacks.FixedStartEvalCallback:
+          eval_freq: 4000
+          seeds: 40
+      - sb3_mpq.callbacks.FixedStartTest:
+          seeds: 100
+      - sb3_mpq.callbacks.ResumableCheckpoint:
+          save_freq: 400
+  - - monitor_kwargs
+    - dict(info_keywords=('is_success',))
+  - - n_timesteps
+    - 28000
+  - - policy
+    - MlpPolicy
