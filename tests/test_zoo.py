@@ -376,8 +376,8 @@ def test_a_zoo_run_keeps_the_papers_protocol_in_its_folder_and_resumes_bit_for_b
     final = [MPQ.load(run / "MPQ-PendulumSwingup-v0.zip").policy.state_dict() for run in (straight, resumed)]
     for name, tensor in final[0].items():
         assert th.equal(tensor, final[1][name]), name
-    again = ZooProtocolRun(tmp_path, tmp_path / "resumed", "--resume").wait()  # finished: nothing is trained again
-    assert json.loads((again / "test.json").read_text()) == test and monitor_rows(again) == monitor_rows(straight)
+    zoo.main(in_this_process)  # finished: nothing is trained or tested again
+    assert json.loads((resumed / "test.json").read_text()) == test and monitor_rows(resumed) == monitor_rows(straight)
 
     from sb3_mpq.zoo_plot import test_table
 
