@@ -17,7 +17,8 @@ Callbacks of the hyperparameters file that have a ``join_zoo_run`` method (those
 the run's folder and eval env; a declared :class:`~sb3_mpq.callbacks.FixedStartEvalCallback` takes the place of
 rl-zoo3's own evaluation. ``train --resume`` (this project's flag) continues the newest run of the same command
 (``-n`` may grow) from its newest :class:`~sb3_mpq.callbacks.ResumableCheckpoint`, refuses one whose hyperparameters
-file has changed since, and leaves a finished run as it is; without such a run it starts one::
+file has changed since, and leaves a finished run as it is (without a checkpoint: one that saved its model); without
+such a run it starts one::
 
     python -m sb3_mpq.zoo train --algo mpq --env MPQ/BallInCupSparse-v0 --seed 3 -conf paper.yml --resume
 """
@@ -121,6 +122,7 @@ class ZooExperimentManager(ExperimentManager):
     """rl-zoo3's experiment manager with this project's callbacks joined to the run and ``--resume``."""
 
     resume = False  # set by main from its --resume flag
+    finished = False  # --resume found the run done: nothing to train or save
 
     def setup_experiment(self) -> tuple[BaseAlgorithm, dict[str, Any]] | None:
         previous = self.previous_run() if self.resume else None
@@ -143,8 +145,14 @@ class ZooExperimentManager(ExperimentManager):
                 "leave out --resume to start a new run with these"
             )
         checkpoint = next((c for c in self.callbacks if isinstance(c, ResumableCheckpoint)), None)
-        if checkpoint is None:
-            raise SystemExit("--resume needs a sb3_mpq.callbacks.ResumableCheckpoint in the file's callback list")
+        if checkpoint is None:  # nothing to continue from: a run that saved its model is finished, another restarts
+            if (previous / f"{self.env_name}.zip").is_file():
+                print(f"{previous} is finished (its file declares no ResumableCheckpoint to continue from)")
+                self.finished = True
+            else:
+                for monitor_file in previous.glob("*.monitor.csv"):
+                    cut_monitor_file(monitor_file, 0)
+            return results
         fresh_env = model.get_env()
         resumed = checkpoint.resume(ALGOS[self.algo], fresh_env, device=self.device)
         if resumed is None:  # stopped before its first checkpoint: it starts over in its folder
@@ -177,6 +185,10 @@ class ZooExperimentManager(ExperimentManager):
             self.eval_freq = -1  # the fixed-start evaluation is this run's; rl-zoo3's would only cost time
         super().create_callbacks()
 
+    def save_trained_model(self, model: BaseAlgorithm) -> None:
+        if not self.finished:
+            super().save_trained_model(model)
+
     def make_eval_env(self) -> gym.Env:
         """One env as rl-zoo3's evaluation makes it (``--eval-env-kwargs``, the file's ``env_wrapper``), unvectorized
         to be reset to seeded starts."""
@@ -192,6 +204,8 @@ class ZooExperimentManager(ExperimentManager):
         """rl-zoo3's ``learn`` for the env steps still to go, which ends each callback once: on Ctrl-C only the
         progress bar (rl-zoo3 then saves the model), since a test or checkpoint of an interrupted rollout would be
         read as the run's."""
+        if self.finished:
+            return
         remaining = self.n_timesteps - model.num_timesteps
         kwargs: dict[str, Any] = {"callback": self.callbacks, "reset_num_timesteps": model.num_timesteps == 0}
         if self.log_interval != -1:

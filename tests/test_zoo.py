@@ -378,6 +378,16 @@ def test_a_zoo_run_keeps_the_papers_protocol_in_its_folder_and_resumes_bit_for_b
         assert th.equal(tensor, final[1][name]), name
     zoo.main(in_this_process)  # finished: nothing is trained or tested again
     assert json.loads((resumed / "test.json").read_text()) == test and monitor_rows(resumed) == monitor_rows(straight)
+    planner_alone = tmp_path / "mppi.yml"  # no checkpoint: a run that saved its model is finished
+    planner_alone.write_text(f"{ENV_ID}:\n  n_timesteps: 0\n  policy: MlpPolicy\n  horizon: 2\n  n_samples: 4\n  callback:\n"
+                             "    - sb3_mpq.callbacks.FixedStartTest: {seeds: 1}\n")  # fmt: skip
+    mppi = ["train", "--algo", "mppi", "--env", ENV_ID, "-f", str(tmp_path / "mppi"), "--seed", "0", "--resume",
+            "-conf", str(planner_alone)]  # fmt: skip
+    zoo.main(mppi)
+    tested = (tmp_path / "mppi" / "mppi" / RUN_FOLDER / "test.json").stat().st_mtime_ns
+    zoo.main(mppi)
+    assert (tmp_path / "mppi" / "mppi" / RUN_FOLDER / "test.json").stat().st_mtime_ns == tested
+    assert not (tmp_path / "mppi" / "mppi" / "MPQ-PendulumSwingup-v0_2").exists()
 
     from sb3_mpq.zoo_plot import test_table
 
