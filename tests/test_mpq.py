@@ -395,5 +395,7 @@ def test_model_env_kwargs_reach_the_planners_model_only():
     assert model.planner.model.model_pool.redraw_fraction == 0.5
     acted_on = model.get_env().envs[0].unwrapped
     assert acted_on is real.unwrapped and acted_on.redraw_fraction == 1.0 and acted_on.dynamics == "true"
+    unsaid = MPQ("MlpPolicy", real, model_env_kwargs={"redraw_fraction": 0.5}, horizon=2, n_samples=4)
+    assert unsaid.model_env_kwargs == {"dynamics": "biased", "redraw_fraction": 0.5}  # biased unless told otherwise
     with pytest.raises(ValueError, match=r"redraw_fraction must be in \(0, 1\]"):  # refused where it goes
         MPQ("MlpPolicy", real, model_env_kwargs={"dynamics": "biased", "redraw_fraction": 2}, horizon=2, n_samples=4)

@@ -200,9 +200,8 @@ def test_the_state_wrapper_adds_the_state_to_any_mujoco_env_and_plans():
     wrapped = MujocoStateObservation(gym.make(GYM_ENV))
     obs, _ = wrapped.reset(seed=0)
     assert set(obs) == {"observation", "state"} and obs["state"].dtype == np.float64
-    model = MPQ(
-        "MlpPolicy", wrapped, model_env="MPQ/GymMujoco-v0", model_env_kwargs={"env_id": GYM_ENV}, horizon=2, n_samples=4
-    )
+    model_env_kwargs = {"env_id": GYM_ENV, "dynamics": "true"}  # no uncertain parameters: the true model
+    model = MPQ("MlpPolicy", wrapped, model_env="MPQ/GymMujoco-v0", model_env_kwargs=model_env_kwargs, horizon=2, n_samples=4)
     assert isinstance(model.planner.model, GymMujocoModel) and model.planner.model.env_id == GYM_ENV
     action, _ = model.predict(obs)
     assert action.shape == wrapped.action_space.shape

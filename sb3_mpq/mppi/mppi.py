@@ -22,7 +22,7 @@ class MPPI(MPQ):
     :param policy: ``"MlpPolicy"``: :class:`~sb3_mpq.mpq.policies.PlanningPolicy`, the planner alone (no network)
     :param env: the real system: an env, a VecEnv or a registered id
     :param model_env: id of the env whose batched model the planner rolls out (None: the real env's id)
-    :param model_env_kwargs: keyword arguments of the model env (None: ``{"dynamics": "biased"}``)
+    :param model_env_kwargs: keyword arguments of the model env, on top of ``{"dynamics": "biased"}``
     :param horizon: H, actions per planned sequence
     :param n_samples: N, sampled sequences per state and iteration
     :param noise_cov: diagonal of the sampling covariance Sigma, action units

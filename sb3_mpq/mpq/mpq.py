@@ -133,7 +133,7 @@ class MPQ(OffPolicyAlgorithm):
     :param policy: the policy that plans and holds the Q-network (``"MlpPolicy"``: :class:`~sb3_mpq.mpq.policies.MPQPolicy`)
     :param env: the real system: an env, a VecEnv or a registered id
     :param model_env: id of the env whose batched model the planner rolls out (None: the real env's id)
-    :param model_env_kwargs: keyword arguments of the model env (None: ``{"dynamics": "biased"}``)
+    :param model_env_kwargs: keyword arguments of the model env, on top of ``{"dynamics": "biased"}``
     :param horizon: H, actions per planned sequence; 1 is soft Q-learning with sampled actions
     :param n_samples: N, sampled sequences per state and iteration
     :param noise_cov: diagonal of the sampling covariance Sigma (a scalar or one value per action), action units
@@ -293,7 +293,8 @@ class MPQ(OffPolicyAlgorithm):
             sde_support=False,
         )
         self.model_env = model_env or (real_spec.id if real_spec else None)
-        self.model_env_kwargs = {"dynamics": "biased"} if model_env_kwargs is None else dict(model_env_kwargs)
+        # The biased model unless dynamics is given: {"model_substeps": 5} alone must not plan on the true one
+        self.model_env_kwargs = {"dynamics": "biased", **(model_env_kwargs or {})}
         # Rebuilding the model env on load needs no registry when the spec came from the real env; the real env's
         # own wrappers (Monitor, ...) are not part of the model.
         self.model_env_spec = (
