@@ -1,0 +1,10 @@
+!!python/object/apply:collections.OrderedDict
+- - - callback
+    - - sb3_mpq.callbacks.FixedStartTest:
+          seeds: 10
+  - - model_env_kwargs
+    - model_substeps: 5
+  - - n_timesteps
+    - 0
+  - - policy
+    - MlpPolicy
