@@ -77,11 +77,11 @@ from stable_baselines3 import SAC  # noqa: E402
 import mpq_envs  # noqa: E402, F401
 from sb3_mpq import MPPI, MPQ, SoftQ  # noqa: E402
 from sb3_mpq.calibration import ModelCalibration, Windows  # noqa: E402
-from sb3_mpq.callbacks import FixedStartEvalCallback, ResumableCheckpoint  # noqa: E402
+from sb3_mpq.callbacks import TEST_SEED, FixedStartEvalCallback, ResumableCheckpoint  # noqa: E402
+from sb3_mpq.callbacks import VALIDATION_SEED as EVAL_SEED  # noqa: E402
 from sb3_mpq.defaults import task_settings  # noqa: E402
 from sb3_mpq.evaluation import EpisodeRecords, evaluate_records  # noqa: E402
 
-EVAL_SEED, TEST_SEED = 1000, 2000
 LEARNER_CLASSES = {"sac": SAC, "mpq": MPQ, "mpq_dr": MPQ, "mpq_cal": MPQ, "softq": SoftQ}
 
 

@@ -38,6 +38,7 @@ import numpy as np
 import torch as th
 from stable_baselines3.common.base_class import BaseAlgorithm
 from stable_baselines3.common.callbacks import BaseCallback, CheckpointCallback
+from stable_baselines3.common.env_util import unwrap_wrapper
 from stable_baselines3.common.monitor import Monitor, ResultsWriter
 from stable_baselines3.common.vec_env import DummyVecEnv
 
@@ -45,7 +46,7 @@ from sb3_mpq.evaluation import EpisodeRecords, evaluate_records
 from sb3_mpq.saving import save_replay_buffer
 
 VALIDATION_SEED = 1000  # the first validation start: a run that chooses by its evaluations never sees the test starts
-TEST_SEED = 2000
+TEST_SEED = 2000  # the first test start: the starts a run is reported on
 
 
 class ZooRun(NamedTuple):
@@ -479,13 +480,7 @@ def restore_run_state(model: BaseAlgorithm, run: dict[str, Any]) -> None:
 
 def monitors_of(env: DummyVecEnv) -> list[Monitor]:
     """The ``Monitor`` wrappers of ``env``'s envs, in order."""
-    monitors = []
-    for wrapped in env.envs:
-        while isinstance(wrapped, gym.Wrapper):
-            if isinstance(wrapped, Monitor):
-                monitors.append(wrapped)
-            wrapped = wrapped.env
-    return monitors
+    return [monitor for monitor in (unwrap_wrapper(wrapped, Monitor) for wrapped in env.envs) if monitor is not None]
 
 
 def cut_monitor_file(path: str | os.PathLike, steps: int) -> None:

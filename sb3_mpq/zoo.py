@@ -145,19 +145,15 @@ class ZooExperimentManager(ExperimentManager):
                 "leave out --resume to start a new run with these"
             )
         checkpoint = next((c for c in self.callbacks if isinstance(c, ResumableCheckpoint)), None)
-        if checkpoint is None:  # nothing to continue from: a run that saved its model is finished, another restarts
-            if (previous / f"{self.env_name}.zip").is_file():
+        fresh_env = model.get_env()
+        resumed = None if checkpoint is None else checkpoint.resume(ALGOS[self.algo], fresh_env, device=self.device)
+        if resumed is None:  # nothing to continue from: without checkpoints a saved model is a finished run
+            if checkpoint is None and (previous / f"{self.env_name}.zip").is_file():
                 print(f"{previous} is finished (its file declares no ResumableCheckpoint to continue from)")
                 self.finished = True
-            else:
+            else:  # stopped before a checkpoint: it starts over in its folder
                 for monitor_file in previous.glob("*.monitor.csv"):
                     cut_monitor_file(monitor_file, 0)
-            return results
-        fresh_env = model.get_env()
-        resumed = checkpoint.resume(ALGOS[self.algo], fresh_env, device=self.device)
-        if resumed is None:  # stopped before its first checkpoint: it starts over in its folder
-            for monitor_file in previous.glob("*.monitor.csv"):
-                cut_monitor_file(monitor_file, 0)
             return results
         if resumed.get_env() is not fresh_env:
             fresh_env.close()
