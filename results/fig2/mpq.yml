@@ -16,6 +16,7 @@ MPQ/PendulumSwingup-v0:
 MPQ/FetchPushBlock-v0:
   n_timesteps: 3000  # 30 episodes of 100 steps, the paper's target budget
   policy: MlpPolicy
+  q_targets: replan  # the paper's targets, as the archived runs (results/archive/fig2_fetch_paper)
   gradient_steps: 8
   model_env_kwargs: {model_substeps: 5}  # the planner's model at 5 physics steps a control step, not 20
   monitor_kwargs: "dict(info_keywords=('is_success',))"

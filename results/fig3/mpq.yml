@@ -3,6 +3,7 @@
 MPQ/BallInCupSparse-v0:
   n_timesteps: 8000  # 100 episodes of 80 steps
   policy: MlpPolicy
+  q_targets: replan  # the paper's targets, as the archived runs (results/archive/fig3_bic100)
   monitor_kwargs: "dict(info_keywords=('is_success',))"
   callback:
     - sb3_mpq.callbacks.FixedStartEvalCallback: {seeds: 40, eval_freq: 2000}

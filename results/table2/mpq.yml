@@ -13,6 +13,7 @@ MPQ/BallInCupSparse-v0:
 MPQ/FrankaDrawerOpen-v0:
   n_timesteps: 20000  # 200 episodes of 100 steps
   policy: MlpPolicy
+  q_targets: replan  # the paper's targets, as the archived runs (results/archive/t2_franka200)
   gradient_steps: 10
   batch_size: 16
   monitor_kwargs: "dict(info_keywords=('is_success',))"  # each training episode's success, in its monitor file
