@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import json
+
 import gymnasium as gym
 import numpy as np
 import pytest
@@ -159,6 +161,28 @@ def test_each_refit_is_checked_on_the_episode_just_ended_which_it_predicts_bette
     # Ranges fit to earlier episodes predict a new one better than the prior (the first refit has seen nothing).
     assert all(stats["heldout_error"] < 0.5 * stats["prior_heldout_error"] for stats in history[1:])
     assert "calibration/heldout_error" in model.logger.name_to_value
+
+
+def test_the_calibrated_planner_test_plays_mppi_on_the_calibrated_ranges_not_the_prior(tmp_path):
+    """calibration/mpq.yml's CalibratedPlannerTest: MPPI at the MPQ's planning arguments on the model as calibrated,
+    from the test starts, written beside the MPQ's own test; MPPI on the prior biased model plays other episodes."""
+    from sb3_mpq import MPPI
+    from sb3_mpq.callbacks import CalibratedPlannerTest, FixedStartTest
+    from sb3_mpq.evaluation import evaluate_records
+
+    model = MPQ(
+        "MlpPolicy", "MPQ/PendulumSwingup-v0", horizon=4, n_samples=8, learning_starts=400, seed=0,
+        calibrate_model=True, calibration_kwargs={"population": 16, "n_iters": 2},
+    )  # fmt: skip
+    where = {"seeds": 2, "log_path": str(tmp_path), "env_id": "MPQ/PendulumSwingup-v0"}
+    tests = [FixedStartTest(**where), CalibratedPlannerTest(**where)]
+    model.learn(200, callback=tests)
+    calibrated = json.loads((tmp_path / "test_calibrated_mppi.json").read_text())
+    assert (tmp_path / "test.json").is_file() and calibrated["seeds"] == [2000, 2001]
+    on_prior = MPPI("MlpPolicy", "MPQ/PendulumSwingup-v0", horizon=4, n_samples=8, seed=0)
+    prior = evaluate_records(on_prior, gym.make("MPQ/PendulumSwingup-v0"), [2000, 2001])
+    assert on_prior.planner.model.parameter_ranges() == BIASED_RANGES != model.calibrated_ranges
+    assert not np.allclose(calibrated["episode_costs"], prior.costs)
 
 
 @pytest.mark.parametrize(
