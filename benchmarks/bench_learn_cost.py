@@ -10,9 +10,9 @@ over acting's. The learners update from the first step (``learning_starts=0``), 
 pays its share of updates, as in a long one. The agents run one after the other within each case, in one process.
 
     taskset -c 0 python benchmarks/bench_learn_cost.py --cases pendulum ballincup fetch franka \
-        --out docs/results/learn_cost/learn_cost.json
+        --out results/archive/learn_cost/learn_cost.json
     taskset -c 0 python benchmarks/bench_learn_cost.py --cases invpend hopper --target-steps 20 \
-        --out docs/results/learn_cost/learn_cost_stock.json
+        --out results/archive/learn_cost/learn_cost_stock.json
 
 Cases (400 real steps, 100 for the slowest two): ``pendulum`` (the demo's task), ``ballincup``, ``fetch`` and
 ``franka`` (the paper's MuJoCo tasks at their Table 3 settings; Fetch with Fig. 2's cheaper model and 8 minibatches

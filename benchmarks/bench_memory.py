@@ -5,7 +5,7 @@ Trains ``MPQ("MlpPolicy", env)`` at the generic defaults (the torso mass uncerta
 ``--steps`` real steps, printing the process's resident set size (``/proc/self/status`` VmRSS, and its peak VmHWM)
 every ``--every`` steps, with the plan store's bytes. The issue's bound: at most 2 GB resident after 20,000 steps.
 
-    taskset -c 0 python benchmarks/bench_memory.py --steps 20000 --out docs/results/learn_cost/memory.json
+    taskset -c 0 python benchmarks/bench_memory.py --steps 20000 --out results/archive/learn_cost/memory.json
 """
 
 from __future__ import annotations

@@ -9,7 +9,7 @@ the ball starts at a random position every episode, as in the Suite. Every depar
 - physics at 0.01 s with ``implicitfast`` (the Suite: MuJoCo's default 0.002 s Euler), five times fewer physics
   steps for the planner; on 200 starts with random 2 s action sequences it agrees with the Suite's physics on catch
   or no catch in 96.5 % of them, with a median ball offset of 1.1 cm after 1 s
-  (``docs/results/bic_physics_step/probe.py``);
+  (``results/archive/bic_physics_step/probe.py``);
 - the control step: the paper does not give it. The Suite's is 0.02 s; the default 0.05 s (the authors' own
   pendulum's, and this project's) is the one at which MPQ at H = 4 learned swing-ups and MPPI at H = 4 and soft Q
   did not, on validation starts (docs/RESULTS.md, "BallInCupSparse's control step"); ``control_step`` takes any
@@ -76,7 +76,7 @@ class BallInCupLayout(TaskLayout):
     def below_rim(self, states: np.ndarray) -> np.ndarray:
         """The ball's centre lies below the cup's rim, (...,) bool: outside the cup it can only be caught after a swing
         up. The Control Suite's starts put a few balls inside it (4 of the 100 test starts, seeds 2000-2099), won at once:
-        docs/results/bic_zero, the zero action's episodes."""
+        results/archive/bic_zero, the zero action's episodes."""
         return self.ball_position(states)[..., 1] < states[..., self.cup[1]] + self.cup_height
 
     def in_cup(self, states: np.ndarray) -> np.ndarray:
@@ -170,9 +170,9 @@ class BallInCupSparseEnv(MujocoTaskEnv):
     metadata = {"render_modes": ["rgb_array"], "render_fps": round(1 / CONTROL_STEP)}
     # MPQ's settings on this task (sb3_mpq.defaults): the paper's Table 3, its case study's H = 4, Algorithm 1's
     # schedule. Unclipped samples (the authors' MPPI: only the actuator clips) took MPQ at H = 4 from 0.50 to 0.97 on
-    # 40 validation starts after 75 episodes, and MPPI alone from 0.20 to 0.28 (docs/results/bic_mppi_options,
+    # 40 validation starts after 75 episodes, and MPPI alone from 0.20 to 0.28 (results/archive/bic_mppi_options,
     # bic_mpq_options). Q targets from the acting plans' samples: within noise of re-planning each target on validation
-    # starts, in a ninth of the time (docs/results/q_targets/RULE.md).
+    # starts, in a ninth of the time (results/archive/q_targets/RULE.md).
     mpq_settings: ClassVar[dict[str, Any]] = dict(
         horizon=4, n_samples=36, noise_cov=4.0, temperature=0.15, step_size=0.55, gamma=0.9, n_iters=1, n_target_iters=3,
         q_targets="replay", planner_kwargs={"clip_samples": False},

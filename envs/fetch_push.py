@@ -45,7 +45,7 @@ FEATURE_DIM = 33
 # A copy of the model (its meshes) takes about 8 MB: larger batches share these many fresh draws per call.
 MAX_MODEL_COPIES = 64
 # contacts="task": the robot collides with the table and the block only, not with itself or the floor (its base's
-# mesh on the floor and its torso's on its shoulder took most of each physics step: docs/results/fetch_contacts/).
+# mesh on the floor and its torso's on its shoulder took most of each physics step: results/archive/fetch_contacts/).
 # Bit 0: the floor's contacts, bit 1: the table's and the block's; a pair collides where one geom's contype meets the
 # other's conaffinity.
 ROBOT_CONTACT_BITS, OBJECT_CONTACT_BITS = (0, 2), (3, 3)  # (contype, conaffinity); the floor keeps (1, 1)
@@ -279,7 +279,7 @@ class FetchPushBlockEnv(MujocoTaskEnv):
     model_class = FetchPushModel
     # MPQ's settings on this task (sb3_mpq.defaults): the paper's Table 3, its case study's H = 10, Algorithm 1's
     # schedule; the paper's equations (none of the authors' MPPI details won more validation starts:
-    # docs/results/fetch_mppi_options).
+    # results/archive/fetch_mppi_options).
     mpq_settings: ClassVar[dict[str, Any]] = dict(
         horizon=10, n_samples=36, noise_cov=3.0, temperature=0.01, step_size=0.5, gamma=0.9, n_iters=1, n_target_iters=3,
         # Algorithm 1: M minibatches of K after every episode (the paper gives no M and K) from the first one's end; a

@@ -267,7 +267,7 @@ class MujocoStateObservation(gym.ObservationWrapper):
     """
 
     # The generic settings, SB3's per-step schedule included: with replayed Q targets (no physics) it beat Algorithm
-    # 1's 20 minibatches an episode on Hopper and HalfCheetah at 1.3-1.5x acting (docs/results/stock_suite/RULE.md).
+    # 1's 20 minibatches an episode on Hopper and HalfCheetah at 1.3-1.5x acting (results/archive/stock_suite/RULE.md).
     mpq_settings: ClassVar[dict[str, Any]] = {}
 
     def __init__(

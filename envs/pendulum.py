@@ -189,7 +189,7 @@ class PendulumSwingupEnv(gym.Env):
     # cost less on held-out seeds but more on the demo's, where one seed in three fails to swing up from 2 starts
     # (docs/RESULTS.md). The numpy model is cheap enough for SB3's per-step schedule, the generic one. Q targets
     # from one MPPI iteration warm-started at the acting plan's mean: as good as 3 cold ones on validation starts,
-    # and with this cheap model no dearer than replaying the acting samples (docs/results/q_targets/RULE.md).
+    # and with this cheap model no dearer than replaying the acting samples (results/archive/q_targets/RULE.md).
     mpq_settings: ClassVar[dict[str, Any]] = dict(
         horizon=8, n_samples=24, noise_cov=4.0, temperature=0.15, step_size=0.5, gamma=0.9, n_iters=1, n_target_iters=3,
         q_targets="warm",

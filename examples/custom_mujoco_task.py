@@ -202,9 +202,9 @@ def main(argv: list[str] | None = None) -> dict[str, list[float]]:
     costs: dict[str, list[float]] = {"mpq": [], "mppi": []}
     for seed in args.seeds:
         start = time.perf_counter()
-        # The paper's Algorithm 1 schedule, as examples/paper_experiments.py runs it: gradient steps after every
-        # episode. Each target is an MPPI run from a replayed state, so on MuJoCo a minibatch costs what acting does
-        # for much of an episode; SB3's default of a gradient step per env step would be 200 times that.
+        # The paper's Algorithm 1 schedule: gradient steps after every episode. Each target is an MPPI run from a
+        # replayed state, so on MuJoCo a minibatch costs what acting does for much of an episode; SB3's default of a
+        # gradient step per env step would be 200 times that.
         # One MPPI iteration per target (the paper: 3) keeps the default run at about a minute on 2 cores.
         mpq = MPQ(
             "MlpPolicy", gym.make(ENV_ID), **planner, n_target_iters=1, train_freq=(1, "episode"), gradient_steps=20, seed=seed

@@ -23,7 +23,7 @@ GENERIC_SETTINGS: dict[str, Any] = dict(
     gamma=0.99,
     n_iters=1,
     n_target_iters=3,
-    q_targets="replay",  # docs/results/q_targets: as good as the paper's re-planning on validation starts, 9x cheaper
+    q_targets="replay",  # results/archive/q_targets: as good as the paper's re-planning on validation starts, 9x cheaper
     planner_kwargs={},
     train_freq=1,
     gradient_steps=1,
@@ -54,6 +54,6 @@ def task_settings(env_id: str | EnvSpec | None) -> dict[str, Any]:
 
 def default_noise_cov(action_space: spaces.Box) -> np.ndarray:
     """Sigma's diagonal for an unknown env: a noise std of a sixteenth of each action's range. Measured on two stock
-    envs (docs/results/generic_noise, pusher_noise): MPPI did better there at a sixteenth than at a quarter or
+    envs (results/archive/generic_noise, pusher_noise): MPPI did better there at a sixteenth than at a quarter or
     an eighth, on validation starts, and MPQ beat MPPI at it on the test starts."""
     return ((action_space.high - action_space.low).astype(np.float64) / 16) ** 2

@@ -164,7 +164,7 @@ class MPPIPlanner:
     :param seed: seed of the sampling noise
 
     Four details of the paper's authors' public MPPI (mohakbhardwaj/mjmpc), each off by default (the paper's
-    equations) and measured on BallInCupSparse (docs/results/bic_mppi_options, bic_mpq_options):
+    equations) and measured on BallInCupSparse (results/archive/bic_mppi_options, bic_mpq_options):
 
     :param clip_samples: True (the default): samples are clipped to the bounds and eps is the noise actually applied.
         False (mjmpc): the rollouts still apply clipped actions (the actuator's limit) but the mean update and the

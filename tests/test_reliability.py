@@ -468,7 +468,7 @@ def test_diverging_mujoco_rollouts_are_counted_logged_and_not_logged_to_disk(tmp
 
 
 def test_a_stock_mujoco_env_trains_on_sb3s_per_step_schedule_with_replayed_targets():
-    """The schedule docs/results/stock_suite/RULE.md chose: a minibatch of 128 every step, its targets replayed."""
+    """The schedule results/archive/stock_suite/RULE.md chose: a minibatch of 128 every step, its targets replayed."""
     env = gym.make("MPQ/GymMujoco-v0", env_id="InvertedPendulum-v5")
     model = MPQ("MlpPolicy", env, model_env_kwargs={"dynamics": "true"}, horizon=2, n_samples=4)
     assert (model.train_freq.frequency, model.train_freq.unit.value) == (1, "step")

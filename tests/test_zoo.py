@@ -146,6 +146,8 @@ def experiment_entries():
     import yaml
 
     for config in sorted((Path(__file__).resolve().parents[1] / "results").glob("*/*.yml")):
+        if config.parent.name == "archive":  # the archived runs' page data, not an experiment
+            continue
         for env_id in yaml.safe_load(config.read_text()):
             yield f"{config.parent.name}/{config.name}", env_id
 
