@@ -29,7 +29,7 @@ sections:
     text: >-
       20 training episodes, 3 seeds, 10 test starts each. The paper's ordering: MPQ at a short H far below MPPI at the
       same H and at H = 64 on the same biased model, near MPPI at H = 64 on the true model; soft Q (H = 1) does not
-      learn. SAC's test sampled its actions; tests now play its mean action.
+      learn. The archived SAC test sampled its actions, the zoo's plays the mean action.
     machine: "an EPYC box"
     commands: ["results/fig2/run.sh MPQ/PendulumSwingup-v0 0 1 2"]
     file: fig2_pendulum3
