@@ -26,16 +26,16 @@ bench: $(STAMP)
 	$(PY) benchmarks/bench_planner.py --repeats 200
 	$(PY) benchmarks/bench_mujoco.py --repeats 20
 	$(PY) benchmarks/bench_mujoco.py --repeats 3 --rounds 3 --states 64
-	$(PY) benchmarks/bench_mujoco.py --env MPQ/BallInCupSparse-v0 --samples 36 --horizon 4 --repeats 20
-	$(PY) benchmarks/bench_mujoco.py --env MPQ/BallInCupSparse-v0 --samples 36 --horizon 4 --repeats 20 --dynamics true
-	$(PY) benchmarks/bench_mujoco.py --env MPQ/BallInCupSparse-v0 --samples 36 --horizon 4 --states 64 --repeats 10
-	$(PY) benchmarks/bench_mujoco.py --env MPQ/BallInCupSparse-v0 --samples 36 --horizon 4 --states 64 --repeats 10 --max-model-copies 256
-	$(PY) benchmarks/bench_mujoco.py --env MPQ/BallInCupSparse-v0 --samples 36 --horizon 4 --repeats 20 --redraw-fraction 0.1
-	$(PY) benchmarks/bench_mujoco.py --env MPQ/BallInCupSparse-v0 --samples 36 --horizon 4 --states 64 --repeats 10 --redraw-fraction 0.1
+	$(PY) benchmarks/bench_mujoco.py --env MPQ/BallInCupSparse-v1 --samples 36 --horizon 4 --repeats 20
+	$(PY) benchmarks/bench_mujoco.py --env MPQ/BallInCupSparse-v1 --samples 36 --horizon 4 --repeats 20 --dynamics true
+	$(PY) benchmarks/bench_mujoco.py --env MPQ/BallInCupSparse-v1 --samples 36 --horizon 4 --states 64 --repeats 10
+	$(PY) benchmarks/bench_mujoco.py --env MPQ/BallInCupSparse-v1 --samples 36 --horizon 4 --states 64 --repeats 10 --max-model-copies 256
+	$(PY) benchmarks/bench_mujoco.py --env MPQ/BallInCupSparse-v1 --samples 36 --horizon 4 --repeats 20 --redraw-fraction 0.1
+	$(PY) benchmarks/bench_mujoco.py --env MPQ/BallInCupSparse-v1 --samples 36 --horizon 4 --states 64 --repeats 10 --redraw-fraction 0.1
 	$(PY) benchmarks/bench_mujoco.py --env MPQ/FetchPushBlock-v0 --samples 36 --horizon 10 --repeats 3
 	$(PY) benchmarks/bench_mujoco.py --env MPQ/FetchPushBlock-v0 --samples 36 --horizon 10 --states 64 --repeats 1 --rounds 1
-	$(PY) benchmarks/bench_mujoco.py --env MPQ/FrankaDrawerOpen-v0 --samples 36 --horizon 10 --repeats 10
-	$(PY) benchmarks/bench_mujoco.py --env MPQ/FrankaDrawerOpen-v0 --samples 36 --horizon 10 --states 64 --repeats 1 --rounds 1
+	$(PY) benchmarks/bench_mujoco.py --env MPQ/FrankaDrawerOpen-v1 --samples 36 --horizon 10 --repeats 10
+	$(PY) benchmarks/bench_mujoco.py --env MPQ/FrankaDrawerOpen-v1 --samples 36 --horizon 10 --states 64 --repeats 1 --rounds 1
 
 lint: $(STAMP)
 	$(PY) -m ruff check sb3_mpq envs tests examples benchmarks

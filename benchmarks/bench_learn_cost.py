@@ -48,10 +48,10 @@ CASES = {
     "hopper": ("MPQ/GymMujoco-v0", {"env_id": "Hopper-v5", "uncertain": HOPPER_TORSO}, {}, 400),
     "invpend": ("MPQ/GymMujoco-v0", {"env_id": "InvertedPendulum-v5", "uncertain": POLE_MASS}, {}, 400),
     "pendulum": ("MPQ/PendulumSwingup-v0", {}, {}, 400),
-    "ballincup": ("MPQ/BallInCupSparse-v0", {}, {}, 400),
+    "ballincup": ("MPQ/BallInCupSparse-v1", {}, {}, 400),
     # Fig. 2's settings (docs/RESULTS.md): the 5-substep model and 8 minibatches an episode; one episode each
     "fetch": ("MPQ/FetchPushBlock-v0", {"model_substeps": 5}, {"gradient_steps": 8}, 100),
-    "franka": ("MPQ/FrankaDrawerOpen-v0", {}, {}, 100),
+    "franka": ("MPQ/FrankaDrawerOpen-v1", {}, {}, 100),
 }
 
 

@@ -1,7 +1,7 @@
 """MuJoCo model speed: the physics limit against the planner's achieved rate, for 1 and for all threads.
 
 For a Gymnasium MuJoCo model (default Hopper-v5: 6 DOF, contacts, a stand-in forward-speed cost) or an mpq_envs
-task (``--env MPQ/BallInCupSparse-v0``: its own model, biased, a parameter draw per rollout) and E start states x
+task (``--env MPQ/BallInCupSparse-v1``: its own model, biased, a parameter draw per rollout) and E start states x
 N samples x H env steps:
 
 - physics limit: raw ``mujoco.rollout`` of the same batch (E * N rollouts, H * frame_skip physics steps) on a
@@ -22,7 +22,7 @@ draws (``models_for``: fresh values and ``mj_setConst`` for every rollout under 
 the E * N samples, and the rest (sampling, control mapping, costs, features, weights).
 
     python benchmarks/bench_mujoco.py --repeats 20
-    python benchmarks/bench_mujoco.py --env MPQ/BallInCupSparse-v0 --samples 36 --horizon 4 --states 64
+    python benchmarks/bench_mujoco.py --env MPQ/BallInCupSparse-v1 --samples 36 --horizon 4 --states 64
     python benchmarks/bench_mujoco.py --env MPQ/FetchPushBlock-v0 --samples 36 --horizon 10 --repeats 5
 
 FetchPushBlock sets each env step's mocap target from the gripper pose the last step reached, so its model makes

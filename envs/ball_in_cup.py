@@ -32,7 +32,7 @@ import numpy as np
 from gymnasium import spaces
 
 from mpq_envs.mujoco_model import MujocoModel, TaskLayout, divergence_count, get_state, reset_data
-from mpq_envs.mujoco_task import MujocoTaskEnv, frame_skip_of
+from mpq_envs.mujoco_task import FourSecondEpisodes, MujocoTaskEnv, frame_skip_of
 from mpq_envs.parameters import Parameter
 
 CONTROL_STEP = 0.05  # s, the default env step
@@ -150,7 +150,8 @@ class BallInCupSparseEnv(MujocoTaskEnv):
     ``info["ball_below_rim"]`` at reset: the ball starts below the rim, so a catch needs a swing up.
 
     ## Episode End
-    Never terminated; truncated after 4 s (80 steps of 0.05 s; ``episode_steps`` at another ``control_step``).
+    Never terminated; truncated after the registered ``max_episode_steps``, 80 (4 s at the default 0.05 s; at
+    another ``control_step`` pass ``max_episode_steps`` to ``gym.make`` for 4 s, e.g. 200 at 0.02 s).
     ``info["is_success"]``: the ball is in the cup; a test reads it at the episode's last step.
 
     ## Arguments
@@ -163,8 +164,10 @@ class BallInCupSparseEnv(MujocoTaskEnv):
     :param redraw_fraction: the planner's model's share of new parameter draws per call (:class:`MujocoTaskEnv`)
 
     ## Version History
-    - v0: the control step's default is 0.05 s (earlier 0.02 s; the committed results say which they ran at), the
-      planner's samples unclipped (only the actuator clips).
+    - v1: episodes end at the registered ``max_episode_steps`` (80), as Gymnasium's envs do.
+    - v0: the env truncated its own episodes after 4 s at any ``control_step``, and the spec had no
+      ``max_episode_steps``; otherwise as v1. The archived results and the committed agent ran v0, first at a
+      0.02 s control step (its default then), later at 0.05 s, with the planner's samples clipped, later unclipped.
     """
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": round(1 / CONTROL_STEP)}
@@ -217,8 +220,11 @@ class BallInCupSparseEnv(MujocoTaskEnv):
         diverged = divergence_count(self.data)
         self.data.ctrl[:] = np.asarray(action, dtype=np.float64)
         mujoco.mj_step(self.model, self.data, nstep=self.frame_skip)
-        truncated = self.count_step()
         obs = self._obs()
         in_cup = bool(self.layout.in_cup(obs["state"]))
         info = {"is_success": in_cup, "mujoco_diverged": divergence_count(self.data) > diverged}
-        return obs, -float(not in_cup), False, truncated, info
+        return obs, -float(not in_cup), False, False, info
+
+
+class BallInCupSparseV0Env(FourSecondEpisodes, BallInCupSparseEnv):
+    """``MPQ/BallInCupSparse-v0``: :class:`BallInCupSparseEnv` truncating its own 4 s episodes (Version History)."""

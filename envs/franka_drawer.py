@@ -33,7 +33,7 @@ from mpq_envs.mujoco_model import (
     get_state,
     set_state,
 )
-from mpq_envs.mujoco_task import MujocoTaskEnv, frame_skip_of
+from mpq_envs.mujoco_task import FourSecondEpisodes, MujocoTaskEnv, frame_skip_of
 from mpq_envs.parameter_writing import write_parameters
 from mpq_envs.parameters import Parameter, with_convention
 
@@ -241,8 +241,8 @@ class FrankaDrawerOpenEnv(MujocoTaskEnv):
     Each arm joint uniform within ``start_noise`` rad of the pose facing the drawer, at rest; the drawer closed.
 
     ## Episode End
-    Never terminated; truncated after 4 s (100 steps of 0.04 s). ``info["is_success"]``: the drawer within 1 cm of
-    the target opening, read at the episode's last step.
+    Never terminated; truncated after the registered ``max_episode_steps``, 100 (4 s at the default 0.04 s).
+    ``info["is_success"]``: the drawer within 1 cm of the target opening, read at the episode's last step.
 
     ## Arguments
     :param dynamics: ``"true"`` (damping and frictionloss 0.1, the default), ``"biased"`` (both drawn from Table 1's
@@ -252,12 +252,14 @@ class FrankaDrawerOpenEnv(MujocoTaskEnv):
     :param start_noise: half-width (rad) of the uniform draw of each arm joint about the pose facing the drawer at
         every reset; larger values start the hand farther from the handle (a harder task)
     :param redraw_fraction: the planner's model's share of new parameter draws per call (:class:`MujocoTaskEnv`)
-    :param control_step: seconds per env step, a multiple of the 4 ms physics step (default 0.04: 100 steps per 4 s
-        episode, which the env truncates itself); the planner's model steps the same
+    :param control_step: seconds per env step, a multiple of the 4 ms physics step (default 0.04); the planner's
+        model steps the same. At another step, pass ``max_episode_steps`` to ``gym.make`` for 4 s episodes.
 
     ## Version History
-    - v0: the biased ranges read as the authors' code reads Table 1 (``bias_convention="code"``; ``"caption"``, the
-      paper's caption, was the default of the earliest committed runs).
+    - v1: episodes end at the registered ``max_episode_steps`` (100), as Gymnasium's envs do.
+    - v0: the env truncated its own episodes after 4 s at any ``control_step``, and the spec had no
+      ``max_episode_steps``; otherwise as v1. The archived results ran v0, the earliest with the biased ranges read
+      by Table 1's caption (``bias_convention="caption"``), the later by the authors' code (the default).
     """
 
     model_class = FrankaDrawerModel
@@ -328,9 +330,13 @@ class FrankaDrawerOpenEnv(MujocoTaskEnv):
         obs = self._obs()
         cost = float(self.layout.costs(obs["state"], self.data.sensordata))
         info = {**self._info(obs["state"]), "mujoco_diverged": divergence_count(self.data) > diverged}
-        return obs, -cost, False, self.count_step(), info
+        return obs, -cost, False, False, info
 
     def scene_option(self) -> mujoco.MjvOption:
         option = mujoco.MjvOption()
         option.geomgroup[3] = 1  # the Panda's collision meshes
         return option
+
+
+class FrankaDrawerOpenV0Env(FourSecondEpisodes, FrankaDrawerOpenEnv):
+    """``MPQ/FrankaDrawerOpen-v0``: :class:`FrankaDrawerOpenEnv` truncating its own 4 s episodes (Version History)."""

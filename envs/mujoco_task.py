@@ -18,7 +18,7 @@ from mpq_envs.parameter_writing import EnvDynamics
 from mpq_envs.parameters import Parameter, check_redraw_fraction, with_convention
 
 RENDER_SIZE = (240, 320)  # height, width
-EPISODE_SECONDS = 4.0  # the paper's MuJoCo tasks' episodes, at any control step
+EPISODE_SECONDS = 4.0  # the paper's MuJoCo tasks' episodes
 
 
 def frame_skip_of(control_step: float, physics_step: float) -> int:
@@ -94,24 +94,11 @@ class MujocoTaskEnv(gym.Env):
         self._models: weakref.WeakSet[MujocoModel] = weakref.WeakSet()  # closed with the env: their thread pools
 
     def set_control_step(self, control_step: float) -> None:
-        """Seconds per env step (a multiple of the model's physics step): ``frame_skip``, ``dt``, and
-        ``episode_steps`` for 4 s episodes, which the env truncates itself (:meth:`count_step`)."""
+        """Seconds per env step (a multiple of the model's physics step): ``frame_skip`` and ``dt``."""
         self.control_step = float(control_step)
         self.frame_skip = frame_skip_of(control_step, float(self.model.opt.timestep))
         self.dt = self.frame_skip * float(self.model.opt.timestep)
-        self.episode_steps = round(EPISODE_SECONDS / self.dt)
         self.metadata = {**self.metadata, "render_fps": round(1 / self.dt)}
-        self._elapsed_steps = 0
-
-    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
-        """Seed the env's generator and restart the episode clock; a task then resets its physics."""
-        super().reset(seed=seed)
-        self._elapsed_steps = 0
-
-    def count_step(self) -> bool:
-        """Count an env step of the episode; True (truncated) at its last."""
-        self._elapsed_steps += 1
-        return self._elapsed_steps >= self.episode_steps
 
     def true_parameters(self) -> dict[str, float]:
         """The real system's value of each dynamics parameter (what a calibration should find)."""
@@ -146,3 +133,18 @@ class MujocoTaskEnv(gym.Env):
         if self._renderer is not None:
             self._renderer.close()
             self._renderer = None
+
+
+class FourSecondEpisodes:
+    """The -v0 ids' episode end, before episodes came from registration's ``max_episode_steps``: the env truncates
+    each episode itself after :data:`EPISODE_SECONDS` at any ``control_step``, and the spec has no
+    ``max_episode_steps``. Mixed in before the task's env class."""
+
+    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
+        self._elapsed_steps = 0
+        return super().reset(seed=seed, options=options)
+
+    def step(self, action):
+        obs, reward, terminated, truncated, info = super().step(action)
+        self._elapsed_steps += 1
+        return obs, reward, terminated, truncated or self._elapsed_steps >= round(EPISODE_SECONDS / self.dt), info

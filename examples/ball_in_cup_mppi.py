@@ -18,7 +18,7 @@ import mpq_envs  # noqa: F401
 from sb3_mpq import MPPI
 from sb3_mpq.evaluation import evaluate_records
 
-ENV_ID = "MPQ/BallInCupSparse-v0"
+ENV_ID = "MPQ/BallInCupSparse-v1"
 
 
 def main() -> None:

@@ -2,8 +2,8 @@
 checkpoints that a stopped run resumes from with nothing lost.
 
     from sb3_mpq.callbacks import FixedStartEvalCallback, ResumableCheckpoint
-    env = gym.make("MPQ/BallInCupSparse-v0")
-    evaluation = FixedStartEvalCallback(gym.make("MPQ/BallInCupSparse-v0"), seeds=range(1000, 1040), eval_freq=2000,
+    env = gym.make("MPQ/BallInCupSparse-v1")
+    evaluation = FixedStartEvalCallback(gym.make("MPQ/BallInCupSparse-v1"), seeds=range(1000, 1040), eval_freq=2000,
                                         best_model_save_path="runs/best")
     checkpoint = ResumableCheckpoint(2000, "runs/checkpoints", callbacks=[evaluation])
     model = checkpoint.resume(MPQ, env) or MPQ("MlpPolicy", env)  # the newest checkpoint, if a run stopped

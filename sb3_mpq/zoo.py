@@ -20,7 +20,7 @@ rl-zoo3's own evaluation. ``train --resume`` (this project's flag) continues the
 file has changed since, and leaves a finished run as it is (without a checkpoint: one that saved its model); without
 such a run it starts one::
 
-    python -m sb3_mpq.zoo train --algo mpq --env MPQ/BallInCupSparse-v0 --seed 3 -conf paper.yml --resume
+    python -m sb3_mpq.zoo train --algo mpq --env MPQ/BallInCupSparse-v1 --seed 3 -conf paper.yml --resume
 """
 
 from __future__ import annotations

@@ -1,6 +1,6 @@
 """Learning curves and the test table from rl-zoo3 log folders.
 
-    python -m sb3_mpq.zoo plot -f logs --env MPQ/BallInCupSparse-v0 --algos mpq mppi softq sac -o curves.png
+    python -m sb3_mpq.zoo plot -f logs --env MPQ/BallInCupSparse-v1 --algos mpq mppi softq sac -o curves.png
 
 Reads rl-zoo3's own files of every run ``<folder>/<algo>/<env>_<n>/``: ``evaluations.npz`` (the evaluation returns
 and, when the env reports ``info["is_success"]``, the successes), ``*.monitor.csv`` (the training episodes, their

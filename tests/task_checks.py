@@ -9,9 +9,9 @@ from sb3_mpq import MPPI, MPQ, SoftQ
 # Every registered env id, with the arguments it needs (GymMujoco wraps a stock MuJoCo env, true dynamics only).
 ENVS = {
     "MPQ/PendulumSwingup-v0": ({}, {"dynamics": "biased"}),
-    "MPQ/BallInCupSparse-v0": ({}, {"dynamics": "biased"}),
+    "MPQ/BallInCupSparse-v1": ({}, {"dynamics": "biased"}),
     "MPQ/FetchPushBlock-v0": ({}, {"dynamics": "biased"}),
-    "MPQ/FrankaDrawerOpen-v0": ({}, {"dynamics": "biased"}),
+    "MPQ/FrankaDrawerOpen-v1": ({}, {"dynamics": "biased"}),
     "MPQ/GymMujoco-v0": ({"env_id": "InvertedPendulum-v5"}, {"dynamics": "true"}),
 }
 # A few steps of per-step training with tiny plans: seconds on every task.

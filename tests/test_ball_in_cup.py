@@ -12,7 +12,7 @@ from mpq_envs.mujoco_model import MujocoModel
 from sb3_mpq import MPQ
 from sb3_mpq.defaults import task_settings
 
-ENV_ID = "MPQ/BallInCupSparse-v0"
+ENV_ID = "MPQ/BallInCupSparse-v1"
 
 
 def env_rollouts(env, seeds, actions):
@@ -52,8 +52,9 @@ def test_observation_and_state_sizes_and_env_checker():
 
 
 @pytest.mark.parametrize("control_step, steps", [(0.02, 200), (0.04, 100), (0.05, 80)])
-def test_episodes_last_4_s_at_any_control_step_and_the_model_steps_as_the_env(control_step, steps):
-    env = gym.make(ENV_ID, control_step=control_step)
+def test_episodes_last_their_max_episode_steps_at_any_control_step_and_the_model_steps_as_the_env(control_step, steps):
+    assert gym.spec(ENV_ID).max_episode_steps == 80  # 4 s at the default 0.05 s
+    env = gym.make(ENV_ID, control_step=control_step, max_episode_steps=steps)
     env.reset(seed=0)
     for step in range(1, steps + 1):
         _, _, terminated, truncated, _ = env.step(env.action_space.sample())
@@ -66,6 +67,28 @@ def test_episodes_last_4_s_at_any_control_step_and_the_model_steps_as_the_env(co
     model_costs, model_features, _ = BallInCupModel("true", control_step, n_threads=1).rollout(starts, actions)
     np.testing.assert_array_equal(model_costs, costs)
     np.testing.assert_array_equal(model_features, features)
+
+
+@pytest.mark.parametrize("env_id", ["MPQ/BallInCupSparse-v0", "MPQ/FrankaDrawerOpen-v0"])
+def test_v0_truncates_its_own_4_s_episodes_and_is_v1_at_the_defaults(env_id):
+    """The archived runs' ids: no max_episode_steps, the env ends each episode after 4 s itself (200 steps at 0.02 s);
+    at the default step an episode is v1's, transition for transition."""
+    assert gym.spec(env_id).max_episode_steps is None
+    with pytest.warns(DeprecationWarning, match="out of date"):
+        short_steps = gym.make(env_id, control_step=0.02)
+    short_steps.reset(seed=0)
+    lengths = [step for step in range(1, 400) if short_steps.step(short_steps.action_space.sample())[3]]
+    assert lengths[0] == 200
+    with pytest.warns(DeprecationWarning):
+        v0 = gym.make(env_id)
+    v1 = gym.make(env_id.replace("-v0", "-v1"))
+    actions = np.random.default_rng(0).uniform(-1, 1, (v1.spec.max_episode_steps, *v1.action_space.shape))
+    assert v0.reset(seed=3)[0]["state"].tolist() == v1.reset(seed=3)[0]["state"].tolist()
+    for action in actions:
+        (obs0, *rest0), (obs1, *rest1) = v0.step(action), v1.step(action)
+        np.testing.assert_array_equal(obs0["state"], obs1["state"])
+        assert rest0[:3] == rest1[:3]  # reward, terminated, truncated
+    assert rest1[2] is True
 
 
 def test_a_control_step_off_the_physics_grid_is_refused_and_so_is_a_model_of_another_time_scale():
@@ -174,7 +197,7 @@ def test_a_redraw_fraction_renews_that_share_of_each_call_and_reuses_the_rest_at
     assert all(mass.biased_range[0] <= m <= mass.biased_range[1] for m in first + second + command)
 
 
-@pytest.mark.parametrize("env_id", ["MPQ/BallInCupSparse-v0", "MPQ/FetchPushBlock-v0", "MPQ/FrankaDrawerOpen-v0"])
+@pytest.mark.parametrize("env_id", ["MPQ/BallInCupSparse-v1", "MPQ/FetchPushBlock-v0", "MPQ/FrankaDrawerOpen-v1"])
 def test_every_task_passes_its_redraw_fraction_to_its_model_and_refuses_a_bad_one(env_id):
     assert gym.make(env_id, dynamics="biased", redraw_fraction=0.5).unwrapped.make_model().model_pool.redraw_fraction == 0.5
     assert gym.make(env_id).unwrapped.make_model().model_pool.redraw_fraction == 1.0  # fresh draws unless asked

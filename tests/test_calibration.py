@@ -76,9 +76,9 @@ def test_a_parameter_the_data_cannot_identify_keeps_its_spread():
 
 
 def test_a_mujoco_tasks_model_predicts_the_real_states_at_the_true_parameters():
-    windows = real_windows("MPQ/BallInCupSparse-v0", lambda t, rng: rng.uniform(-1, 1, size=2), n_steps=60, n_windows=8)
-    env = gym.make("MPQ/BallInCupSparse-v0").unwrapped
-    model = gym.make("MPQ/BallInCupSparse-v0", dynamics="biased").unwrapped.make_model(seed=0)
+    windows = real_windows("MPQ/BallInCupSparse-v1", lambda t, rng: rng.uniform(-1, 1, size=2), n_steps=60, n_windows=8)
+    env = gym.make("MPQ/BallInCupSparse-v1").unwrapped
+    model = gym.make("MPQ/BallInCupSparse-v1", dynamics="biased").unwrapped.make_model(seed=0)
     true = {p.name: np.array([p.true]) for p in env.parameters}
     predicted = model.predict_states(true, windows.states, windows.actions)  # (1, W, k, state_dim)
     np.testing.assert_allclose(predicted[0], windows.next_states, rtol=0, atol=1e-10)
@@ -90,9 +90,9 @@ def test_a_mujoco_tasks_model_predicts_the_real_states_at_the_true_parameters():
 def test_a_draw_below_a_physical_floor_predicts_as_the_floor_does_as_in_the_planners_draws():
     # FrankaDrawerOpen's prior (Table 1: mean 1.1 x true, +- 10 x) reaches -0.99: a negative damping blows the
     # simulation up, and the planner never simulates one (its draws are clipped at the floor, 0).
-    windows = real_windows("MPQ/FrankaDrawerOpen-v0", lambda t, rng: rng.uniform(-1, 1, size=7), n_steps=20, k=3,
+    windows = real_windows("MPQ/FrankaDrawerOpen-v1", lambda t, rng: rng.uniform(-1, 1, size=7), n_steps=20, k=3,
                            n_windows=4)  # fmt: skip
-    model = gym.make("MPQ/FrankaDrawerOpen-v0", dynamics="biased").unwrapped.make_model(seed=0)
+    model = gym.make("MPQ/FrankaDrawerOpen-v1", dynamics="biased").unwrapped.make_model(seed=0)
     assert min(low for low, _ in model.parameter_ranges().values()) < 0
     floors = {p.name: np.array([p.floor, p.floor]) for p in model.parameters}
     below = {name: value - np.array([0.0, 0.5]) for name, value in floors.items()}  # the floor, and 0.5 below it
@@ -104,9 +104,9 @@ def test_a_draw_below_a_physical_floor_predicts_as_the_floor_does_as_in_the_plan
 def test_a_parameter_at_its_physical_floor_refits_to_a_mean_at_or_above_it():
     # A real drawer with no damping: every prior draw below 0 simulates as 0 and predicts it equally well, so a refit
     # on the drawn values would sit on a mean the physics never takes; the draws are refit as they simulate.
-    windows = real_windows("MPQ/FrankaDrawerOpen-v0", lambda t, rng: rng.uniform(-1, 1, size=7), n_steps=30, k=3,
+    windows = real_windows("MPQ/FrankaDrawerOpen-v1", lambda t, rng: rng.uniform(-1, 1, size=7), n_steps=30, k=3,
                            n_windows=8, dynamics={"damping": 0.0, "frictionloss": 0.0})  # fmt: skip
-    model = gym.make("MPQ/FrankaDrawerOpen-v0", dynamics="biased").unwrapped.make_model(seed=0)
+    model = gym.make("MPQ/FrankaDrawerOpen-v1", dynamics="biased").unwrapped.make_model(seed=0)
     stats = ModelCalibration(population=32, n_iters=2, seed=0).update(model, windows)
     assert 0.0 <= stats["damping_mean"] < 0.1 and stats["frictionloss_mean"] >= 0.0
 

@@ -179,9 +179,9 @@ def test_a_huge_cost_scale_or_a_tiny_temperature_acts_finitely(pendulum):
 TASK_PARAMETERS = [
     ("MPQ/PendulumSwingup-v0", "m"),
     ("MPQ/PendulumSwingup-v0", "l"),
-    ("MPQ/BallInCupSparse-v0", "ball_mass"),
+    ("MPQ/BallInCupSparse-v1", "ball_mass"),
     ("MPQ/FetchPushBlock-v0", "block_size"),
-    ("MPQ/FrankaDrawerOpen-v0", "frictionloss"),
+    ("MPQ/FrankaDrawerOpen-v1", "frictionloss"),
 ]
 
 
@@ -205,7 +205,7 @@ def test_zero_damping_and_friction_are_physical():
     rewards finite throughout."""
     positions = {}
     for name, dynamics in {"zero": {"frictionloss": 0.0, "damping": 0.0}, "true": "true"}.items():
-        env = gym.make("MPQ/FrankaDrawerOpen-v0", dynamics=dynamics)
+        env = gym.make("MPQ/FrankaDrawerOpen-v1", dynamics=dynamics)
         env.reset(seed=0)
         actions = np.random.default_rng(0).uniform(env.action_space.low, env.action_space.high, (10, *env.action_space.shape))
         for action in actions:

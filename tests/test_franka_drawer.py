@@ -12,7 +12,7 @@ from mpq_envs.franka_drawer import JOINTS, NOMINAL_ARM, FrankaDrawerModel, Frank
 from sb3_mpq import MPQ
 from sb3_mpq.defaults import task_settings
 
-ENV_ID = "MPQ/FrankaDrawerOpen-v0"
+ENV_ID = "MPQ/FrankaDrawerOpen-v1"
 
 
 def scripted_pull(env, seed: int, n_steps: int):
@@ -52,8 +52,9 @@ def test_model_reproduces_the_env_through_grasp_and_pull(n_threads):
 
 
 @pytest.mark.parametrize("control_step, steps", [(0.04, 100), (0.02, 200)])
-def test_episodes_last_4_s_at_any_control_step_and_the_model_steps_as_the_env(control_step, steps):
-    env = gym.make(ENV_ID, control_step=control_step)
+def test_episodes_last_their_max_episode_steps_at_any_control_step_and_the_model_steps_as_the_env(control_step, steps):
+    assert gym.spec(ENV_ID).max_episode_steps == 100  # 4 s at the default 0.04 s
+    env = gym.make(ENV_ID, control_step=control_step, max_episode_steps=steps)
     env.reset(seed=0)
     for step in range(1, steps + 1):
         _, _, terminated, truncated, _ = env.step(np.zeros(7))
@@ -73,7 +74,7 @@ def test_observation_cost_and_env_checker():
     env = gym.make(ENV_ID)
     obs, info = env.reset(seed=0)
     assert obs["observation"].shape == (39,) and obs["state"].shape == (21,)  # time, qpos 10, qvel 10
-    assert env.unwrapped.episode_steps == 100 and info["is_success"] is False
+    assert env.spec.max_episode_steps == 100 and info["is_success"] is False
     obs, reward, _, _, _ = env.step(np.full(7, 0.3))
     f = obs["observation"]
     np.testing.assert_allclose(f[6:9], f[3:6] - f[0:3])

@@ -31,7 +31,7 @@ def test_mpq_on_a_biased_model_learns_to_swing_up_where_mppi_does_not():
 def test_replayed_targets_learn_ball_in_cups_swing_up_catches_in_100_episodes():
     """BallInCupSparse at its defaults (replayed Q targets): the deciding runs won 0.80 to 0.95 of 40 validation
     starts after 100 episodes (results/archive/q_targets); MPPI at the same H wins about a third."""
-    env_id = "MPQ/BallInCupSparse-v0"
+    env_id = "MPQ/BallInCupSparse-v1"
     mpq = MPQ("MlpPolicy", env_id, seed=100).learn(8000)
     records = evaluate_records(mpq, gym.make(env_id), range(1000, 1020))
     below = np.array([info["ball_below_rim"] for info in records.start_infos])

@@ -54,7 +54,7 @@ def test_paper_defaults_and_model_env():
 def test_the_papers_mujoco_tasks_train_after_every_episode_by_default(algo, tmp_path):
     """Algorithm 1's schedule (20 minibatches of 64 after every episode) on the MuJoCo tasks, where a Q target is an
     MPPI run: SB3's step-by-step default would take 10 to 100 times longer. The pendulum keeps SB3's; arguments win."""
-    model = algo("MlpPolicy", "MPQ/BallInCupSparse-v0")
+    model = algo("MlpPolicy", "MPQ/BallInCupSparse-v1")
     assert (model.train_freq.frequency, model.train_freq.unit.value) == (1, "episode")
     assert (model.gradient_steps, model.batch_size) == (20, 64)
     model.save(tmp_path / "model")
@@ -63,11 +63,11 @@ def test_the_papers_mujoco_tasks_train_after_every_episode_by_default(algo, tmp_
     pendulum = algo("MlpPolicy", ENV_ID)
     assert (pendulum.train_freq.frequency, pendulum.train_freq.unit.value, pendulum.gradient_steps) == (1, "step", 1)
     assert pendulum.batch_size == 128
-    chosen = algo("MlpPolicy", "MPQ/BallInCupSparse-v0", train_freq=4, gradient_steps=2, batch_size=16)
+    chosen = algo("MlpPolicy", "MPQ/BallInCupSparse-v1", train_freq=4, gradient_steps=2, batch_size=16)
     assert (chosen.train_freq.frequency, chosen.train_freq.unit.value) == (4, "step")
     assert (chosen.gradient_steps, chosen.batch_size) == (2, 16)
     # MPPI learns nothing: learn(n) takes n steps, not to the end of an episode.
-    assert MPPI("MlpPolicy", "MPQ/BallInCupSparse-v0").learn(30).num_timesteps == 30
+    assert MPPI("MlpPolicy", "MPQ/BallInCupSparse-v1").learn(30).num_timesteps == 30
 
 
 def test_default_q_network_is_the_papers():
@@ -224,10 +224,10 @@ def test_the_authors_planner_options_reach_the_planner_and_survive_save_load(tmp
     assert default.clip_samples and default.noise_filter is None
     assert not default.discount_control_cost and not default.fresh_free_energy
     # BallInCupSparse declares unclipped samples (measured); a caller's options are added to it, and can undo it.
-    assert not model_class("MlpPolicy", "MPQ/BallInCupSparse-v0").planner.clip_samples
-    mixed = model_class("MlpPolicy", "MPQ/BallInCupSparse-v0", planner_kwargs={"discount_control_cost": True}).planner
+    assert not model_class("MlpPolicy", "MPQ/BallInCupSparse-v1").planner.clip_samples
+    mixed = model_class("MlpPolicy", "MPQ/BallInCupSparse-v1", planner_kwargs={"discount_control_cost": True}).planner
     assert not mixed.clip_samples and mixed.discount_control_cost
-    assert model_class("MlpPolicy", "MPQ/BallInCupSparse-v0", planner_kwargs={"clip_samples": True}).planner.clip_samples
+    assert model_class("MlpPolicy", "MPQ/BallInCupSparse-v1", planner_kwargs={"clip_samples": True}).planner.clip_samples
     with pytest.raises(ValueError, match=r"Unknown planner_kwargs \['clip'\]"):
         model_class("MlpPolicy", ENV_ID, planner_kwargs={"clip": False})
 
@@ -390,7 +390,7 @@ def test_paired_gain_is_the_mean_difference_with_its_standard_error_and_refuses_
 
 def test_model_env_kwargs_reach_the_planners_model_only():
     """model_env_kwargs configure the env the planner's model is built from, never the real system it acts on."""
-    real = gym.make("MPQ/BallInCupSparse-v0")
+    real = gym.make("MPQ/BallInCupSparse-v1")
     model = MPQ("MlpPolicy", real, model_env_kwargs={"dynamics": "biased", "redraw_fraction": 0.5}, horizon=2, n_samples=4)
     assert model.planner.model.model_pool.redraw_fraction == 0.5
     acted_on = model.get_env().envs[0].unwrapped

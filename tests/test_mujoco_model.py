@@ -172,9 +172,9 @@ def test_gym_mujoco_env_refuses_biased_dynamics_and_non_mujoco_ids():
 @pytest.mark.parametrize(
     "env_id, task_kwargs",
     [
-        ("MPQ/BallInCupSparse-v0", {"control_step": 0.04}),
+        ("MPQ/BallInCupSparse-v1", {"control_step": 0.04}),
         ("MPQ/FetchPushBlock-v0", {"bias_convention": "caption"}),
-        ("MPQ/FrankaDrawerOpen-v0", {"bias_convention": "caption"}),
+        ("MPQ/FrankaDrawerOpen-v1", {"bias_convention": "caption"}),
     ],
 )
 def test_every_mujoco_task_shares_the_base_env(env_id, task_kwargs):
@@ -208,13 +208,13 @@ def test_the_state_wrapper_adds_the_state_to_any_mujoco_env_and_plans():
 
 
 def test_closing_the_model_or_its_env_stops_the_rollout_threads():
-    model = MPQ("MlpPolicy", "MPQ/BallInCupSparse-v0", horizon=2, n_samples=4)
-    obs, _ = gym.make("MPQ/BallInCupSparse-v0").reset(seed=0)
+    model = MPQ("MlpPolicy", "MPQ/BallInCupSparse-v1", horizon=2, n_samples=4)
+    obs, _ = gym.make("MPQ/BallInCupSparse-v1").reset(seed=0)
     model.predict(obs)
     assert model.planner.model._rollout_threads is not None  # the persistent thread pool
     model.close()
     assert model.planner.model._rollout_threads is None
-    env = gym.make("MPQ/FrankaDrawerOpen-v0").unwrapped
+    env = gym.make("MPQ/FrankaDrawerOpen-v1").unwrapped
     franka = env.make_model()
     start = env.reset(seed=0)[0]["state"]
     franka.rollout(np.stack([start, start]), np.zeros((2, 1, *env.action_space.shape)))

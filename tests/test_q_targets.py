@@ -211,6 +211,6 @@ def test_warm_targets_run_one_iteration_from_the_mean_planned_at_s_prime():
 
 def test_the_tasks_declare_the_schemes_their_deciding_runs_chose():
     assert MPQ("MlpPolicy", PENDULUM).q_targets == "warm"
-    assert MPQ("MlpPolicy", "MPQ/BallInCupSparse-v0").q_targets == "replay"
+    assert MPQ("MlpPolicy", "MPQ/BallInCupSparse-v1").q_targets == "replay"
     env = gym.make("MPQ/GymMujoco-v0", env_id="InvertedPendulum-v5")
     assert MPQ("MlpPolicy", env, model_env_kwargs={"dynamics": "true"}).q_targets == "replay"  # the generic default

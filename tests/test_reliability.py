@@ -455,7 +455,7 @@ def test_the_clone_and_step_model_sees_mujocos_silent_resets_and_counts_warnings
 
 def test_diverging_mujoco_rollouts_are_counted_logged_and_not_logged_to_disk(tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
-    env = gym.make("MPQ/BallInCupSparse-v0")
+    env = gym.make("MPQ/BallInCupSparse-v1")
     model = MPPI("MlpPolicy", env, horizon=2, n_samples=4, seed=0)
     obs, _ = env.reset(seed=0)
     obs["state"][1:] = 1e30

@@ -17,8 +17,10 @@ SMALL = dict(horizon=4, n_samples=8, learning_starts=50, batch_size=16)
 
 
 def test_every_registered_env_is_covered():
-    """Every MPQ/ env class is saved and loaded below (the stock suite's ids are MPQ/GymMujoco-v0's class)."""
+    """Every MPQ/ env class is saved and loaded below (the stock suite's ids are MPQ/GymMujoco-v0's class; a -v0 id
+    with a -v1 is the v1 class ending its own episodes, shown equal to v1 in test_ball_in_cup.py)."""
     registered = {env_id for env_id in gym.registry if env_id.startswith("MPQ/")}
+    registered -= {env_id for env_id in registered if env_id.replace("-v0", "-v1") in gym.registry and "-v0" in env_id}
     assert set(ENVS) <= registered
     assert {gym.spec(env_id).entry_point for env_id in registered} == {gym.spec(env_id).entry_point for env_id in ENVS}
 

@@ -80,12 +80,12 @@ def test_ctrl_c_during_zoo_training_saves_the_model(tmp_path):
 def test_zoo_logs_success_rates_and_plots_curves(tmp_path):
     from sb3_mpq import zoo
 
-    bic = "MPQ/BallInCupSparse-v0"
+    bic = "MPQ/BallInCupSparse-v1"
     zoo.main(  # two 80-step episodes, an evaluation after each (in this process; the plot runs as the command)
         ["train", "--algo", "mpq", "--env", bic, "-f", str(tmp_path), "--seed", "0", "-n", "160",
          "--eval-freq", "80", "--eval-episodes", "2", "-params", "n_samples:8", "gradient_steps:2", "batch_size:16"]
     )  # fmt: skip
-    evaluations = np.load(tmp_path / "mpq" / "MPQ-BallInCupSparse-v0_1" / "evaluations.npz")
+    evaluations = np.load(tmp_path / "mpq" / "MPQ-BallInCupSparse-v1_1" / "evaluations.npz")
     assert evaluations["successes"].shape == (2, 2)  # info["is_success"] of each evaluation episode's end
     out = tmp_path / "curves.png"
     subprocess.run([*ZOO, "plot", "-f", str(tmp_path), "--env", bic, "--algos", "mpq", "-o", str(out)], check=True)

@@ -5,13 +5,13 @@ MPQ/PendulumSwingup-v0: &mppi
   n_timesteps: 4000
   policy: MlpPolicy
 
-MPQ/BallInCupSparse-v0:
+MPQ/BallInCupSparse-v1:
   <<: *mppi
 
 MPQ/FetchPushBlock-v0:
   <<: *mppi
   n_timesteps: 2000
 
-MPQ/FrankaDrawerOpen-v0:
+MPQ/FrankaDrawerOpen-v1:
   <<: *mppi
   n_timesteps: 2000

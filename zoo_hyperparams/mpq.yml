@@ -6,7 +6,7 @@ MPQ/PendulumSwingup-v0: &pendulum
   n_timesteps: 4000
   policy: MlpPolicy
 
-MPQ/BallInCupSparse-v0: &ball-in-cup
+MPQ/BallInCupSparse-v1: &ball-in-cup
   <<: *pendulum
   n_timesteps: 28000  # 350 episodes of 80 steps (4 s of 0.05 s), as Table 2
 
@@ -14,6 +14,6 @@ MPQ/FetchPushBlock-v0:  # 100 episodes of 4 s (the paper's Fig. 2 shows MPQ abov
   <<: *pendulum
   n_timesteps: 10000
 
-MPQ/FrankaDrawerOpen-v0:  # 200 episodes of 4 s, as Table 2
+MPQ/FrankaDrawerOpen-v1:  # 200 episodes of 4 s, as Table 2
   <<: *pendulum
   n_timesteps: 20000

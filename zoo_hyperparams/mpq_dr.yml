@@ -2,7 +2,7 @@
 # biased parameters are redrawn at every step (domain randomization), and tested on the true system: rl-zoo3
 # evaluates on the env's default kwargs (dynamics "true") because these env_kwargs come from the config file, not
 # from --env-kwargs. Budgets as mpq.yml; the rest is the task's own, as for MPQ-REAL (mpq.yml).
-#   python -m sb3_mpq.zoo train --algo mpq --env MPQ/BallInCupSparse-v0 -conf zoo_hyperparams/mpq_dr.yml
+#   python -m sb3_mpq.zoo train --algo mpq --env MPQ/BallInCupSparse-v1 -conf zoo_hyperparams/mpq_dr.yml
 MPQ/PendulumSwingup-v0: &domain-randomization
   n_timesteps: 4000
   policy: MlpPolicy
@@ -10,7 +10,7 @@ MPQ/PendulumSwingup-v0: &domain-randomization
     dynamics: biased
     resample: step
 
-MPQ/BallInCupSparse-v0:
+MPQ/BallInCupSparse-v1:
   <<: *domain-randomization
   n_timesteps: 28000  # 350 episodes of 80 steps
 
@@ -18,6 +18,6 @@ MPQ/FetchPushBlock-v0:
   <<: *domain-randomization
   n_timesteps: 10000
 
-MPQ/FrankaDrawerOpen-v0:
+MPQ/FrankaDrawerOpen-v1:
   <<: *domain-randomization
   n_timesteps: 20000

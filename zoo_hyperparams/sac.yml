@@ -9,7 +9,7 @@ MPQ/PendulumSwingup-v0:
         filter_keys: [observation]
     - gymnasium.wrappers.FlattenObservation
 
-MPQ/BallInCupSparse-v0: &mujoco
+MPQ/BallInCupSparse-v1: &mujoco
   n_timesteps: 28000  # 350 episodes of 80 steps
   policy: MlpPolicy
   learning_starts: 1000
@@ -19,6 +19,6 @@ MPQ/FetchPushBlock-v0:
   <<: *mujoco
   n_timesteps: 10000
 
-MPQ/FrankaDrawerOpen-v0:
+MPQ/FrankaDrawerOpen-v1:
   <<: *mujoco
   n_timesteps: 20000

@@ -4,7 +4,7 @@ MPQ/PendulumSwingup-v0: &softq
   n_timesteps: 4000
   policy: MlpPolicy
 
-MPQ/BallInCupSparse-v0:
+MPQ/BallInCupSparse-v1:
   <<: *softq
   n_timesteps: 28000  # 350 episodes of 80 steps
 
@@ -12,6 +12,6 @@ MPQ/FetchPushBlock-v0:
   <<: *softq
   n_timesteps: 10000
 
-MPQ/FrankaDrawerOpen-v0:
+MPQ/FrankaDrawerOpen-v1:
   <<: *softq
   n_timesteps: 20000

@@ -6,8 +6,11 @@ MPQ/PendulumSwingup-v0:
   callback:
     - sb3_mpq.callbacks.FixedStartTest: {seeds: 10}
 
-MPQ/BallInCupSparse-v0:
+MPQ/BallInCupSparse-v0: &ball-in-cup
   n_timesteps: 0
   policy: MlpPolicy
   callback:
     - sb3_mpq.callbacks.FixedStartTest: {seeds: 20}
+
+# v1: the same tasks, their episodes ended by the registered max_episode_steps
+MPQ/BallInCupSparse-v1: *ball-in-cup

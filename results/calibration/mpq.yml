@@ -15,7 +15,7 @@ MPQ/PendulumSwingup-v0:
     - sb3_mpq.callbacks.CalibratedPlannerTest: {seeds: 10}
     - sb3_mpq.callbacks.ResumableCheckpoint: {save_freq: 1000}
 
-MPQ/BallInCupSparse-v0:
+MPQ/BallInCupSparse-v0: &ball-in-cup
   n_timesteps: 800  # 10 episodes
   policy: MlpPolicy
   calibrate_model: true
@@ -25,3 +25,6 @@ MPQ/BallInCupSparse-v0:
     - sb3_mpq.callbacks.FixedStartTest: {seeds: 20}
     - sb3_mpq.callbacks.CalibratedPlannerTest: {seeds: 20}
     - sb3_mpq.callbacks.ResumableCheckpoint: {save_freq: 400}
+
+# v1: the same tasks, their episodes ended by the registered max_episode_steps
+MPQ/BallInCupSparse-v1: *ball-in-cup

@@ -5,7 +5,11 @@ MPQ/BallInCupSparse-v0: &test-only
   callback:
     - sb3_mpq.callbacks.FixedStartTest: {seeds: 100}
 
-MPQ/FrankaDrawerOpen-v0:
+MPQ/FrankaDrawerOpen-v0: &drawer
   <<: *test-only
   callback:
     - sb3_mpq.callbacks.FixedStartTest: {seeds: 50}
+
+# v1: the same tasks, their episodes ended by the registered max_episode_steps
+MPQ/BallInCupSparse-v1: *test-only
+MPQ/FrankaDrawerOpen-v1: *drawer
