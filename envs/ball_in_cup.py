@@ -31,11 +31,12 @@ import mujoco
 import numpy as np
 from gymnasium import spaces
 
-from mpq_envs.mujoco_model import MujocoModel, TaskLayout, divergence_count, get_state, reset_data
-from mpq_envs.mujoco_task import FourSecondEpisodes, MujocoTaskEnv, frame_skip_of
+from mpq_envs.mujoco_model import MujocoModel, TaskLayout, divergence_count, get_state
+from mpq_envs.mujoco_task import FourSecondEpisodes, MujocoAssetTaskEnv, frame_skip_of
 from mpq_envs.parameters import Parameter
 
 CONTROL_STEP = 0.05  # s, the default env step
+PHYSICS_STEP = 0.01  # s, the asset's timestep
 ASSET = Path(__file__).resolve().parent / "assets" / "ball_in_cup.xml"
 
 
@@ -127,7 +128,7 @@ def action_space() -> spaces.Box:
     return spaces.Box(-1.0, 1.0, shape=(2,), dtype=np.float32)
 
 
-class BallInCupSparseEnv(MujocoTaskEnv):
+class BallInCupSparseEnv(MujocoAssetTaskEnv):
     """The MPQ paper's BallInCupSparse: swing a ball on a string into a cup (module docstring: the model).
 
     ## Description
@@ -170,7 +171,6 @@ class BallInCupSparseEnv(MujocoTaskEnv):
       0.02 s control step (its default then), later at 0.05 s, with the planner's samples clipped, later unclipped.
     """
 
-    metadata = {"render_modes": ["rgb_array"], "render_fps": round(1 / CONTROL_STEP)}
     # MPQ's settings on this task (sb3_mpq.defaults): the paper's Table 3, its case study's H = 4, Algorithm 1's
     # schedule. Unclipped samples (the authors' MPPI: only the actuator clips) took MPQ at H = 4 from 0.50 to 0.97 on
     # 40 validation starts after 75 episodes, and MPPI alone from 0.20 to 0.28 (results/archive/bic_mppi_options,
@@ -187,40 +187,37 @@ class BallInCupSparseEnv(MujocoTaskEnv):
     model_class = BallInCupModel
 
     def __init__(self, control_step: float = CONTROL_STEP, **kwargs: Any):
-        model = build_model()
-        super().__init__(model, mujoco.MjData(model), PARAMETERS, 12, **kwargs)
-        self.set_control_step(control_step)
+        super().__init__(ASSET, PHYSICS_STEP, control_step, PARAMETERS, 12, **kwargs)
         self.layout = BallInCupLayout(self.model)
         self.action_space = action_space()
 
     def model_kwargs(self) -> dict[str, Any]:
         return {"control_step": self.control_step}
 
-    def _obs(self) -> dict[str, np.ndarray]:
+    def _get_obs(self) -> dict[str, np.ndarray]:
         state = get_state(self.model, self.data)
         return {"observation": self.layout.features(state), "state": state}
 
-    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
-        super().reset(seed=seed)
-        if not reset_data(self.model, self.data, self.env_dynamics, self.np_random, options):
+    def reset_model(self) -> dict[str, np.ndarray]:
+        self.env_dynamics.draw(self.np_random)
+        if not self.start_at_chosen_state():
             # The Control Suite's start: the ball anywhere in a box below the cup, not touching it.
             while True:
                 self.data.qpos[self.layout.ball - 1] = self.np_random.uniform([-0.2, 0.2], [0.2, 0.5])
                 mujoco.mj_forward(self.model, self.data)
                 if self.data.ncon == 0:
                     break
+        return self._get_obs()
+
+    def _get_reset_info(self) -> dict[str, bool]:
         state = get_state(self.model, self.data)
-        return self._obs(), {
-            "is_success": bool(self.layout.in_cup(state)),
-            "ball_below_rim": bool(self.layout.below_rim(state)),
-        }
+        return {"is_success": bool(self.layout.in_cup(state)), "ball_below_rim": bool(self.layout.below_rim(state))}
 
     def step(self, action):
         self.env_dynamics.before_step(self.np_random)
         diverged = divergence_count(self.data)
-        self.data.ctrl[:] = np.asarray(action, dtype=np.float64)
-        mujoco.mj_step(self.model, self.data, nstep=self.frame_skip)
-        obs = self._obs()
+        self.do_simulation(np.asarray(action, dtype=np.float64), self.frame_skip)
+        obs = self._get_obs()
         in_cup = bool(self.layout.in_cup(obs["state"]))
         info = {"is_success": in_cup, "mujoco_diverged": divergence_count(self.data) > diverged}
         return obs, -float(not in_cup), False, False, info

@@ -301,7 +301,7 @@ class FetchPushBlockEnv(MujocoTaskEnv):
     def _state(self) -> np.ndarray:
         return np.concatenate([get_state(self.model, self.data), self.fetch.goal])
 
-    def _obs(self) -> dict[str, np.ndarray]:
+    def _get_obs(self) -> dict[str, np.ndarray]:
         state = self._state()
         return {"observation": self.layout.features(state, self.data.sensordata.copy()), "state": state}
 
@@ -316,14 +316,14 @@ class FetchPushBlockEnv(MujocoTaskEnv):
             state = np.asarray(options["state"], dtype=np.float64)
             set_state(self.model, self.data, state[: self.layout.physics_dim])
             self.fetch.goal = state[self.layout.physics_dim :].copy()
-        obs = self._obs()
+        obs = self._get_obs()
         return obs, self._info(obs["state"])
 
     def step(self, action):
         self.env_dynamics.before_step(self.np_random)
         diverged = divergence_count(self.data)
         self.fetch.step(np.append(np.asarray(action, dtype=np.float64), 0.0))  # the blocked gripper's action
-        obs = self._obs()
+        obs = self._get_obs()
         info = {**self._info(obs["state"]), "mujoco_diverged": divergence_count(self.data) > diverged}
         return obs, -float(self.layout.distance(obs["state"])), False, False, info
 

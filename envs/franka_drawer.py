@@ -31,14 +31,14 @@ from mpq_envs.mujoco_model import (
     add_sensors,
     divergence_count,
     get_state,
-    set_state,
 )
-from mpq_envs.mujoco_task import FourSecondEpisodes, MujocoTaskEnv, frame_skip_of
+from mpq_envs.mujoco_task import FourSecondEpisodes, MujocoAssetTaskEnv, frame_skip_of
 from mpq_envs.parameter_writing import write_parameters
 from mpq_envs.parameters import Parameter, with_convention
 
 FRANKA_ASSETS = os.path.join(os.path.dirname(gymnasium_robotics.envs.__file__), "assets", "kitchen_franka", "franka_assets")
 CONTROL_STEP = 0.04  # s: 10 physics steps of 4 ms, 100 steps per 4 s episode
+PHYSICS_STEP = 0.004  # s, the asset's timestep
 ARM_JOINTS = tuple(f"robot:panda0_joint{i}" for i in range(1, 8))
 FINGER_JOINTS = ("robot:panda0_finger_joint1", "robot:panda0_finger_joint2")
 # The pose the arm starts about: the hand points at the handle (+x) with its fingers opening vertically.
@@ -218,7 +218,7 @@ class FrankaDrawerModel(MujocoModel):
         return self.layout.features(states, sensordata)
 
 
-class FrankaDrawerOpenEnv(MujocoTaskEnv):
+class FrankaDrawerOpenEnv(MujocoAssetTaskEnv):
     """The MPQ paper's FrankaDrawerOpen: a velocity-controlled Franka Panda opens a drawer to 0.15 m (module
     docstring: the model and the cost).
 
@@ -281,17 +281,19 @@ class FrankaDrawerOpenEnv(MujocoTaskEnv):
         if not 0 <= start_noise <= np.pi:
             raise ValueError(f"start_noise (rad, about the nominal arm pose) must be in [0, pi], got {start_noise}")
         self.start_noise = float(start_noise)
-        model = build_model()
-        super().__init__(model, mujoco.MjData(model), PARAMETERS, FEATURE_DIM, **kwargs)
+        super().__init__(ASSET, PHYSICS_STEP, control_step, PARAMETERS, FEATURE_DIM, **kwargs)
         self.layout = FrankaLayout(self.model)
         self.action_space = action_space()
         self._cabinet_body = self.model.body("cabinet").id
-        self.set_control_step(control_step)
+
+    def _initialize_simulation(self) -> tuple[mujoco.MjModel, mujoco.MjData]:
+        model = build_model()  # the asset with the Panda's chain, its visual meshes left out, the sensors added
+        return model, mujoco.MjData(model)
 
     def model_kwargs(self) -> dict[str, Any]:
         return {"bias_convention": self.bias_convention, "control_step": self.control_step}
 
-    def _obs(self) -> dict[str, np.ndarray]:
+    def _get_obs(self) -> dict[str, np.ndarray]:
         state = get_state(self.model, self.data)
         return {"observation": self.layout.features(state, self.data.sensordata.copy()), "state": state}
 
@@ -303,14 +305,10 @@ class FrankaDrawerOpenEnv(MujocoTaskEnv):
         root = self.model.body_rootid[bodies]
         return bool(np.any(root == self.model.body_rootid[self._cabinet_body]))
 
-    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
-        super().reset(seed=seed)
+    def reset_model(self) -> dict[str, np.ndarray]:
         self.env_dynamics.draw(self.np_random)
-        mujoco.mj_resetData(self.model, self.data)
         self.data.ctrl[:] = joint_controls(np.zeros(len(ARM_JOINTS)))
-        if options is not None and "state" in options:
-            set_state(self.model, self.data, options["state"])
-        else:
+        if not self.start_at_chosen_state():
             while True:  # a random arm configuration about the nominal pose, clear of the cabinet
                 noise = self.np_random.uniform(-self.start_noise, self.start_noise, len(ARM_JOINTS))
                 self.data.qpos[self.layout.arm - 1] = NOMINAL_ARM + noise
@@ -318,16 +316,17 @@ class FrankaDrawerOpenEnv(MujocoTaskEnv):
                 mujoco.mj_forward(self.model, self.data)
                 if not self._touches_cabinet():
                     break
-        obs = self._obs()
-        return obs, self._info(obs["state"])
+        return self._get_obs()
+
+    def _get_reset_info(self) -> dict[str, bool]:
+        return self._info(get_state(self.model, self.data))
 
     def step(self, action):
         self.env_dynamics.before_step(self.np_random)
         diverged = divergence_count(self.data)
-        self.data.ctrl[:] = joint_controls(np.asarray(action, dtype=np.float64))
-        mujoco.mj_step(self.model, self.data, nstep=self.frame_skip)
+        self.do_simulation(joint_controls(np.asarray(action, dtype=np.float64)), self.frame_skip)
         mujoco.mj_forward(self.model, self.data)  # the sensors of the state reached
-        obs = self._obs()
+        obs = self._get_obs()
         cost = float(self.layout.costs(obs["state"], self.data.sensordata))
         info = {**self._info(obs["state"]), "mujoco_diverged": divergence_count(self.data) > diverged}
         return obs, -cost, False, False, info

@@ -81,8 +81,10 @@ def set_state(model: mujoco.MjModel, data: mujoco.MjData, state: np.ndarray) -> 
 def reset_data(
     model: mujoco.MjModel, data: mujoco.MjData, env_dynamics: EnvDynamics, rng: np.random.Generator, options: dict | None
 ) -> bool:
-    """A task env's reset of its physics: the parameters drawn for the episode, MuJoCo's reset, then the start state
-    ``options["state"]`` where one is given (a chosen start). Returns whether it was; if not, the env draws its own."""
+    """The reset of an env of your own that is not a ``MujocoEnv`` (examples/custom_mujoco_task.py): the parameters
+    drawn for the episode, MuJoCo's reset, then the start state ``options["state"]`` where one is given (a chosen
+    start). Returns whether it was; if not, the env draws its own. (:class:`~mpq_envs.mujoco_task.MujocoAssetTaskEnv`
+    does the same through ``MujocoEnv.reset``.)"""
     env_dynamics.draw(rng)
     mujoco.mj_resetData(model, data)
     if options is not None and "state" in options:

@@ -1,6 +1,8 @@
 """The shared part of the MuJoCo tasks' envs: their dynamics (true, biased, explicit; drawn per episode or, for
-domain randomization, per step), the Dict observation space, the planner's model (:meth:`MujocoTaskEnv.make_model`),
-rendering and closing. A task adds its physics, reset, step and features, as Gymnasium's MuJoCo envs do."""
+domain randomization, per step), the Dict observation space, a chosen start state (``reset(options={"state": s})``),
+the planner's model (:meth:`MujocoTaskEnv.make_model`), rendering and closing. A task on its own MJCF asset is also a
+Gymnasium ``MujocoEnv`` (``reset_model``, ``_get_obs``, ``do_simulation``); FetchPushBlock wraps Gymnasium-Robotics'
+env instead."""
 
 from __future__ import annotations
 
@@ -12,8 +14,9 @@ import gymnasium as gym
 import mujoco
 import numpy as np
 from gymnasium import spaces
+from gymnasium.envs.mujoco import MujocoEnv
 
-from mpq_envs.mujoco_model import MujocoModel, get_state
+from mpq_envs.mujoco_model import MujocoModel, get_state, set_state
 from mpq_envs.parameter_writing import EnvDynamics
 from mpq_envs.parameters import Parameter, check_redraw_fraction, with_convention
 
@@ -92,13 +95,20 @@ class MujocoTaskEnv(gym.Env):
         )
         self._renderer: mujoco.Renderer | None = None
         self._models: weakref.WeakSet[MujocoModel] = weakref.WeakSet()  # closed with the env: their thread pools
+        self._chosen_start: np.ndarray | None = None
 
-    def set_control_step(self, control_step: float) -> None:
-        """Seconds per env step (a multiple of the model's physics step): ``frame_skip`` and ``dt``."""
-        self.control_step = float(control_step)
-        self.frame_skip = frame_skip_of(control_step, float(self.model.opt.timestep))
-        self.dt = self.frame_skip * float(self.model.opt.timestep)
-        self.metadata = {**self.metadata, "render_fps": round(1 / self.dt)}
+    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
+        """``options["state"]``: the episode starts there (a full physics state, as ``observation["state"]``) instead of
+        at the task's draw; :meth:`start_at_chosen_state` puts it."""
+        self._chosen_start = None if options is None else options.get("state")
+        return super().reset(seed=seed, options=options)
+
+    def start_at_chosen_state(self) -> bool:
+        """In a task's reset: put the start state ``reset`` was given, if any, and say whether it was."""
+        if self._chosen_start is None:
+            return False
+        set_state(self.model, self.data, self._chosen_start)
+        return True
 
     def true_parameters(self) -> dict[str, float]:
         """The real system's value of each dynamics parameter (what a calibration should find)."""
@@ -133,6 +143,38 @@ class MujocoTaskEnv(gym.Env):
         if self._renderer is not None:
             self._renderer.close()
             self._renderer = None
+        super().close()
+
+
+class MujocoAssetTaskEnv(MujocoTaskEnv, MujocoEnv):
+    """A task on its own MJCF asset, by Gymnasium's ``MujocoEnv`` conventions: ``MujocoEnv`` loads the asset
+    (``_initialize_simulation``, which a task may override to edit the spec), steps it (``do_simulation`` with
+    ``frame_skip`` physics steps, ``dt``) and resets it (``mj_resetData``, then the task's ``reset_model`` and
+    ``_get_reset_info``); :class:`MujocoTaskEnv` adds the dynamics, the Dict observation and the planner's model.
+
+    :param xml_file: the task's MJCF asset
+    :param physics_step: its ``<option timestep>``, seconds (checked against the loaded model)
+    :param control_step: seconds per env step, a multiple of ``physics_step``
+    :param parameters, feature_dim, state_dim, kwargs: as :class:`MujocoTaskEnv`'s
+    """
+
+    def __init__(
+        self,
+        xml_file: str,
+        physics_step: float,
+        control_step: float,
+        parameters: Sequence[Parameter],
+        feature_dim: int,
+        state_dim: int | None = None,
+        **kwargs: Any,
+    ):
+        self.control_step = float(control_step)
+        frame_skip = frame_skip_of(control_step, physics_step)
+        self.metadata = {**self.metadata, "render_fps": round(1 / (frame_skip * physics_step))}
+        MujocoEnv.__init__(self, str(xml_file), frame_skip, None, render_mode=kwargs.get("render_mode"))
+        if self.model.opt.timestep != physics_step:
+            raise ValueError(f"{xml_file} steps its physics every {self.model.opt.timestep} s, not {physics_step}")
+        MujocoTaskEnv.__init__(self, self.model, self.data, parameters, feature_dim, state_dim, **kwargs)
 
 
 class FourSecondEpisodes:

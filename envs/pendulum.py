@@ -234,7 +234,7 @@ class PendulumSwingupEnv(gym.Env):
         """The batched model of this env's dynamics (``"biased"``: a fresh draw per rollout)."""
         return PendulumModel(self.dynamics, seed=seed)
 
-    def _obs(self) -> dict[str, np.ndarray]:
+    def _get_obs(self) -> dict[str, np.ndarray]:
         theta, theta_dot = self._state
         return {"observation": pendulum_features(theta, theta_dot).astype(np.float32), "state": self._state.copy()}
 
@@ -245,7 +245,7 @@ class PendulumSwingupEnv(gym.Env):
             self._state = np.asarray(options["state"], dtype=np.float64).copy()
         else:
             self._state = self.np_random.uniform(low=[-np.pi, -1.0], high=[np.pi, 1.0])
-        return self._obs(), {}
+        return self._get_obs(), {}
 
     def step(self, action):
         theta, theta_dot = self._state[:1], self._state[1:]  # (1,) views: the same vectorized code as the model
@@ -256,4 +256,4 @@ class PendulumSwingupEnv(gym.Env):
         coefficients = pendulum_coefficients(self.params["m"], self.params["l"])
         new_theta, new_theta_dot = pendulum_step(theta, theta_dot, torque, coefficients)
         self._state = np.concatenate([new_theta, new_theta_dot])
-        return self._obs(), -cost, False, False, {"cost": cost}
+        return self._get_obs(), -cost, False, False, {"cost": cost}

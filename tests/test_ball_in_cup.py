@@ -119,7 +119,7 @@ def ball_in_cup_state(env: BallInCupSparseEnv) -> np.ndarray:
     env.data.qpos[:] = 0.0
     env.data.qpos[env.layout.ball[1] - 1] = 0.55 - 0.2 - 0.02  # ball just above the cup's target centre
     mujoco.mj_forward(env.model, env.data)
-    return env._obs()["state"]
+    return env._get_obs()["state"]
 
 
 def test_sparse_cost_and_success():
