@@ -32,7 +32,8 @@ class Parameter:
     :param true: the real system's value
     :param biased_range: (low, high) of the uniform biased distribution
     :param floor: physical lower bound: biased draws below it are clipped to it, explicit values below it refused
-    :param field: the MjModel array that holds it, e.g. ``"body_mass"``
+    :param field: the MjModel array that holds it, e.g. ``"body_mass"`` (None: a parameter of an env that is not a
+        MuJoCo model, the pendulum's, drawn and checked the same way)
     :param element: which row of that array: (element kind, name), e.g. ``("body", "ball")``, or (kind, names) for
         one value shared by several rows; for ``dof_`` fields the kind is ``"joint"`` (its degree of freedom)
     :param column: which entry of the row (e.g. 0, the sliding friction of ``geom_friction``); None: all of them
@@ -46,8 +47,8 @@ class Parameter:
     true: float
     biased_range: tuple[float, float]
     floor: float
-    field: str
-    element: tuple[str, str | tuple[str, ...]]
+    field: str | None = None
+    element: tuple[str, str | tuple[str, ...]] | None = None
     column: int | None = None
     bias_sigma: tuple[float, float] | None = None
     nominal: tuple[float, ...] | None = None

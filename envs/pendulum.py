@@ -2,23 +2,23 @@
 
 from __future__ import annotations
 
+import dataclasses
 from typing import Any, ClassVar
 
 import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
-from mpq_envs.parameters import check_dynamics, check_resample, check_values
+from mpq_envs.parameters import Parameter, check_resample, parse_dynamics, sample_parameters
 
 GRAVITY = 10.0
 DT = 0.05
 MAX_TORQUE = 2.0
 MAX_SPEED = 8.0
-TRUE_PARAMS = {"m": 1.0, "l": 1.0}
-# Table 1 of the paper: each biased rollout draws m and l uniformly from this range.
-BIASED_RANGES = {"m": (0.9, 1.5), "l": (0.9, 1.5)}
-# Explicit m and l below 1 % of the true ones are refused, the MuJoCo tasks' rule (mpq_envs.parameters).
-PHYSICAL_FLOORS = {"m": 0.01, "l": 0.01}
+# Table 1 of the paper: the true m and l, and the biased range each rollout draws them from. Explicit values below
+# 1 % of the true ones are refused, the MuJoCo tasks' rule.
+PARAMETERS = (Parameter("m", 1.0, (0.9, 1.5), 0.01), Parameter("l", 1.0, (0.9, 1.5), 0.01))
+BIASED_RANGES = {p.name: p.biased_range for p in PARAMETERS}
 
 
 def angle_normalize(theta: np.ndarray) -> np.ndarray:
@@ -60,25 +60,6 @@ def pendulum_step(
     return new_theta, new_theta_dot
 
 
-def _parse_dynamics(dynamics: str | dict[str, float]) -> str | dict[str, float]:
-    dynamics = check_dynamics(dynamics, sorted(TRUE_PARAMS))
-    if isinstance(dynamics, str):
-        return dynamics
-    return check_values({**TRUE_PARAMS, **dynamics}, PHYSICAL_FLOORS)
-
-
-def _sample_params(
-    dynamics: str | dict[str, float], rng: np.random.Generator, size: int | None, ranges: dict | None = None
-) -> dict[str, Any]:
-    """Parameters for ``size`` rollouts (None: one scalar draw) from ``ranges`` (default Table 1's). Fixed dynamics
-    stay scalars and broadcast."""
-    if dynamics == "true":
-        return dict(TRUE_PARAMS)
-    if dynamics == "biased":
-        return {name: rng.uniform(low, high, size=size) for name, (low, high) in (ranges or BIASED_RANGES).items()}
-    return dict(dynamics)
-
-
 def pendulum_trajectory(thetas: np.ndarray, theta_dots: np.ndarray, torques: np.ndarray, coefficients) -> None:
     """Step rows 0 .. T-2 of ``thetas`` and ``theta_dots`` (T, B) into rows 1 .. T-1 under ``torques`` (T-1, B), in
     place: the batched rollouts of one call."""
@@ -98,21 +79,21 @@ class PendulumModel:
     feature_dim = 3
 
     def __init__(self, dynamics: str | dict[str, float] = "true", seed: int | None = None):
-        self.dynamics = _parse_dynamics(dynamics)
+        self.dynamics = parse_dynamics(dynamics, PARAMETERS)
         self.action_space = spaces.Box(-MAX_TORQUE, MAX_TORQUE, shape=(1,), dtype=np.float32)
         self.rng = np.random.default_rng(seed)
-        self.ranges = dict(BIASED_RANGES)
+        self.parameters = PARAMETERS
 
     def seed(self, seed: int | None = None) -> None:
         self.rng = np.random.default_rng(seed)
 
     def parameter_ranges(self) -> dict[str, tuple[float, float]]:
         """The uniform ranges that ``"biased"`` draws come from."""
-        return dict(self.ranges)
+        return {p.name: p.biased_range for p in self.parameters}
 
     def set_parameter_ranges(self, ranges: dict[str, tuple[float, float]]) -> None:
         """Draw ``"biased"`` parameters from these ranges from now on (a calibrated distribution)."""
-        self.ranges = {name: tuple(ranges[name]) for name in BIASED_RANGES}
+        self.parameters = tuple(dataclasses.replace(p, biased_range=tuple(ranges[p.name])) for p in PARAMETERS)
 
     def dynamics_state(self, states: np.ndarray) -> np.ndarray:
         """What a calibration compares: the whole state (theta, theta_dot)."""
@@ -137,7 +118,7 @@ class PendulumModel:
             ends before its time limit.
         """
         n_rollouts, horizon = actions.shape[:2]
-        params = _sample_params(self.dynamics, self.rng, n_rollouts, self.ranges)
+        params = sample_parameters(self.dynamics, self.parameters, self.rng, n_rollouts)
         coefficients = pendulum_coefficients(params["m"], params["l"])
         torques = np.ascontiguousarray(actions[:, :, 0].T, dtype=np.float64)  # (H, B): one row per step
         thetas, theta_dots = np.empty((horizon, n_rollouts)), np.empty((horizon, n_rollouts))  # s_0 .. s_{H-1}
@@ -200,7 +181,8 @@ class PendulumSwingupEnv(gym.Env):
         if render_mode not in (None, "rgb_array"):
             raise ValueError(f"render_mode must be None or 'rgb_array', got {render_mode!r}")
         self.render_mode = render_mode
-        self.dynamics = _parse_dynamics(dynamics)
+        self.parameters = PARAMETERS  # the task's Parameter list, as the MuJoCo tasks'
+        self.dynamics = parse_dynamics(dynamics, PARAMETERS)
         self.action_space = spaces.Box(-MAX_TORQUE, MAX_TORQUE, shape=(1,), dtype=np.float32)
         high = np.array([1.0, 1.0, MAX_SPEED], dtype=np.float32)
         self.observation_space = spaces.Dict(
@@ -209,7 +191,7 @@ class PendulumSwingupEnv(gym.Env):
                 "state": spaces.Box(-np.inf, np.inf, shape=(2,), dtype=np.float64),
             }
         )
-        self.params = dict(TRUE_PARAMS)
+        self.params = self.true_parameters()
         self._state = np.zeros(2)
 
     def render(self) -> np.ndarray | None:
@@ -226,9 +208,13 @@ class PendulumSwingupEnv(gym.Env):
             image[np.clip(rows, 0, size - 1), np.clip(cols + offset, 0, size - 1)] = (200, 60, 40)
         return image
 
+    def _draw_parameters(self) -> dict[str, float]:
+        """This episode's (or, resampling every step, this step's) m and l."""
+        return {name: float(v[0]) for name, v in sample_parameters(self.dynamics, self.parameters, self.np_random, 1).items()}
+
     def true_parameters(self) -> dict[str, float]:
         """The real pendulum's m and l (what a calibration should find)."""
-        return dict(TRUE_PARAMS)
+        return {p.name: p.true for p in self.parameters}
 
     def make_model(self, seed: int | None = None) -> PendulumModel:
         """The batched model of this env's dynamics (``"biased"``: a fresh draw per rollout)."""
@@ -240,7 +226,7 @@ class PendulumSwingupEnv(gym.Env):
 
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
         super().reset(seed=seed)
-        self.params = {k: float(v) for k, v in _sample_params(self.dynamics, self.np_random, None).items()}
+        self.params = self._draw_parameters()
         if options is not None and "state" in options:
             self._state = np.asarray(options["state"], dtype=np.float64).copy()
         else:
@@ -252,7 +238,7 @@ class PendulumSwingupEnv(gym.Env):
         cost = float(pendulum_cost(theta, theta_dot)[0])
         torque = np.asarray(action, dtype=np.float64).reshape(1)
         if self.resample == "step":
-            self.params = {k: float(v) for k, v in _sample_params(self.dynamics, self.np_random, None).items()}
+            self.params = self._draw_parameters()
         coefficients = pendulum_coefficients(self.params["m"], self.params["l"])
         new_theta, new_theta_dot = pendulum_step(theta, theta_dot, torque, coefficients)
         self._state = np.concatenate([new_theta, new_theta_dot])
