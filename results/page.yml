@@ -85,7 +85,7 @@ sections:
       - {label: "MPQ, H = 4, re-planned", file: t2_bic, agent: "mpq H=4", paper: "0.85 (MPQ-REAL)"}
       - {label: "MPQ-DR, H = 4, re-planned", file: t2_bic, agent: "mpq_dr H=4", paper: "0.41 (MPQ-DR)"}
       - {label: "MPQ, H = 1, re-planned", file: t2_bic_h1, agent: "mpq H=1", paper: "0.09 (MPQ-REAL)"}
-      - {label: "MPPI, H = 4", file: t2_bic_mppi, agent: "mppi H=4"}
+      - {label: "MPPI, H = 4", file: t2_bic_mppi, agent: "mppi H=4", zoo: mppi}
       - {label: "the zero action", file: bic_zero, agent: "zero H=None"}
     figure: ballincup_t2.png
   - title: "FrankaDrawerOpen: Table 2 at H = 10 against MPPI"
@@ -100,7 +100,7 @@ sections:
     rows:
       - {label: "MPQ, H = 10", file: t2_franka200, agent: "mpq H=10", zoo: mpq, paper: "0.53 (MPQ-REAL)"}
       - {label: "MPQ-DR, H = 10", file: t2_franka200, agent: "mpq_dr H=10", paper: "0.17 (MPQ-DR)"}
-      - {label: "MPPI, H = 10", file: franka_mppi_h10, agent: "mppi H=10"}
+      - {label: "MPPI, H = 10", file: franka_mppi_h10, agent: "mppi H=10", zoo: mppi}
   - title: "BallInCupSparse: Fig. 3, the horizon"
     text: >-
       MPQ at H = 1, 2, 4 and 8 (re-planned targets), 100 episodes, 100 test starts a seed, against MPPI at the same H
