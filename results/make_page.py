@@ -86,10 +86,8 @@ def gain_over(section: dict, row: dict) -> tuple[float, float, int] | None:
 
 
 def success_cell(successes: np.ndarray | None) -> str:
-    if successes is None:
-        return "-"
-    won, n = int(successes.sum()), successes.size
-    return f"{won / n:.2f} ± {np.sqrt(won / n * (1 - won / n) / n):.2f} ({won} / {n})"
+    won, n = (int(successes.sum()), successes.size) if successes is not None else (0, 0)
+    return f"{won / n:.2f} ± {np.sqrt(won / n * (1 - won / n) / n):.2f} ({won} / {n})" if n else "-"
 
 
 def runs_table(section: dict) -> list[str]:
@@ -165,8 +163,10 @@ def cost_table() -> list[str]:
 def readme_value(file: str, agent: str) -> str:
     if file == "stock_suite":  # MPQ over SAC on how many envs, by more than 2 s.e.
         section = next(s for s in SPEC["sections"] if s.get("versus") and s.get("zoo") == "stock_suite")
-        gains = [gain_over(section, row) for row in section["rows"] if row["agent"] == agent]
-        return f"above SAC on {sum(g[0] > 2 * g[1] for g in gains)} of {len(gains)} by > 2 s.e. (3 seeds)"
+        rows = [row for row in section["rows"] if row["agent"] == agent]
+        gains = [gain_over(section, row) for row in rows]
+        seeds = len(archived(ARCHIVE / rows[0]["file"] / "results.json", agent)["seeds"])
+        return f"above SAC on {sum(g[0] > 2 * g[1] for g in gains)} of {len(gains)} by > 2 s.e. ({seeds} seeds)"
     outcome = archived(ARCHIVE / file / "results.json", agent)
     seeds = f"{len(outcome['seeds'])} seed{'s' * (len(outcome['seeds']) > 1)}"
     if outcome["successes"] is None:
