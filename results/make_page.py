@@ -36,8 +36,7 @@ def archived(path: Path, agent: str, required: bool = True) -> dict | None:
         seeds = data["args"]["seeds"]
         costs = np.array(data["episode_costs"][agent], dtype=float).reshape(len(seeds), -1)
         return {"costs": costs, "successes": None, "seeds": seeds, "wall_s": []}
-    calibrated = agent.startswith("mppi on ")
-    kind, _, horizon = agent.removeprefix("mppi on ").partition(" H=")
+    calibrated, (kind, _, horizon) = agent.startswith("mppi on "), agent.removeprefix("mppi on ").partition(" H=")
     runs = sorted((r for r in data["runs"] if r["agent"] == kind and str(r["horizon"]) == horizon), key=lambda r: r["seed"])
     if not runs:
         return None if not required else sys.exit(f"results/page.yml: {path.parent} has no runs of {agent!r}")
@@ -50,31 +49,34 @@ def archived(path: Path, agent: str, required: bool = True) -> dict | None:
     }
 
 
-def same_starts(test: dict, old: dict) -> tuple[int, int]:
-    """How many test starts of the zoo's seed 0 (``test``) end as the archived seed 0 did: the same cost and outcome."""
+def same_starts(test: dict, old: dict, sign: int = 1) -> tuple[int, int, str]:
+    """How many test starts of the zoo's seed 0 (``test``) end as the archived seed 0 did (the same cost and outcome),
+    of how many, and the two runs' success rates (where the task reports none, mean costs times ``sign``)."""
     row = old["seeds"].index(0)
     costs, old_costs = np.array(test["episode_costs"]), old["costs"][row]
     same = np.isclose(costs, old_costs, rtol=1e-9, atol=0)
+    rates = (sign * costs.mean(), sign * old_costs.mean())
     if old["successes"] is not None:
         same &= np.array(test["episode_successes"]) == old["successes"][row]
-    return int(same.sum()), len(costs)
+        rates = (np.mean(test["episode_successes"]), old["successes"][row].mean())
+    return int(same.sum()), len(costs), "{:.2f} vs {:.2f}".format(*rates)
 
 
 def zoo_cell(section: dict, row: dict) -> str:
     """The seed-0 column: the zoo's run of this row against the archived one, and where a file predates the code,
-    against the earlier runner re-run at the zoo's code (``seed0/paper_experiments/``)."""
-    if "zoo" not in row:
-        return "-"
+    against the earlier runner re-run at the zoo's code (``seed0/paper_experiments/<file>*/``)."""
     folder = ROOT / "results" / section["zoo"] / "seed0"
-    runs = agents(folder, row.get("env", section.get("env")), ["mpq", "mppi", "softq", "sac"], "test.json").get(row["zoo"], [])
+    runs = agents(folder, row.get("env", section["env"]), ["mpq", "mppi", "softq", "sac"], "test.json").get(row.get("zoo"), [])
     run = next((run for run in runs if run_args(run)["seed"] == 0), None)
     if run is None:
         return "-"
     test = json.loads((run / row.get("zoo_test", "test.json")).read_text())
-    same, n = same_starts(test, archived(ARCHIVE / row["file"] / "results.json", row["agent"]))
-    rerun = folder / "paper_experiments" / Path(row["file"]).name / "results.json"
-    rerun = archived(rerun, row["agent"], required=False) if rerun.is_file() else None
-    return f"{same}/{n}" + (" (the runner now: {}/{})".format(*same_starts(test, rerun)) if rerun and same < n else "")
+    sign = -1 if section.get("returns") else 1
+    same, n, rates = same_starts(test, archived(ARCHIVE / row["file"] / "results.json", row["agent"]), sign)
+    reruns = sorted((folder / "paper_experiments").glob(f"{Path(row['file']).name}*/results.json"))
+    rerun = next(filter(None, (archived(path, row["agent"], required=False) for path in reruns)), None)
+    runner = " (the runner now: {}/{})".format(*same_starts(test, rerun)) if rerun else ""
+    return f"{same}/{n}" if same == n else f"{same}/{n}, {rates}{runner}"
 
 
 def gain_over(section: dict, row: dict) -> tuple[float, float, int] | None:
@@ -124,8 +126,7 @@ BENCH_FLAGS_SHOWN = re.compile(r"--(env|samples|horizon|states|dynamics|repeats|
 
 
 def bench_table(section: dict) -> list[str]:
-    """``make bench``'s log: per case (the env, its dynamics, E start states x N samples x H steps a call and its
-    other flags) the physics limit, the planner's rate and its share, the thread counts side by side."""
+    """``make bench``'s log: per case (env, dynamics, states x samples x H, flags) the physics and planner rates."""
     rows, flags, title = {}, "", ""
     for line in (ARCHIVE / section["bench"]).read_text().splitlines():
         if line.startswith("### "):

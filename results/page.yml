@@ -93,6 +93,8 @@ sections:
       MPQ-REAL and MPQ-DR at H = 10 (re-planned targets) after the paper's 200 episodes against MPPI at H = 10 on the
       same model, 50 test starts a seed. MPQ-DR is below MPQ-REAL, as in the paper; MPPI wins more: this drawer is
       easier than the paper's for a greedy planner ([traces](../results/archive/t2_franka200/drawer_traces.log)).
+      The archived runs are older than the code: the zoo's seed 0 plays other episodes, MPQ's success within about
+      one standard error of 50 starts of the archived seed 0's, and MPPI's equal the earlier runner's at today's code.
     machine: "EPYC boxes, one core a run"
     commands: ["results/table2/run.sh MPQ/FrankaDrawerOpen-v0 0 1 2"]
     zoo: table2

@@ -63,9 +63,9 @@ def test_the_seed_0_column_counts_a_start_as_the_same_only_with_its_cost_and_out
     archived = {"seeds": [1, 0], "costs": np.array([[9.0, 9.0, 9.0], [3.0, 4.0, 5.0]]),
                 "successes": np.array([[False] * 3, [True, False, True]])}  # fmt: skip
     zoo = {"episode_costs": [3.0, 4.0, 5.0 + 1e-6], "episode_successes": [True, True, True]}
-    assert make_page.same_starts(zoo, archived) == (1, 3)  # the 2nd start's outcome differs, the 3rd's cost
+    assert make_page.same_starts(zoo, archived) == (1, 3, "1.00 vs 0.67")  # the 2nd start's outcome differs, the 3rd's cost
     archived["successes"] = None  # a task without successes: costs alone
-    assert make_page.same_starts(zoo, archived) == (2, 3)
+    assert make_page.same_starts(zoo, archived)[:2] == (2, 3)
 
 
 def test_a_page_row_naming_runs_the_file_does_not_have_says_which(make_page, tmp_path):

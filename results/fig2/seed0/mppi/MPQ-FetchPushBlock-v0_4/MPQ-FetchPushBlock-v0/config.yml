@@ -1,0 +1,13 @@
+!!python/object/apply:collections.OrderedDict
+- - - callback
+    - - sb3_mpq.callbacks.FixedStartTest:
+          seeds: 10
+  - - horizon
+    - 64
+  - - model_env_kwargs
+    - dynamics: 'true'
+      model_substeps: 5
+  - - n_timesteps
+    - 0
+  - - policy
+    - MlpPolicy

@@ -1,0 +1,8 @@
+!!python/object/apply:collections.OrderedDict
+- - - callback
+    - - sb3_mpq.callbacks.FixedStartTest:
+          seeds: 100
+  - - n_timesteps
+    - 0
+  - - policy
+    - MlpPolicy
