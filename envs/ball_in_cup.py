@@ -32,7 +32,7 @@ import numpy as np
 from gymnasium import spaces
 
 from mpq_envs.mujoco_model import MujocoModel, TaskLayout, divergence_count, get_state
-from mpq_envs.mujoco_task import FourSecondEpisodes, MujocoAssetTaskEnv, frame_skip_of
+from mpq_envs.mujoco_task import MujocoAssetTaskEnv, frame_skip_of
 from mpq_envs.parameters import Parameter
 
 CONTROL_STEP = 0.05  # s, the default env step
@@ -167,8 +167,9 @@ class BallInCupSparseEnv(MujocoAssetTaskEnv):
     ## Version History
     - v1: episodes end at the registered ``max_episode_steps`` (80), as Gymnasium's envs do.
     - v0: the env truncated its own episodes after 4 s at any ``control_step``, and the spec had no
-      ``max_episode_steps``; otherwise as v1. The archived results and the committed agent ran v0, first at a
-      0.02 s control step (its default then), later at 0.05 s, with the planner's samples clipped, later unclipped.
+      ``max_episode_steps``; the archived results and the committed agent ran it, first at a 0.02 s control step (its
+      default then), later at 0.05 s, with the planner's samples clipped, later unclipped. The id now makes v1, which
+      plays the same episodes at the default step, so that those runs' logs and agent load.
     """
 
     # MPQ's settings on this task (sb3_mpq.defaults): the paper's Table 3, its case study's H = 4, Algorithm 1's
@@ -221,7 +222,3 @@ class BallInCupSparseEnv(MujocoAssetTaskEnv):
         in_cup = bool(self.layout.in_cup(obs["state"]))
         info = {"is_success": in_cup, "mujoco_diverged": divergence_count(self.data) > diverged}
         return obs, -float(not in_cup), False, False, info
-
-
-class BallInCupSparseV0Env(FourSecondEpisodes, BallInCupSparseEnv):
-    """``MPQ/BallInCupSparse-v0``: :class:`BallInCupSparseEnv` truncating its own 4 s episodes (Version History)."""

@@ -32,7 +32,7 @@ from mpq_envs.mujoco_model import (
     divergence_count,
     get_state,
 )
-from mpq_envs.mujoco_task import FourSecondEpisodes, MujocoAssetTaskEnv, frame_skip_of
+from mpq_envs.mujoco_task import MujocoAssetTaskEnv, frame_skip_of
 from mpq_envs.parameter_writing import write_parameters
 from mpq_envs.parameters import Parameter, with_convention
 
@@ -258,8 +258,9 @@ class FrankaDrawerOpenEnv(MujocoAssetTaskEnv):
     ## Version History
     - v1: episodes end at the registered ``max_episode_steps`` (100), as Gymnasium's envs do.
     - v0: the env truncated its own episodes after 4 s at any ``control_step``, and the spec had no
-      ``max_episode_steps``; otherwise as v1. The archived results ran v0, the earliest with the biased ranges read
-      by Table 1's caption (``bias_convention="caption"``), the later by the authors' code (the default).
+      ``max_episode_steps``; the archived results ran it, the earliest with the biased ranges read by Table 1's
+      caption (``bias_convention="caption"``), the later by the authors' code (the default). The id now makes v1,
+      which plays the same episodes at the default step, so that those runs' logs and agent load.
     """
 
     model_class = FrankaDrawerModel
@@ -335,7 +336,3 @@ class FrankaDrawerOpenEnv(MujocoAssetTaskEnv):
         option = mujoco.MjvOption()
         option.geomgroup[3] = 1  # the Panda's collision meshes
         return option
-
-
-class FrankaDrawerOpenV0Env(FourSecondEpisodes, FrankaDrawerOpenEnv):
-    """``MPQ/FrankaDrawerOpen-v0``: :class:`FrankaDrawerOpenEnv` truncating its own 4 s episodes (Version History)."""

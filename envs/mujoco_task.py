@@ -21,7 +21,6 @@ from mpq_envs.parameter_writing import EnvDynamics
 from mpq_envs.parameters import Parameter, check_redraw_fraction, with_convention
 
 RENDER_SIZE = (240, 320)  # height, width
-EPISODE_SECONDS = 4.0  # the paper's MuJoCo tasks' episodes
 
 
 def frame_skip_of(control_step: float, physics_step: float) -> int:
@@ -175,18 +174,3 @@ class MujocoAssetTaskEnv(MujocoTaskEnv, MujocoEnv):
         if self.model.opt.timestep != physics_step:
             raise ValueError(f"{xml_file} steps its physics every {self.model.opt.timestep} s, not {physics_step}")
         MujocoTaskEnv.__init__(self, self.model, self.data, parameters, feature_dim, state_dim, **kwargs)
-
-
-class FourSecondEpisodes:
-    """The -v0 ids' episode end, before episodes came from registration's ``max_episode_steps``: the env truncates
-    each episode itself after :data:`EPISODE_SECONDS` at any ``control_step``, and the spec has no
-    ``max_episode_steps``. Mixed in before the task's env class."""
-
-    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
-        self._elapsed_steps = 0
-        return super().reset(seed=seed, options=options)
-
-    def step(self, action):
-        obs, reward, terminated, truncated, info = super().step(action)
-        self._elapsed_steps += 1
-        return obs, reward, terminated, truncated or self._elapsed_steps >= round(EPISODE_SECONDS / self.dt), info

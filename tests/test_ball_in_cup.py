@@ -69,26 +69,14 @@ def test_episodes_last_their_max_episode_steps_at_any_control_step_and_the_model
     np.testing.assert_array_equal(model_features, features)
 
 
-@pytest.mark.parametrize("env_id", ["MPQ/BallInCupSparse-v0", "MPQ/FrankaDrawerOpen-v0"])
-def test_v0_truncates_its_own_4_s_episodes_and_is_v1_at_the_defaults(env_id):
-    """The archived runs' ids: no max_episode_steps, the env ends each episode after 4 s itself (200 steps at 0.02 s);
-    at the default step an episode is v1's, transition for transition."""
-    assert gym.spec(env_id).max_episode_steps is None
+@pytest.mark.parametrize("task", ["BallInCupSparse", "FrankaDrawerOpen"])
+def test_the_archived_runs_ids_make_v1_and_say_they_are_out_of_date(task):
+    """The -v0 ids, which the archived runs and trained_agents/ name, make the -v1 env with its episode length."""
+    old, new = f"MPQ/{task}-v0", f"MPQ/{task}-v1"
+    assert gym.spec(old).entry_point == gym.spec(new).entry_point
+    assert gym.spec(old).max_episode_steps == gym.spec(new).max_episode_steps
     with pytest.warns(DeprecationWarning, match="out of date"):
-        short_steps = gym.make(env_id, control_step=0.02)
-    short_steps.reset(seed=0)
-    lengths = [step for step in range(1, 400) if short_steps.step(short_steps.action_space.sample())[3]]
-    assert lengths[0] == 200
-    with pytest.warns(DeprecationWarning):
-        v0 = gym.make(env_id)
-    v1 = gym.make(env_id.replace("-v0", "-v1"))
-    actions = np.random.default_rng(0).uniform(-1, 1, (v1.spec.max_episode_steps, *v1.action_space.shape))
-    assert v0.reset(seed=3)[0]["state"].tolist() == v1.reset(seed=3)[0]["state"].tolist()
-    for action in actions:
-        (obs0, *rest0), (obs1, *rest1) = v0.step(action), v1.step(action)
-        np.testing.assert_array_equal(obs0["state"], obs1["state"])
-        assert rest0[:3] == rest1[:3]  # reward, terminated, truncated
-    assert rest1[2] is True
+        assert type(gym.make(old).unwrapped) is type(gym.make(new).unwrapped)
 
 
 def test_a_control_step_off_the_physics_grid_is_refused_and_so_is_a_model_of_another_time_scale():

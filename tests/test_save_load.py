@@ -17,12 +17,21 @@ SMALL = dict(horizon=4, n_samples=8, learning_starts=50, batch_size=16)
 
 
 def test_every_registered_env_is_covered():
-    """Every MPQ/ env class is saved and loaded below (the stock suite's ids are MPQ/GymMujoco-v0's class; a -v0 id
-    with a -v1 is the v1 class ending its own episodes, shown equal to v1 in test_ball_in_cup.py)."""
+    """Every MPQ/ env class is saved and loaded below (the stock suite's ids are MPQ/GymMujoco-v0's class)."""
     registered = {env_id for env_id in gym.registry if env_id.startswith("MPQ/")}
-    registered -= {env_id for env_id in registered if env_id.replace("-v0", "-v1") in gym.registry and "-v0" in env_id}
     assert set(ENVS) <= registered
     assert {gym.spec(env_id).entry_point for env_id in registered} == {gym.spec(env_id).entry_point for env_id in ENVS}
+
+
+def test_every_registered_env_ends_its_episodes_at_its_specs_max_episode_steps():
+    """Tools read a made env's spec.max_episode_steps: every MPQ/ id registers one, but the adapter of any MuJoCo id,
+    MPQ/GymMujoco-v0, whose made env's spec gives the wrapped id's."""
+    for env_id in (env_id for env_id in gym.registry if env_id.startswith("MPQ/") and env_id != "MPQ/GymMujoco-v0"):
+        assert gym.spec(env_id).max_episode_steps, env_id
+    env = gym.make("MPQ/GymMujoco-v0", env_id="Reacher-v5")
+    assert env.spec.max_episode_steps == gym.spec("Reacher-v5").max_episode_steps == 50
+    env.reset(seed=0)
+    assert [env.step(env.action_space.sample())[3] for _ in range(50)][-1]  # truncated at the 50th step
 
 
 @pytest.mark.parametrize("env_id", list(ENVS))
