@@ -186,6 +186,7 @@ class BallInCupSparseEnv(MujocoAssetTaskEnv):
     )  # fmt: skip
 
     model_class = BallInCupModel
+    render_camera = "side"
 
     def __init__(self, control_step: float = CONTROL_STEP, **kwargs: Any):
         super().__init__(ASSET, PHYSICS_STEP, control_step, PARAMETERS, 12, **kwargs)

@@ -61,6 +61,7 @@ class MujocoTaskEnv(gym.Env):
 
     metadata: ClassVar[dict[str, Any]] = {"render_modes": ["rgb_array"], "render_fps": 25}
     model_class: ClassVar[type[MujocoModel]]
+    render_camera: ClassVar[str | int] = -1  # the camera renders look through (-1: MuJoCo's free camera)
 
     def __init__(
         self,
@@ -133,7 +134,7 @@ class MujocoTaskEnv(gym.Env):
             return None
         if self._renderer is None:
             self._renderer = mujoco.Renderer(self.model, *RENDER_SIZE)
-        self._renderer.update_scene(self.data, scene_option=self.scene_option())
+        self._renderer.update_scene(self.data, camera=self.render_camera, scene_option=self.scene_option())
         return self._renderer.render()
 
     def close(self) -> None:

@@ -6,11 +6,15 @@
     <motor ctrllimited="true" ctrlrange="-1 1" gear="5"/>
     <default class="cup">
       <joint type="slide" damping="3" stiffness="20"/>
-      <geom type="capsule" size=".008"/>
+      <geom type="capsule" size=".008" rgba=".8 .55 .3 1"/>
     </default>
   </default>
   <worldbody>
-    <geom name="ground" type="plane" size=".6 .2 10"/>
+    <!-- What renders see, nothing the physics reads: the Suite's light, and a camera that keeps the cup's whole reach
+         and the ball below it in frame. -->
+    <light name="light" directional="true" diffuse=".6 .6 .6" specular=".3 .3 .3" pos="0 0 2" dir="0 0 -1"/>
+    <camera name="side" pos="0 -1.25 .45" xyaxes="1 0 0 0 0 1"/>
+    <geom name="ground" type="plane" size=".6 .2 10" rgba=".55 .6 .65 1"/>
     <body name="cup" pos="0 0 0.6" childclass="cup">
       <joint name="cup_x" axis="1 0 0"/>
       <joint name="cup_z" axis="0 0 1"/>
@@ -27,7 +31,7 @@
       <joint name="ball_z" type="slide" axis="0 0 1"/>
       <joint name="ball_roll" type="hinge" axis="0 1 0"/>
       <inertial pos="0 0 0" mass="0.058" diaginertia="1.47e-5 1.47e-5 1.47e-5"/>
-      <geom name="ball" type="sphere" size="0.025"/>
+      <geom name="ball" type="sphere" size="0.025" rgba=".25 .45 .85 1"/>
       <site name="ball" size=".005"/>
     </body>
   </worldbody>
