@@ -2,16 +2,13 @@
 
     python -m sb3_mpq.zoo train --algo mpq --env MPQ/PendulumSwingup-v0 -f logs --eval-freq 800 --save-freq 1000
     python -m sb3_mpq.zoo enjoy --algo mpq --env MPQ/PendulumSwingup-v0 -f logs --no-render
+    MUJOCO_GL=egl python -m sb3_mpq.zoo record_video --algo mpq --env MPQ/BallInCupSparse-v0 -f trained_agents -n 80
     python -m sb3_mpq.zoo plot -f logs --env MPQ/PendulumSwingup-v0 --algos mpq mppi
 
-The first word is rl-zoo3's script (train or enjoy), whose flags are rl-zoo3's own and work as documented there
-(``--optimize`` with Optuna included: :mod:`sb3_mpq.zoo_optimize`),
-or ``plot`` (:mod:`sb3_mpq.zoo_plot`: success and cost curves from the log folder, matplotlib only). Two defaults
-differ from plain rl-zoo3, only when the flag is not given: ``-conf`` is this project's
-``zoo_hyperparams/<algo>.yml`` (when that file exists; a wheel installs them as ``sb3_mpq.hyperparams``), and
-``--gym-packages`` is ``mpq_envs`` (when installed), so that the ``MPQ/...`` ids are registered. Both are filled in
-after rl-zoo3's own parser has read the command line, so every spelling it accepts (``--conf-file=my.yml``,
-``--conf my.yml``, ``--algo=mpq``, ...) means what it means to rl-zoo3.
+The first word is rl-zoo3's script (train, enjoy or record_video) with rl-zoo3's own flags (``--optimize``:
+:mod:`sb3_mpq.zoo_optimize`), or ``plot`` (:mod:`sb3_mpq.zoo_plot`). Where a flag is not given (after rl-zoo3's
+parser has read every spelling), ``-conf`` is this project's ``zoo_hyperparams/<algo>.yml`` (``sb3_mpq.hyperparams``
+in a wheel) and ``--gym-packages`` is ``mpq_envs``, which registers the ``MPQ/...`` ids.
 
 Callbacks of the hyperparameters file that have a ``join_zoo_run`` method (those of :mod:`sb3_mpq.callbacks`) get
 the run's folder and eval env; a declared :class:`~sb3_mpq.callbacks.FixedStartEvalCallback` takes the place of
@@ -29,6 +26,7 @@ import argparse
 import contextlib
 import importlib.resources
 import importlib.util
+import runpy
 import sys
 from collections.abc import Iterator
 from pathlib import Path
@@ -47,7 +45,7 @@ from sb3_mpq.callbacks import FixedStartEvalCallback, ResumableCheckpoint, ZooRu
 
 ZOO_ALGOS = {"mpq": MPQ, "mppi": MPPI, "softq": SoftQ}
 DEFAULT_GYM_PACKAGE = "mpq_envs"
-ZOO_SCRIPTS = {"train": "rl_zoo3.train", "enjoy": "rl_zoo3.enjoy"}
+ZOO_SCRIPTS = {"train": "rl_zoo3.train", "enjoy": "rl_zoo3.enjoy", "record_video": "rl_zoo3.record_video"}
 FLAGS_A_RESUME_MAY_CHANGE = {"n_timesteps", "progress", "verbose", "log_interval", "device"}
 # zoo_hyperparams/ of the source tree, mapped to this name by pyproject.toml: a folder in editable and wheel installs.
 HYPERPARAMS_FOLDER = Path(str(importlib.resources.files("sb3_mpq.hyperparams")))
@@ -88,7 +86,9 @@ def main(argv: list[str] | None = None) -> None:
     ZooExperimentManager.resume = resume
     try:
         with our_defaults_after_parsing(script):
-            getattr(module, script)()
+            if script == "record_video":  # a __main__ block, whose parser takes no --gym-packages
+                importlib.import_module(DEFAULT_GYM_PACKAGE)
+            getattr(module, script, lambda: runpy.run_module(ZOO_SCRIPTS[script], run_name="__main__"))()
     finally:
         sys.argv = argv_before
         if manager_before is not None:

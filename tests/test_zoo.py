@@ -36,6 +36,16 @@ def zoo_train(algo: str, folder: Path, *flags: str) -> list[str]:
     ]  # fmt: skip
 
 
+def test_record_video_films_a_committed_agent(tmp_path):
+    """rl-zoo3's record_video through sb3_mpq.zoo, headless (MUJOCO_GL=egl): the BallInCup agent's first steps."""
+    command = [*ZOO, "record_video", "--algo", "mpq", "--env", "MPQ/BallInCupSparse-v0", "-f", "trained_agents",
+               "--exp-id", "1", "-n", "10", "-o", str(tmp_path)]  # fmt: skip
+    subprocess.run(command, check=True, timeout=300, cwd=Path(__file__).resolve().parents[1],
+                   env={**os.environ, "MUJOCO_GL": "egl"})  # fmt: skip
+    (video,) = tmp_path.glob("*.mp4")
+    assert video.stat().st_size > 1000
+
+
 @pytest.mark.parametrize("algo", ["mpq", "mppi", "softq", "sac"])
 def test_zoo_train_checkpoints_and_enjoy(tmp_path, capsys, algo):
     # In this process (the command's own main, the same flags): the Ctrl-C and plot tests run the command itself.
