@@ -9,7 +9,7 @@ intro: >-
   (`results/<experiment>/run.sh`) re-runs them, and seed 0 of each was re-run that way: its column counts the test
   starts that end with the same outcome and cost as the archived seed 0 (where the archived file was made by older
   code, in brackets the same count against the earlier runner re-run at the zoo's code). Test starts (seeds 2000 and
-  up) are fixed and never used to choose settings. Success: the share of all test episodes of all seeds, ± its
+  up) are fixed and chose no setting, except where a section says so. Success: the share of all test episodes of all seeds, ± its
   standard error. Machines: 2-core x86_64 VMs (an Intel Xeon, 480 MiB L3; AMD EPYC, CPU family 23, 25 or 26), 23-24
   GiB, no GPU, Python 3.11.7, torch 2.13.0+cpu, one core a run.
 sections:
@@ -17,7 +17,9 @@ sections:
     text: >-
       MPQ at H = 8 on the biased model (m, l ~ U[0.9, 1.5] per rollout) trained for 4,000 steps (20 episodes) on the
       real pendulum, 3 seeds, against MPPI at the same H on the same model and at H = 32 on the true dynamics, on 10
-      starts (seeds 1000-1009, the demo's own). MPPI at H = 8 never swings up; MPQ does.
+      starts (seeds 1000-1009, the demo's own). MPPI at H = 8 never swings up; MPQ does. The MPPI iterations per step
+      and `n_epochs` were chosen on these same starts (results/archive/pendulum_niters, pendulum_epochs), so the MPQ
+      row is not held out.
     machine: "an EPYC box (family 23), one core beside a run on the other"
     commands: ["make demo"]
     file: demo
